@@ -1,0 +1,10 @@
+hitask_add_module(NAME core
+  SOURCES
+    src/active_set.cpp
+    src/qp_check.cpp
+    src/qp_options.cpp
+    src/qp_problem.cpp
+    src/qp_solution.cpp
+    src/qp_status.cpp
+    src/robot_model.cpp
+  PUBLIC_DEPS Eigen3::Eigen)

@@ -1,0 +1,37 @@
+// The interface every QP backend implements.
+#pragma once
+
+#include <string_view>
+
+#include "hitask/core/active_set.hpp"
+#include "hitask/core/qp_options.hpp"
+#include "hitask/core/qp_problem.hpp"
+#include "hitask/core/qp_solution.hpp"
+
+namespace hitask {
+
+/// A QP solver behind a uniform interface. Use: setup once (may allocate, may throw), then
+/// solve any number of problems that fit the capacity (never allocates, never throws).
+/// An instance is not thread-safe; use one per thread.
+class QpBackend {
+ public:
+  virtual ~QpBackend() = default;
+
+  /// Registry name, e.g. "active_set".
+  virtual std::string_view name() const noexcept = 0;
+
+  /// Allocates every workspace for problems up to `capacity`. Throws InvalidArgument if the
+  /// options are out of range (naming the field) or the capacity is negative.
+  virtual void setup(QpDims capacity, const QpOptions& options) = 0;
+
+  /// Solves `problem` into `solution` (which must have capacity for problem.dims()) and returns
+  /// solution.status. `warm_start`, if given and of the same dims, is a guess of the active set;
+  /// a wrong guess costs iterations, never correctness. Does not allocate or throw.
+  virtual QpStatus solve(const QpProblem& problem, QpSolution& solution,
+                         const ActiveSet* warm_start = nullptr) noexcept = 0;
+
+  /// The capacity given to setup().
+  virtual QpDims capacity() const noexcept = 0;
+};
+
+}  // namespace hitask

@@ -1,0 +1,68 @@
+// Validation of problems and KKT residuals of candidate solutions. Both are allocation-free so a
+// backend can run them on every solve; `check_problem` and `ProblemDefect::describe` build
+// strings and are for use outside the real-time path.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "hitask/core/qp_problem.hpp"
+
+namespace hitask {
+
+enum class DefectKind : std::uint8_t {
+  none,
+  dims_exceed_capacity,  ///< the problem is larger than the backend was set up for
+  nonfinite_H,           ///< H(row, col) is NaN or infinite
+  asymmetric_H,          ///< H(row, col) != H(col, row)
+  nonfinite_g,           ///< g(row) is NaN or infinite
+  nonfinite_C,           ///< C(row, col) is NaN or infinite
+  invalid_row_bound,     ///< lbC(row) or ubC(row) is NaN, lbC = +inf or ubC = -inf
+  crossed_row_bounds,    ///< lbC(row) > ubC(row)
+  invalid_bound,         ///< lb(row) or ub(row) is NaN, lb = +inf or ub = -inf
+  crossed_bounds,        ///< lb(row) > ub(row)
+};
+
+/// What is wrong with a problem and where (row/col are -1 where not applicable).
+struct ProblemDefect {
+  DefectKind kind = DefectKind::none;
+  int row = -1;
+  int col = -1;
+
+  explicit operator bool() const { return kind != DefectKind::none; }
+  /// E.g. "lbC(3) = 2 is greater than ubC(3) = 1". Needs the problem for the values.
+  std::string describe(const QpProblem& problem) const;
+};
+
+/// First defect found, or kind none. No allocation.
+ProblemDefect find_defect(const QpProblem& problem, QpDims capacity);
+ProblemDefect find_defect(const QpProblem& problem);
+
+/// Throws InvalidArgument with the defect's description if the problem is invalid.
+void check_problem(const QpProblem& problem);
+
+/// KKT residuals of (x, y, z) for `problem` in the multiplier convention of QpSolution.
+struct KktResiduals {
+  double stationarity = 0.0;     ///< max |Hx + g + C'y + z|
+  double primal = 0.0;           ///< max violation of lbC <= Cx <= ubC and lb <= x <= ub
+  double dual = 0.0;             ///< max wrong-sign multiplier (e.g. y(i) > 0 at a non-upper row)
+  double complementarity = 0.0;  ///< max |multiplier * distance to its bound|
+  /// Scale used by `scaled`: 1 + max(|H|, |g|, |C|, finite |bounds|) entry.
+  double scale = 1.0;
+
+  double worst() const;
+  /// worst() / scale.
+  double scaled() const { return worst() / scale; }
+};
+
+/// No allocation.
+KktResiduals kkt_residuals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& y,
+                           const Eigen::Ref<const Eigen::VectorXd>& z);
+
+/// Projects x onto [lb, ub] of the problem and replaces non-finite entries by the nearest
+/// finite point of the box (0 if inside). Used for the safe x of a failed solve. No allocation.
+void project_onto_bounds(const QpProblem& problem, Eigen::Ref<Eigen::VectorXd> x);
+
+}  // namespace hitask
