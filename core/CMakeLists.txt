@@ -7,4 +7,5 @@ hitask_add_module(NAME core
     src/qp_solution.cpp
     src/qp_status.cpp
     src/robot_model.cpp
+    src/task.cpp
   PUBLIC_DEPS Eigen3::Eigen)

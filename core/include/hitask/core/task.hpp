@@ -13,15 +13,15 @@ namespace hitask {
 
 /// Robot quantities of one control cycle, computed once by the resolver and read by every task.
 struct TaskContext {
-  const Eigen::VectorXd& q;           ///< physical joint positions, rad
-  const Eigen::VectorXd& q_v;         ///< virtual set point, rad
-  const Pose& tool_v;                 ///< FK(q_v)
-  const Jacobian& jacobian_v;         ///< J(q_v)
-  const Pose& tool;                   ///< FK(q)
-  const Jacobian& jacobian;           ///< J(q)
-  const Eigen::MatrixXd& stiffness;   ///< K
-  const WrenchEstimator& wrench;      ///< h and (J(q)^T)^+ K, updated this cycle
-  double period;                      ///< control period T, s
+  const Eigen::VectorXd& q;          ///< physical joint positions, rad
+  const Eigen::VectorXd& q_v;        ///< virtual set point, rad
+  const Pose& tool_v;                ///< FK(q_v)
+  const Jacobian& jacobian_v;        ///< J(q_v)
+  const Pose& tool;                  ///< FK(q)
+  const Jacobian& jacobian;          ///< J(q)
+  const Eigen::MatrixXd& stiffness;  ///< K
+  const WrenchEstimator& wrench;     ///< h and (J(q)^T)^+ K, updated this cycle
+  double period;                     ///< control period T, s
 };
 
 /// Base of every task type, built-in or user-defined. A derived type says how to evaluate the
@@ -30,8 +30,12 @@ struct TaskContext {
 ///   sd_min = Lambda (sigma_min - S sigma),  sd_max = Lambda (sigma_max - S sigma),  rows S A.
 /// Setters validate and throw InvalidArgument; with unchanged sizes they never allocate, so
 /// targets, bounds and gains can change between cycles.
+/// Note on S: the paper writes the subspace as a matrix with orthonormal *columns* and uses
+/// S^T A; here S is stored with orthonormal *rows* (the paper's S^T), so the rows are S A.
 class Task {
  public:
+  /// Subspace = identity (all rows), bounds 0, gains 1. Throws InvalidArgument if
+  /// full_dimension < 1.
   Task(std::string name, int full_dimension);
   virtual ~Task() = default;
 
@@ -43,19 +47,36 @@ class Task {
   /// m: rows after the subspace.
   int rows() const { return static_cast<int>(subspace_.rows()); }
 
-  /// Allocates the workspaces for an n-joint robot. Called once by the resolver at setup.
+  /// Allocates the workspaces for an n-joint robot. Called once by the resolver at setup (calling
+  /// it again with the same n is harmless). Derived types that need more workspace override it and
+  /// call Task::prepare. Throws InvalidArgument if the task cannot work with n joints.
   virtual void prepare(int dof);
+  /// The n passed to prepare(), 0 before.
+  int dof() const { return dof_; }
+
+  /// Reference capture ("initial" references). Some tasks define their variable relative to a
+  /// reference taken from the state at start, e.g. a pose task's orientation reference R_ref.
+  /// `needs_reference()` is true while such a reference is pending; fill_rows() then captures it
+  /// from its context before evaluating (so the first cycle's state is the reference). The app or
+  /// resolver may also call capture_reference() explicitly, e.g. when a stack is restarted.
+  /// Defaults: no reference, capture does nothing. capture_reference() must not allocate.
+  virtual bool needs_reference() const { return false; }
+  virtual void capture_reference(const TaskContext& context) { (void)context; }
 
   /// S, m x full_dimension with orthonormal rows (checked to 1e-9). Resets bounds to 0 and gains
   /// to 1 if m changes.
   void set_subspace(const Eigen::MatrixXd& S);
-  /// sigma_min <= sigma_max, both of size m (in the subspace).
+  /// sigma_min <= sigma_max, both of size m (in the subspace), no NaN. Infinite bounds make a
+  /// one-sided inequality (sigma_min = -inf or sigma_max = +inf); sigma_min = +inf or
+  /// sigma_max = -inf is rejected.
   void set_bounds(const Eigen::Ref<const Eigen::VectorXd>& sigma_min,
                   const Eigen::Ref<const Eigen::VectorXd>& sigma_max);
   /// Equality task: sigma_min = sigma_max = target.
   void set_target(const Eigen::Ref<const Eigen::VectorXd>& target) { set_bounds(target, target); }
-  /// Diagonal of Lambda, size m, each > 0 (1/s).
+  /// Diagonal of Lambda, size m, each finite and > 0 (1/s).
   void set_gain(const Eigen::Ref<const Eigen::VectorXd>& lambda);
+  /// Lambda = lambda I.
+  void set_gain(double lambda);
 
   const Eigen::MatrixXd& subspace() const { return subspace_; }
   const Eigen::VectorXd& sigma_min() const { return sigma_min_; }
@@ -63,7 +84,9 @@ class Task {
   const Eigen::VectorXd& gain() const { return gain_; }
 
   /// Evaluates the task for this cycle and writes its m rows: A (m x n), sd_min, sd_max (m) and
-  /// sigma (m, the current value in the subspace). No allocation.
+  /// sigma (m, the current value in the subspace). Requires prepare(n) with n = q_v.size() and
+  /// argument sizes m x n / m (checked by assert only: this is the real-time path). Captures a
+  /// pending reference first (see needs_reference()). No allocation, no exceptions.
   void fill_rows(const TaskContext& context, Eigen::Ref<Eigen::MatrixXd> A,
                  Eigen::Ref<Eigen::VectorXd> sd_min, Eigen::Ref<Eigen::VectorXd> sd_max,
                  Eigen::Ref<Eigen::VectorXd> sigma);
@@ -77,6 +100,7 @@ class Task {
  private:
   std::string name_;
   int full_dimension_;
+  int dof_ = 0;
   Eigen::MatrixXd subspace_;
   Eigen::VectorXd sigma_min_;
   Eigen::VectorXd sigma_max_;
