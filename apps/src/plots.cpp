@@ -1,0 +1,63 @@
+#include "plots.hpp"
+
+#include <cstdlib>
+#include <fstream>
+
+#include "hitask/core/error.hpp"
+
+namespace hitask::app {
+
+namespace {
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\')
+      out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+void plot_panels(const std::string& csv_path, const std::string& png_path, const std::string& title,
+                 const std::vector<PlotPanel>& panels) {
+  const std::string script_path = png_path + ".gp";
+  {
+    std::ofstream gp(script_path);
+    if (!gp)
+      throw InvalidArgument("cannot write the gnuplot script '" + script_path + "'");
+    const int columns = 2;
+    const int rows = static_cast<int>((panels.size() + 1) / 2);
+    gp << "set terminal pngcairo size 1400," << 300 * rows << " font \"Sans,9\"\n";
+    gp << "set output " << quoted(png_path) << "\n";
+    gp << "set datafile separator ','\n";
+    gp << "set datafile missing ''\n";
+    gp << "set key outside right top samplen 2\n";
+    gp << "set grid\n";
+    gp << "set multiplot layout " << rows << "," << columns << " title " << quoted(title) << "\n";
+    for (const PlotPanel& panel : panels) {
+      gp << "set title " << quoted(panel.title) << "\n";
+      gp << "set xlabel \"t [s]\"\n";
+      gp << "set ylabel " << quoted(panel.ylabel) << "\n";
+      gp << "plot ";
+      for (std::size_t i = 0; i < panel.series.size(); ++i) {
+        const PlotSeries& s = panel.series[i];
+        if (i)
+          gp << ", \\\n     ";
+        gp << quoted(csv_path) << " using \"t\":" << quoted(s.column) << " with lines lt "
+           << (s.color + 1) << (s.bound ? " dt 3 lw 1" : " dt 1 lw 1.5")
+           << (s.title.empty() ? " notitle" : " title " + quoted(s.title));
+      }
+      gp << "\n";
+    }
+    gp << "unset multiplot\n";
+  }
+  const std::string command =
+      "gnuplot " + quoted(script_path) + " 2>" + quoted(script_path + ".log");
+  if (std::system(command.c_str()) != 0) {
+    throw InvalidArgument("gnuplot failed on '" + script_path + "' (see " + script_path +
+                          ".log); is gnuplot installed?");
+  }
+}
+
+}  // namespace hitask::app

@@ -1,0 +1,28 @@
+// PNG plots of a run's CSV time series, drawn by gnuplot: a grid of panels sharing the time
+// axis, bounds as dotted lines (the layout of the paper's Fig. 4).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hitask::app {
+
+struct PlotSeries {
+  std::string column;  ///< CSV column name
+  std::string title;   ///< legend entry ("" for none)
+  bool bound = false;  ///< drawn dotted
+  int color = 0;       ///< gnuplot line type index, reused for a series and its bounds
+};
+
+struct PlotPanel {
+  std::string title;
+  std::string ylabel;
+  std::vector<PlotSeries> series;
+};
+
+/// Writes `<png>.gp` next to the PNG and runs gnuplot on it. Throws InvalidArgument if gnuplot
+/// cannot be run or fails.
+void plot_panels(const std::string& csv_path, const std::string& png_path, const std::string& title,
+                 const std::vector<PlotPanel>& panels);
+
+}  // namespace hitask::app
