@@ -1,0 +1,196 @@
+// The hierarchy resolver: the paper's cascade of QPs (Section III-A to III-C) that turns a
+// prioritized stack of tasks into the velocity command qd_v of the virtual set point.
+//
+// Level i (0 = highest priority) solves, over w = [qd_v; s], s in R^{m_i}:
+//
+//   min 1/2 rho |qd_v|^2 + 1/2 |s|^2
+//   s.t. sd_min_i <= A_i qd_v - s <= sd_max_i          (its own soft rows)
+//        frozen rows of the levels j < i               (hard)
+//        qd_lo <= qd_v <= qd_hi  [, torque rows]      (hard: joint-limit shaping)
+//
+// Rows of a level's QP are its own soft rows, then the frozen rows of levels i-1, i-2, ..., 0,
+// then the torque rows of a coupled stiffness; so the level above's rows map onto this level's
+// rows after its own, which the warm start uses. See docs/resolver.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hitask/core/active_set.hpp"
+#include "hitask/core/impedance.hpp"
+#include "hitask/core/joint_limit_shaping.hpp"
+#include "hitask/core/qp_backend.hpp"
+#include "hitask/core/qp_options.hpp"
+#include "hitask/core/qp_problem.hpp"
+#include "hitask/core/qp_solution.hpp"
+#include "hitask/core/resolver_report.hpp"
+#include "hitask/core/robot_model.hpp"
+#include "hitask/core/task.hpp"
+
+namespace hitask {
+
+/// How a solved level's rows constrain the levels below.
+enum class FreezeMode : std::uint8_t {
+  /// The paper's rule: sd_min + s* <= A qd_v <= sd_max + s* (the whole band shifts by s*).
+  shifted_band,
+  /// Relax only the violated side: sd_min + min(s*,0) <= A qd_v <= sd_max + max(s*,0). The
+  /// level keeps the same achieved error and the levels below get more room.
+  relax_violated_side,
+};
+
+/// Where a level's warm start comes from.
+enum class WarmStartMode : std::uint8_t {
+  /// Cold start every solve.
+  none,
+  /// This level's active set of the previous cycle (when the level's size is unchanged).
+  previous_cycle,
+  /// The previous cycle when available, else the level above's active set of this cycle
+  /// mapped onto this level's frozen rows and joint bounds.
+  previous_cycle_or_level_above,
+  /// Always the level above's active set of this cycle (own rows from the previous cycle when
+  /// available). For comparison benchmarks.
+  level_above,
+};
+
+struct ResolverOptions {
+  /// Control period T, s. > 0 and finite. Default 2 ms (500 Hz).
+  double period = 0.002;
+  /// Regularization weight rho of |qd_v|^2 against |s|^2, >= 0 and finite. Default 0.01 (the
+  /// paper's value). rho = 0 is allowed; the level QPs are then only positive semi-definite.
+  double rho = 0.01;
+  /// Default: the paper's shifted band.
+  FreezeMode freeze_mode = FreezeMode::shifted_band;
+  /// Bound |qd_v - qd_v_prev| <= a_max T as well (lowest-priority joint limit). Default off.
+  bool acceleration_step_bound = false;
+  /// Default: previous cycle, else the level above.
+  WarmStartMode warm_start = WarmStartMode::previous_cycle_or_level_above;
+  /// Damping lambda of the wrench estimator's pseudo-inverse, >= 0 (units of J's singular
+  /// values). Default 1e-3.
+  double wrench_damping = 1e-3;
+  /// Name of the QP backend for callers that create it by name (solvers/registry.hpp
+  /// make_backend); the Resolver itself is given a backend instance. Default "active_set".
+  std::string backend = "active_set";
+  /// Options passed to the backend's setup().
+  QpOptions qp;
+
+  /// Throws InvalidArgument naming the first field that is out of range.
+  void validate() const;
+  /// The shaping options implied by these options.
+  JointLimitShapingOptions shaping() const;
+};
+
+/// One priority level: one or more tasks whose rows are stacked (same priority).
+struct TaskLevel {
+  std::string name;
+  std::vector<Task*> tasks;  ///< not owned; must outlive the resolver
+};
+
+/// Setup (constructor; allocates, throws InvalidArgument on misuse), then resolve() every cycle
+/// (no allocation, no exception, no I/O). Not thread-safe; the robot model, tasks and backend
+/// are used by this resolver only while it runs.
+class Resolver {
+ public:
+  /// `model`, the tasks and `backend` are not owned and must outlive the resolver. `stiffness`
+  /// is K (n x n, SPD). The tasks are prepare()d for model.dof() and sized now: a task whose
+  /// row count later exceeds its size at setup makes resolve() report invalid_input.
+  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::vector<TaskLevel> levels,
+           QpBackend& backend, const ResolverOptions& options = {});
+  /// One task per level, in priority order.
+  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::span<Task* const> stack,
+           QpBackend& backend, const ResolverOptions& options = {});
+  /// As above, owning the backend (e.g. `make_backend(options.backend)` from solvers/).
+  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::vector<TaskLevel> levels,
+           std::unique_ptr<QpBackend> backend, const ResolverOptions& options = {});
+  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::span<Task* const> stack,
+           std::unique_ptr<QpBackend> backend, const ResolverOptions& options = {});
+
+  Resolver(const Resolver&) = delete;
+  Resolver& operator=(const Resolver&) = delete;
+
+  /// One control cycle: from the physical position q, the set point q_v and the previous
+  /// command qd_v_prev (all size n) computes qd_v (size n). Returns the report of this cycle
+  /// (also report()). No allocation, no exception, no I/O.
+  const ResolverReport& resolve(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                                const Eigen::Ref<const Eigen::VectorXd>& qd_v_prev,
+                                Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
+
+  /// Forgets the warm starts (e.g. after a jump of the state).
+  void reset_warm_start() noexcept;
+
+  const ResolverReport& report() const { return report_; }
+  const ResolverOptions& options() const { return options_; }
+  int dof() const { return n_; }
+  int level_count() const { return static_cast<int>(levels_.size()); }
+  const TaskLevel& level(int i) const { return levels_[static_cast<std::size_t>(i)]; }
+  /// The joint-limit shaping of the last cycle (bounds, torque rows, flags).
+  const JointLimitShaper& shaper() const { return shaper_; }
+  const WrenchEstimator& wrench_estimator() const { return wrench_; }
+  QpBackend& backend() { return *backend_; }
+
+  /// This cycle's stacked task quantities of level i (views, rows() of the level): A, the rate
+  /// bounds, sigma and the frozen band the level imposed on the levels below.
+  Eigen::Block<const Eigen::MatrixXd> task_matrix(int level) const;
+  Eigen::VectorBlock<const Eigen::VectorXd> rate_lower(int level) const;
+  Eigen::VectorBlock<const Eigen::VectorXd> rate_upper(int level) const;
+  Eigen::VectorBlock<const Eigen::VectorXd> sigma(int level) const;
+  Eigen::VectorBlock<const Eigen::VectorXd> frozen_lower(int level) const;
+  Eigen::VectorBlock<const Eigen::VectorXd> frozen_upper(int level) const;
+  /// The optimal w = [qd_v; s] of level i this cycle (valid if its status is usable).
+  const QpSolution& level_solution(int level) const {
+    return solutions_[static_cast<std::size_t>(level)];
+  }
+
+ private:
+  void setup(const Eigen::MatrixXd& stiffness);
+  bool fill_tasks() noexcept;
+  void build_level(int level) noexcept;
+  void prepare_warm_start(int level) noexcept;
+  void freeze_level(int level) noexcept;
+  void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
+
+  const RobotModel& model_;
+  std::unique_ptr<QpBackend> owned_backend_;
+  QpBackend* backend_ = nullptr;
+  ResolverOptions options_;
+  std::vector<TaskLevel> levels_;
+  int n_ = 0;
+
+  // Fixed after setup.
+  Eigen::MatrixXd stiffness_;
+  std::vector<int> level_capacity_;  // rows allocated per level
+  std::vector<int> task_capacity_;   // rows allocated per task (flattened, priority order)
+  std::vector<int> level_offset_;    // first row of each level in the stacked storage
+  int total_rows_ = 0;
+
+  // Per-cycle workspace.
+  Eigen::VectorXd q_;
+  Eigen::VectorXd q_v_;
+  Pose tool_v_;
+  Pose tool_;
+  Jacobian jacobian_v_;
+  Jacobian jacobian_;
+  WrenchEstimator wrench_;
+  JointLimitShaper shaper_;
+  std::vector<int> level_rows_;  // rows of each level this cycle
+  // Stacked task rows, lowest priority first so that the frozen rows of levels i-1..0 form one
+  // contiguous block at the end.
+  Eigen::MatrixXd A_;
+  Eigen::VectorXd sd_min_;
+  Eigen::VectorXd sd_max_;
+  Eigen::VectorXd sigma_;
+  Eigen::VectorXd frozen_min_;
+  Eigen::VectorXd frozen_max_;
+  Eigen::VectorXd achieved_;
+  QpProblem problem_;
+  std::vector<QpSolution> solutions_;
+  ActiveSet warm_;
+  std::vector<std::uint8_t> has_previous_;
+  ResolverReport report_;
+};
+
+}  // namespace hitask
