@@ -1,0 +1,268 @@
+#include "hitask/core/joint_limit_shaping.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "hitask/core/error.hpp"
+#include "hitask/core/impedance.hpp"
+
+namespace hitask {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// sqrt(2 a d): the largest speed from which the joint can still stop within distance d.
+double braking_speed(double acceleration_max, double distance) {
+  if (!(distance > 0.0))
+    return 0.0;
+  if (std::isinf(distance) || std::isinf(acceleration_max))
+    return kInf;
+  return std::sqrt(2.0 * acceleration_max * distance);
+}
+
+struct Box {
+  double lo;
+  double hi;
+  std::uint8_t flags;
+};
+
+// The velocity box that keeps q_v + T qd in [r_lo, r_hi] (r_lo <= r_hi), or steers it back.
+Box position_box(double q_v, double r_lo, double r_hi, double v_max, double a_max, double period) {
+  Box box{0.0, 0.0, joint_inside};
+  if (q_v < r_lo) {
+    box.flags |= joint_outside_range;
+    box.lo = std::min((r_lo - q_v) / period, v_max);
+    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v)});
+    if (box.hi < box.lo) {
+      box.hi = box.lo;
+      box.flags |= joint_braking_relaxed;
+    }
+  } else if (q_v > r_hi) {
+    box.flags |= joint_outside_range;
+    box.hi = std::max((r_hi - q_v) / period, -v_max);
+    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo)});
+    if (box.lo > box.hi) {
+      box.lo = box.hi;
+      box.flags |= joint_braking_relaxed;
+    }
+  } else {
+    // Every term is <= 0 on the lower side and >= 0 on the upper side: zero is inside.
+    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo)});
+    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v)});
+  }
+  return box;
+}
+
+// Intersects [lo, hi] with [prev - a T, prev + a T]; if they do not meet, collapses the box to
+// its end nearest to the acceleration interval. Returns true if that relaxation was needed.
+bool apply_acceleration_step(double& lo, double& hi, double prev, double a_max, double period) {
+  if (std::isinf(a_max))
+    return false;
+  const double step = a_max * period;
+  const double a_lo = prev - step;
+  const double a_hi = prev + step;
+  if (a_hi < lo) {
+    hi = lo;
+    return true;
+  }
+  if (a_lo > hi) {
+    lo = hi;
+    return true;
+  }
+  lo = std::max(lo, a_lo);
+  hi = std::min(hi, a_hi);
+  return false;
+}
+
+double clamp_to(double x, double lo, double hi) {
+  return std::min(std::max(x, lo), hi);
+}
+
+}  // namespace
+
+void JointLimitShapingOptions::validate() const {
+  if (!(period > 0.0) || !std::isfinite(period)) {
+    throw InvalidArgument("joint-limit shaping: period must be finite and > 0 s, got " +
+                          std::to_string(period));
+  }
+}
+
+JointLimitShaper::JointLimitShaper(const JointLimits& limits, const Eigen::MatrixXd& stiffness,
+                                   const JointLimitShapingOptions& options) {
+  setup(limits, stiffness, options);
+}
+
+void JointLimitShaper::setup(const JointLimits& limits, const Eigen::MatrixXd& stiffness,
+                             const JointLimitShapingOptions& options) {
+  options.validate();
+  const int n = limits.size();
+  limits.validate(n, "joint-limit shaping: limits");
+  validate_stiffness(stiffness, n, "joint-limit shaping: stiffness K");
+  options_ = options;
+  limits_ = limits;
+  stiffness_ = stiffness;
+  coupled_ = false;
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      if (r != c && stiffness(r, c) != 0.0)
+        coupled_ = true;
+    }
+  }
+  torque_range_.resize(n);
+  for (int j = 0; j < n; ++j)
+    torque_range_(j) = limits.torque_max(j) / stiffness(j, j);
+  lower_.setZero(n);
+  upper_.setZero(n);
+  torque_matrix_ = options.period * stiffness;
+  torque_lower_.setZero(n);
+  torque_upper_.setZero(n);
+  safe_.setZero(n);
+  torque_.setZero(n);
+  product_.setZero(n);
+  flags_.assign(static_cast<std::size_t>(n), joint_inside);
+  combined_ = 0;
+}
+
+void JointLimitShaper::shape(const Eigen::Ref<const Eigen::VectorXd>& q,
+                             const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                             const Eigen::Ref<const Eigen::VectorXd>& qd_v_prev) noexcept {
+  const int n = dof();
+  const double T = options_.period;
+  combined_ = 0;
+  bool valid = true;
+  for (int j = 0; j < n; ++j) {
+    if (!std::isfinite(q(j)) || !std::isfinite(q_v(j)))
+      valid = false;
+  }
+
+  // Coupled K: the torque limit becomes rows; find first the step that brings every joint
+  // torque back within its limit by scaling the deflection uniformly (zero if none exceeds).
+  double reduction = 0.0;
+  if (coupled_ && valid) {
+    torque_.noalias() = stiffness_ * (q_v - q);
+    for (int i = 0; i < n; ++i) {
+      const double magnitude = std::abs(torque_(i));
+      if (magnitude > limits_.torque_max(i)) {
+        reduction = std::max(reduction, 1.0 - limits_.torque_max(i) / magnitude);
+      }
+    }
+  }
+
+  for (int j = 0; j < n; ++j) {
+    std::uint8_t flags = joint_inside;
+    if (!valid) {
+      lower_(j) = 0.0;
+      upper_(j) = 0.0;
+      flags_[static_cast<std::size_t>(j)] = joint_invalid_input;
+      combined_ |= joint_invalid_input;
+      continue;
+    }
+    double r_lo = limits_.position_min(j);
+    double r_hi = limits_.position_max(j);
+    if (!coupled_) {
+      const double t_lo = q(j) - torque_range_(j);
+      const double t_hi = q(j) + torque_range_(j);
+      if (t_lo > r_hi) {
+        // The environment holds the arm beyond q_max by more than K^-1 tau_max: torque wins.
+        r_lo = r_hi = t_lo;
+        flags |= joint_range_conflict;
+      } else if (t_hi < r_lo) {
+        r_lo = r_hi = t_hi;
+        flags |= joint_range_conflict;
+      } else {
+        r_lo = std::max(r_lo, t_lo);
+        r_hi = std::min(r_hi, t_hi);
+      }
+    }
+    const Box box =
+        position_box(q_v(j), r_lo, r_hi, limits_.velocity_max(j), limits_.acceleration_max(j), T);
+    lower_(j) = box.lo;
+    upper_(j) = box.hi;
+    flags |= box.flags;
+    flags_[static_cast<std::size_t>(j)] = flags;
+  }
+
+  if (!valid) {
+    safe_.setZero();
+    torque_lower_.setZero();
+    torque_upper_.setZero();
+    return;
+  }
+
+  // The safe command before the acceleration step bound.
+  if (coupled_) {
+    // Torque-reducing step, slowed down uniformly to respect v_max, then clamped into the box.
+    double scale = 1.0;
+    for (int j = 0; j < n; ++j) {
+      safe_(j) = -reduction * (q_v(j) - q(j)) / T;
+      const double speed = std::abs(safe_(j));
+      if (speed > limits_.velocity_max(j))
+        scale = std::min(scale, limits_.velocity_max(j) / speed);
+    }
+    for (int j = 0; j < n; ++j)
+      safe_(j) = clamp_to(scale * safe_(j), lower_(j), upper_(j));
+    // Rows: -tau_max - tau <= T K qd_v <= tau_max - tau, widened just enough to hold the safe
+    // command (only needed where position safety or v_max forbids the full torque correction).
+    product_.noalias() = torque_matrix_ * safe_;
+    for (int i = 0; i < n; ++i) {
+      torque_lower_(i) = std::min(-limits_.torque_max(i) - torque_(i), product_(i));
+      torque_upper_(i) = std::max(limits_.torque_max(i) - torque_(i), product_(i));
+    }
+  } else {
+    for (int j = 0; j < n; ++j)
+      safe_(j) = clamp_to(0.0, lower_(j), upper_(j));
+  }
+
+  if (options_.acceleration_step_bound) {
+    for (int j = 0; j < n; ++j) {
+      if (!std::isfinite(qd_v_prev(j))) {
+        flags_[static_cast<std::size_t>(j)] |= joint_invalid_input;
+        continue;
+      }
+      double lo = lower_(j);
+      double hi = upper_(j);
+      if (apply_acceleration_step(lo, hi, qd_v_prev(j), limits_.acceleration_max(j), T)) {
+        flags_[static_cast<std::size_t>(j)] |= joint_acceleration_relaxed;
+      }
+      lower_(j) = lo;
+      upper_(j) = hi;
+    }
+    if (coupled_) {
+      // Keep a common point of box and torque rows: the safe command clamped into the new box if
+      // it still meets the rows, else the box is widened back to the safe command (torque
+      // safety wins over the acceleration bound).
+      for (int j = 0; j < n; ++j)
+        torque_(j) = clamp_to(safe_(j), lower_(j), upper_(j));
+      product_.noalias() = torque_matrix_ * torque_;
+      bool meets_rows = true;
+      for (int i = 0; i < n; ++i) {
+        const double slack = 1e-12 * (1.0 + std::abs(product_(i)));
+        if (product_(i) < torque_lower_(i) - slack || product_(i) > torque_upper_(i) + slack) {
+          meets_rows = false;
+        }
+      }
+      if (meets_rows) {
+        safe_ = torque_;
+      } else {
+        for (int j = 0; j < n; ++j) {
+          if (safe_(j) < lower_(j) || safe_(j) > upper_(j)) {
+            flags_[static_cast<std::size_t>(j)] |= joint_acceleration_relaxed;
+          }
+          lower_(j) = std::min(lower_(j), safe_(j));
+          upper_(j) = std::max(upper_(j), safe_(j));
+        }
+      }
+    } else {
+      for (int j = 0; j < n; ++j)
+        safe_(j) = clamp_to(0.0, lower_(j), upper_(j));
+    }
+  }
+
+  for (int j = 0; j < n; ++j)
+    combined_ |= flags_[static_cast<std::size_t>(j)];
+}
+
+}  // namespace hitask

@@ -1,0 +1,504 @@
+#include "hitask/core/resolver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "hitask/core/error.hpp"
+
+namespace hitask {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::int64_t elapsed_ns(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
+                                                              since)
+      .count();
+}
+
+std::vector<TaskLevel> one_task_per_level(std::span<Task* const> stack) {
+  std::vector<TaskLevel> levels;
+  levels.reserve(stack.size());
+  for (std::size_t i = 0; i < stack.size(); ++i) {
+    if (stack[i] == nullptr) {
+      throw InvalidArgument("resolver: task " + std::to_string(i + 1) + " of the stack is null");
+    }
+    levels.push_back(TaskLevel{stack[i]->name(), {stack[i]}});
+  }
+  return levels;
+}
+
+QpBackend& checked(const std::unique_ptr<QpBackend>& backend) {
+  if (!backend)
+    throw InvalidArgument("resolver: the QP backend is null");
+  return *backend;
+}
+
+// Copies `from` into `to` (same dims), without allocating.
+void copy_active(const ActiveSet& from, ActiveSet& to) {
+  to.resize(from.dims());
+  for (int i = 0; i < from.dims().rows; ++i)
+    to.set_row(i, from.row(i));
+  for (int j = 0; j < from.dims().variables; ++j)
+    to.set_bound(j, from.bound(j));
+}
+
+}  // namespace
+
+std::string_view to_string(ResolveOutcome outcome) {
+  switch (outcome) {
+    case ResolveOutcome::ok:
+      return "ok";
+    case ResolveOutcome::level_failed:
+      return "level_failed";
+    case ResolveOutcome::top_level_failed:
+      return "top_level_failed";
+    case ResolveOutcome::invalid_input:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+std::string ResolverReport::summary() const {
+  std::string out = "outcome " + std::string(to_string(outcome));
+  if (failed_level >= 0)
+    out += ", failed level " + std::to_string(failed_level + 1);
+  out += ", command from " + (command_level >= 0 ? "level " + std::to_string(command_level + 1)
+                                                 : std::string("the safe fallback"));
+  out += ", cycle " + std::to_string(total_time_ns) + " ns (QP " + std::to_string(qp_time_ns) +
+         " ns)\n";
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    const LevelReport& level = levels[i];
+    out += "  level " + std::to_string(i + 1) + ": " + std::string(to_string(level.status)) + ", " +
+           std::to_string(level.rows) + " rows (QP " + std::to_string(level.qp_rows) +
+           "), |s| = " + std::to_string(level.slack_norm) + ", " +
+           std::to_string(level.active_constraints) + " active, " +
+           std::to_string(level.iterations) + " iterations, " +
+           std::to_string(level.solve_time_ns) + " ns\n";
+  }
+  return out;
+}
+
+void ResolverOptions::validate() const {
+  const auto fail = [](const std::string& field, const std::string& expected, double value) {
+    throw InvalidArgument("resolver options: " + field + " must be " + expected + ", got " +
+                          std::to_string(value));
+  };
+  if (!(period > 0.0) || !std::isfinite(period))
+    fail("period", "finite and > 0 s", period);
+  if (!(rho >= 0.0) || !std::isfinite(rho))
+    fail("rho", "finite and >= 0", rho);
+  if (!(wrench_damping >= 0.0) || !std::isfinite(wrench_damping)) {
+    fail("wrench_damping", "finite and >= 0", wrench_damping);
+  }
+  switch (freeze_mode) {
+    case FreezeMode::shifted_band:
+    case FreezeMode::relax_violated_side:
+      break;
+    default:
+      fail("freeze_mode", "shifted_band or relax_violated_side", static_cast<int>(freeze_mode));
+  }
+  switch (warm_start) {
+    case WarmStartMode::none:
+    case WarmStartMode::previous_cycle:
+    case WarmStartMode::previous_cycle_or_level_above:
+    case WarmStartMode::level_above:
+      break;
+    default:
+      fail("warm_start", "a WarmStartMode value", static_cast<int>(warm_start));
+  }
+  if (backend.empty())
+    throw InvalidArgument("resolver options: backend name is empty");
+  try {
+    qp.validate();
+  } catch (const InvalidArgument& error) {
+    throw InvalidArgument(std::string("resolver options: qp: ") + error.what());
+  }
+}
+
+JointLimitShapingOptions ResolverOptions::shaping() const {
+  JointLimitShapingOptions shaping;
+  shaping.period = period;
+  shaping.acceleration_step_bound = acceleration_step_bound;
+  return shaping;
+}
+
+Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
+                   std::vector<TaskLevel> levels, QpBackend& backend,
+                   const ResolverOptions& options)
+    : model_(model),
+      backend_(&backend),
+      options_(options),
+      levels_(std::move(levels)),
+      n_(model.dof()),
+      wrench_(std::max(model.dof(), 1), options.wrench_damping) {
+  setup(stiffness);
+}
+
+Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
+                   std::span<Task* const> stack, QpBackend& backend, const ResolverOptions& options)
+    : Resolver(model, stiffness, one_task_per_level(stack), backend, options) {}
+
+Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
+                   std::vector<TaskLevel> levels, std::unique_ptr<QpBackend> backend,
+                   const ResolverOptions& options)
+    : Resolver(model, stiffness, std::move(levels), checked(backend), options) {
+  owned_backend_ = std::move(backend);
+}
+
+Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
+                   std::span<Task* const> stack, std::unique_ptr<QpBackend> backend,
+                   const ResolverOptions& options)
+    : Resolver(model, stiffness, one_task_per_level(stack), std::move(backend), options) {}
+
+void Resolver::setup(const Eigen::MatrixXd& stiffness) {
+  options_.validate();
+  if (n_ < 1)
+    throw InvalidArgument("resolver: the robot model has no joints");
+  model_.limits().validate(n_, "resolver: robot model limits");
+  validate_stiffness(stiffness, n_, "resolver: stiffness K");
+  stiffness_ = stiffness;
+
+  const std::size_t level_count = levels_.size();
+  level_capacity_.assign(level_count, 0);
+  task_capacity_.clear();
+  int max_level_rows = 0;
+  total_rows_ = 0;
+  for (std::size_t i = 0; i < level_count; ++i) {
+    TaskLevel& level = levels_[i];
+    if (level.tasks.empty()) {
+      throw InvalidArgument("resolver: level " + std::to_string(i + 1) + " ('" + level.name +
+                            "') has no tasks");
+    }
+    for (Task* task : level.tasks) {
+      if (task == nullptr) {
+        throw InvalidArgument("resolver: level " + std::to_string(i + 1) + " ('" + level.name +
+                              "') holds a null task");
+      }
+      task->prepare(n_);
+      task_capacity_.push_back(task->rows());
+      level_capacity_[i] += task->rows();
+    }
+    max_level_rows = std::max(max_level_rows, level_capacity_[i]);
+    total_rows_ += level_capacity_[i];
+  }
+
+  shaper_.setup(model_.limits(), stiffness_, options_.shaping());
+  const int torque_rows = shaper_.torque_row_count();
+  const QpDims capacity{n_ + max_level_rows, total_rows_ + torque_rows};
+  backend_->setup(capacity, options_.qp);
+  problem_.reserve(capacity);
+  warm_.reserve(capacity);
+
+  solutions_.clear();
+  solutions_.resize(level_count);
+  int above_rows = 0;
+  for (std::size_t i = 0; i < level_count; ++i) {
+    solutions_[i].reserve(
+        QpDims{n_ + level_capacity_[i], level_capacity_[i] + above_rows + torque_rows});
+    above_rows += level_capacity_[i];
+  }
+  has_previous_.assign(level_count, 0);
+  level_rows_.assign(level_count, 0);
+  level_offset_.assign(level_count, 0);
+
+  q_.setZero(n_);
+  q_v_.setZero(n_);
+  jacobian_v_.setZero(6, n_);
+  jacobian_.setZero(6, n_);
+  wrench_ = WrenchEstimator(n_, options_.wrench_damping);
+  A_.setZero(std::max(total_rows_, 1), n_);
+  const int stacked = std::max(total_rows_, 1);
+  sd_min_.setZero(stacked);
+  sd_max_.setZero(stacked);
+  sigma_.setZero(stacked);
+  frozen_min_.setZero(stacked);
+  frozen_max_.setZero(stacked);
+  achieved_.setZero(stacked);
+
+  report_ = ResolverReport{};
+  report_.levels.resize(level_count);
+  for (std::size_t i = 0; i < level_count; ++i) {
+    report_.levels[i].slack_storage.setZero(std::max(level_capacity_[i], 1));
+    report_.levels[i].rows = level_capacity_[i];
+  }
+}
+
+void Resolver::reset_warm_start() noexcept {
+  std::fill(has_previous_.begin(), has_previous_.end(), std::uint8_t{0});
+}
+
+bool Resolver::fill_tasks() noexcept {
+  // Row counts of this cycle, then offsets: lowest priority first in the stacked storage.
+  std::size_t flat = 0;
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    int rows = 0;
+    for (const Task* task : levels_[i].tasks) {
+      if (task->rows() > task_capacity_[flat])
+        return false;
+      rows += task->rows();
+      ++flat;
+    }
+    level_rows_[i] = rows;
+  }
+  int offset = 0;
+  for (std::size_t k = levels_.size(); k-- > 0;) {
+    level_offset_[k] = offset;
+    offset += level_rows_[k];
+  }
+
+  const TaskContext context{q_,        q_v_,       tool_v_, jacobian_v_,    tool_,
+                            jacobian_, stiffness_, wrench_, options_.period};
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    int row = level_offset_[i];
+    for (Task* task : levels_[i].tasks) {
+      const int m = task->rows();
+      task->fill_rows(context, A_.middleRows(row, m), sd_min_.segment(row, m),
+                      sd_max_.segment(row, m), sigma_.segment(row, m));
+      row += m;
+    }
+  }
+  return true;
+}
+
+void Resolver::build_level(int level) noexcept {
+  const auto i = static_cast<std::size_t>(level);
+  const int m = level_rows_[i];
+  const int offset = level_offset_[i];
+  const int used = levels_.empty() ? 0 : level_offset_[0] + level_rows_[0];
+  const int frozen = used - offset - m;
+  const int torque_rows = shaper_.torque_row_count();
+  const int variables = n_ + m;
+  problem_.resize(QpDims{variables, m + frozen + torque_rows});
+
+  auto H = problem_.H();
+  H.setZero();
+  H.diagonal().head(n_).setConstant(options_.rho);
+  H.diagonal().tail(m).setOnes();
+  problem_.g().setZero();
+
+  auto C = problem_.C();
+  C.setZero();
+  C.topLeftCorner(m, n_) = A_.middleRows(offset, m);
+  C.block(0, n_, m, m).diagonal().setConstant(-1.0);
+  auto lbC = problem_.lbC();
+  auto ubC = problem_.ubC();
+  lbC.head(m) = sd_min_.segment(offset, m);
+  ubC.head(m) = sd_max_.segment(offset, m);
+  if (frozen > 0) {
+    C.block(m, 0, frozen, n_) = A_.middleRows(offset + m, frozen);
+    lbC.segment(m, frozen) = frozen_min_.segment(offset + m, frozen);
+    ubC.segment(m, frozen) = frozen_max_.segment(offset + m, frozen);
+  }
+  if (torque_rows > 0) {
+    C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
+    lbC.tail(torque_rows) = shaper_.torque_lower();
+    ubC.tail(torque_rows) = shaper_.torque_upper();
+  }
+
+  auto lb = problem_.lb();
+  auto ub = problem_.ub();
+  lb.head(n_) = shaper_.lower();
+  ub.head(n_) = shaper_.upper();
+  lb.tail(m).setConstant(-kInf);
+  ub.tail(m).setConstant(kInf);
+}
+
+void Resolver::prepare_warm_start(int level) noexcept {
+  const auto i = static_cast<std::size_t>(level);
+  LevelReport& report = report_.levels[i];
+  report.warm_start_source = 0;
+  if (options_.warm_start == WarmStartMode::none)
+    return;
+
+  const QpDims dims = problem_.dims();
+  const bool previous = has_previous_[i] != 0 && solutions_[i].active.dims() == dims;
+  const bool above = level > 0;
+  const bool use_above =
+      above && (options_.warm_start == WarmStartMode::level_above ||
+                (options_.warm_start == WarmStartMode::previous_cycle_or_level_above && !previous));
+  if (!use_above) {
+    if (previous) {
+      copy_active(solutions_[i].active, warm_);
+      report.warm_start_source = 1;
+    }
+    return;
+  }
+
+  // The level above's rows are exactly this level's rows after its own m rows; its first n
+  // bounds are the joint bounds. Own rows from this level's previous cycle if available.
+  const ActiveSet& from = solutions_[i - 1].active;
+  const int m = level_rows_[i];
+  warm_.resize(dims);
+  warm_.clear();
+  if (previous) {
+    for (int r = 0; r < m; ++r)
+      warm_.set_row(r, solutions_[i].active.row(r));
+  }
+  const int mapped = std::min(from.dims().rows, dims.rows - m);
+  for (int r = 0; r < mapped; ++r)
+    warm_.set_row(m + r, from.row(r));
+  for (int j = 0; j < n_; ++j)
+    warm_.set_bound(j, from.bound(j));
+  report.warm_start_source = 2;
+}
+
+void Resolver::freeze_level(int level) noexcept {
+  const auto i = static_cast<std::size_t>(level);
+  const int m = level_rows_[i];
+  const int offset = level_offset_[i];
+  const auto x = solutions_[i].x();
+  auto achieved = achieved_.segment(offset, m);
+  achieved.noalias() = A_.middleRows(offset, m) * x.head(n_);
+  for (int r = 0; r < m; ++r) {
+    const double s = x(n_ + r);
+    double lo = sd_min_(offset + r);
+    double hi = sd_max_(offset + r);
+    if (options_.freeze_mode == FreezeMode::shifted_band) {
+      lo += s;
+      hi += s;
+    } else {
+      lo += std::min(s, 0.0);
+      hi += std::max(s, 0.0);
+    }
+    // The level's own solution always satisfies its frozen rows (absorbs solver tolerance), so
+    // every lower level's QP is feasible.
+    frozen_min_(offset + r) = std::min(lo, achieved(r));
+    frozen_max_(offset + r) = std::max(hi, achieved(r));
+  }
+}
+
+void Resolver::write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept {
+  qd_v = shaper_.safe_command();
+}
+
+const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qd_v_prev,
+                                        Eigen::Ref<Eigen::VectorXd> qd_v) noexcept {
+  const auto start = std::chrono::steady_clock::now();
+  report_.outcome = ResolveOutcome::ok;
+  report_.failed_level = -1;
+  report_.command_level = -1;
+  report_.qp_time_ns = 0;
+  report_.shaping_flags = 0;
+  for (LevelReport& level : report_.levels) {
+    level.status = QpStatus::not_run;
+    level.slack_norm = 0.0;
+    level.active_constraints = 0;
+    level.iterations = 0;
+    level.solve_time_ns = 0;
+    level.warm_start_source = 0;
+  }
+
+  const auto invalid = [&]() -> const ResolverReport& {
+    report_.outcome = ResolveOutcome::invalid_input;
+    report_.total_time_ns = elapsed_ns(start);
+    return report_;
+  };
+  if (qd_v.size() != n_)
+    return invalid();
+  if (q.size() != n_ || q_v.size() != n_ || qd_v_prev.size() != n_ || !q.allFinite() ||
+      !q_v.allFinite()) {
+    qd_v.setZero();
+    return invalid();
+  }
+  q_ = q;
+  q_v_ = q_v;
+
+  model_.pose_and_jacobian(q_v_, tool_v_, jacobian_v_);
+  model_.pose_and_jacobian(q_, tool_, jacobian_);
+  wrench_.update(jacobian_, stiffness_, q_v_, q_);
+  shaper_.shape(q_, q_v_, qd_v_prev);
+  report_.shaping_flags = shaper_.combined_flags();
+
+  if (!fill_tasks()) {
+    write_safe_command(qd_v);
+    return invalid();
+  }
+
+  int last_good = -1;
+  for (int level = 0; level < level_count(); ++level) {
+    const auto i = static_cast<std::size_t>(level);
+    LevelReport& report = report_.levels[i];
+    build_level(level);
+    prepare_warm_start(level);
+    QpSolution& solution = solutions_[i];
+    solution.resize(problem_.dims());
+    const ActiveSet* warm = report.warm_start_source != 0 ? &warm_ : nullptr;
+    const auto solve_start = std::chrono::steady_clock::now();
+    const QpStatus status = backend_->solve(problem_, solution, warm);
+    report.solve_time_ns = elapsed_ns(solve_start);
+    report_.qp_time_ns += report.solve_time_ns;
+    report.status = status;
+    report.rows = level_rows_[i];
+    report.qp_rows = problem_.rows();
+    report.iterations = solution.iterations;
+    if (!is_usable(status)) {
+      has_previous_[i] = 0;
+      report_.failed_level = level;
+      break;
+    }
+    has_previous_[i] = 1;
+    report.active_constraints = solution.active.count();
+    const int m = level_rows_[i];
+    report.slack_storage.head(m) = solution.x().tail(m);
+    report.slack_norm = report.slack_storage.head(m).norm();
+    freeze_level(level);
+    last_good = level;
+  }
+
+  if (last_good >= 0) {
+    qd_v = solutions_[static_cast<std::size_t>(last_good)].x().head(n_);
+    // The backend meets the bounds within its tolerance; clamp so that the shaped box holds
+    // exactly.
+    qd_v = qd_v.cwiseMax(shaper_.lower()).cwiseMin(shaper_.upper());
+    report_.command_level = last_good;
+  } else {
+    write_safe_command(qd_v);
+  }
+  if (report_.failed_level == 0) {
+    report_.outcome = ResolveOutcome::top_level_failed;
+  } else if (report_.failed_level > 0) {
+    report_.outcome = ResolveOutcome::level_failed;
+  }
+  report_.total_time_ns = elapsed_ns(start);
+  return report_;
+}
+
+Eigen::Block<const Eigen::MatrixXd> Resolver::task_matrix(int level) const {
+  const auto i = static_cast<std::size_t>(level);
+  return Eigen::Block<const Eigen::MatrixXd>(A_, level_offset_[i], 0, level_rows_[i], n_);
+}
+
+Eigen::VectorBlock<const Eigen::VectorXd> Resolver::rate_lower(int level) const {
+  const auto i = static_cast<std::size_t>(level);
+  return Eigen::VectorBlock<const Eigen::VectorXd>(sd_min_, level_offset_[i], level_rows_[i]);
+}
+
+Eigen::VectorBlock<const Eigen::VectorXd> Resolver::rate_upper(int level) const {
+  const auto i = static_cast<std::size_t>(level);
+  return Eigen::VectorBlock<const Eigen::VectorXd>(sd_max_, level_offset_[i], level_rows_[i]);
+}
+
+Eigen::VectorBlock<const Eigen::VectorXd> Resolver::sigma(int level) const {
+  const auto i = static_cast<std::size_t>(level);
+  return Eigen::VectorBlock<const Eigen::VectorXd>(sigma_, level_offset_[i], level_rows_[i]);
+}
+
+Eigen::VectorBlock<const Eigen::VectorXd> Resolver::frozen_lower(int level) const {
+  const auto i = static_cast<std::size_t>(level);
+  return Eigen::VectorBlock<const Eigen::VectorXd>(frozen_min_, level_offset_[i], level_rows_[i]);
+}
+
+Eigen::VectorBlock<const Eigen::VectorXd> Resolver::frozen_upper(int level) const {
+  const auto i = static_cast<std::size_t>(level);
+  return Eigen::VectorBlock<const Eigen::VectorXd>(frozen_max_, level_offset_[i], level_rows_[i]);
+}
+
+}  // namespace hitask
