@@ -1,0 +1,95 @@
+// Copyright (c) hitask contributors. BSD-3-Clause.
+// Task-stack files: a whole controller in YAML (reference: docs/task-stack.md). Loading has two
+// steps, because the number of joints is known only once the robot is resolved (by another
+// module):
+//   1. read_task_stack_file(path) / parse_task_stack(text, name): syntax and field types, units
+//      converted to SI, every value with its line -> TaskStackFile;
+//   2. build_task_stack(file, robot_limits, registry, backends): sizes checked against the robot,
+//      K and the joint limits built, tasks made by the registry -> TaskStack.
+// Every error is a FileError whose message starts with "file:line:column:" and names the field.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hitask/core/robot_model.hpp"
+#include "hitask/core/task.hpp"
+#include "hitask/tasks/parameters.hpp"
+#include "hitask/tasks/registry.hpp"
+
+namespace hitask {
+
+/// A value the file gave, with where it was written.
+template <class T>
+struct Located {
+  T value{};
+  SourceLocation location;  ///< line 0: not in the file (a documented default)
+  bool given() const { return location.line > 0; }
+};
+
+/// Step 1's result: the file as written, checked for syntax and field types, in SI units.
+struct TaskStackFile {
+  std::string source;  ///< path or name used in messages
+
+  Located<std::string> robot;  ///< built-in name ("lbr4", "iiwa14") or URDF path, as written
+  Located<double> control_rate{500.0, {}};  ///< Hz; default 500
+  /// K in Nm/rad: a number (K = k I), a list (diagonal) or a matrix; required.
+  std::optional<ParameterValue> stiffness;
+
+  /// Joint limits, SI (degrees already converted). Each optional: a number for all joints or a
+  /// per-joint list. Omitted ones come from the robot model.
+  struct Limits {
+    std::optional<ParameterValue> position_min;  ///< rad
+    std::optional<ParameterValue> position_max;  ///< rad
+    std::optional<ParameterValue> velocity;      ///< rad/s, |qd_v| <= velocity
+    std::optional<ParameterValue> acceleration;  ///< rad/s^2
+    std::optional<ParameterValue> torque;        ///< Nm, |K (q_v - q)| <= torque
+  } limits;
+
+  Located<double> rho{0.01, {}};                      ///< regularization; default 0.01
+  Located<std::string> freezing{"shifted_band", {}};  ///< "shifted_band" | "relax_violated"
+  Located<std::string> backend{"active_set", {}};     ///< QP backend name
+  std::vector<TaskParameters> tasks;                  ///< priority order, first = highest
+
+  /// The reserved `simulation:` section, re-emitted as YAML text for the simulator to parse
+  /// (this module does not interpret it). Empty when absent.
+  Located<std::string> simulation;
+};
+
+/// Freezing modes accepted in files (design brief section 2).
+std::span<const std::string_view> freezing_mode_names();
+
+/// Reads and parses a file. Throws FileError (unreadable file, YAML syntax error with its line,
+/// unknown top-level key, wrong field type, NaN, ...).
+TaskStackFile read_task_stack_file(const std::string& path);
+/// The same for text in memory; `source_name` is used in messages.
+TaskStackFile parse_task_stack(std::string_view yaml_text, const std::string& source_name);
+
+/// Step 2's result: everything a controller needs besides the robot model and the backend.
+struct TaskStack {
+  std::string robot;
+  double control_rate = 0.0;  ///< Hz
+  double period = 0.0;        ///< s, 1 / control_rate
+  Eigen::MatrixXd stiffness;  ///< K, n x n SPD, Nm/rad
+  JointLimits limits;         ///< the file's limits where given, the robot's elsewhere
+  double rho = 0.0;
+  std::string freezing;
+  std::string backend;
+  std::vector<std::unique_ptr<Task>> tasks;  ///< priority order, each prepare()d for n
+};
+
+/// Sizes everything for the robot (n = robot_limits.size()) and builds the tasks. A file limit
+/// looser than the robot's own limit is an error (the file may only tighten). If `known_backends`
+/// is not empty, the backend name must be one of them (pass the names of hitask::backends() from
+/// hitask/solvers/registry.hpp; this module depends only on core, so the check is the caller's
+/// choice). Throws FileError.
+TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
+                           const TaskRegistry& registry,
+                           std::span<const std::string_view> known_backends = {});
+
+}  // namespace hitask

@@ -1,0 +1,110 @@
+// Copyright (c) hitask contributors. BSD-3-Clause.
+#include "hitask/tasks/builtin_tasks.hpp"
+
+#include <Eigen/Geometry>
+#include <cassert>
+#include <cmath>
+#include <utility>
+
+#include "hitask/core/error.hpp"
+#include "hitask/tasks/rotation.hpp"
+
+namespace hitask {
+
+namespace {
+
+void check_dof(const Task& task, int expected, int dof) {
+  if (dof != expected) {
+    throw InvalidArgument("task '" + task.name() + "' (" + std::string(task.type()) +
+                          ") was built for " + std::to_string(expected) +
+                          " joints but the robot has " + std::to_string(dof));
+  }
+}
+
+}  // namespace
+
+// --- Cartesian pose ---
+
+CartesianPoseTask::CartesianPoseTask(std::string name) : Task(std::move(name), 6) {}
+
+void CartesianPoseTask::set_reference_orientation(const Eigen::Matrix3d& R_ref) {
+  if (!R_ref.allFinite()) {
+    throw InvalidArgument("task '" + name() +
+                          "': reference orientation has NaN or infinite entries");
+  }
+  const double orth =
+      (R_ref * R_ref.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (orth > 1e-9 || std::abs(R_ref.determinant() - 1.0) > 1e-9) {
+    throw InvalidArgument("task '" + name() +
+                          "': reference orientation must be a rotation matrix (orthonormal, det +1 "
+                          "to 1e-9)");
+  }
+  reference_ = R_ref;
+  initial_reference_ = false;
+  reference_pending_ = false;
+}
+
+void CartesianPoseTask::use_initial_orientation() {
+  initial_reference_ = true;
+  reference_pending_ = true;
+}
+
+void CartesianPoseTask::capture_reference(const TaskContext& context) {
+  if (!initial_reference_)
+    return;
+  reference_ = context.tool_v.rotation;
+  reference_pending_ = false;
+}
+
+void CartesianPoseTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
+                                 Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  sigma.head<3>() = context.tool_v.position;
+  const Eigen::Matrix3d error = context.tool_v.rotation * reference_.transpose();
+  sigma.tail<3>() = rotation_vector(error);
+  jacobian = context.jacobian_v;
+}
+
+// --- joint position ---
+
+JointPositionTask::JointPositionTask(std::string name, int dof) : Task(std::move(name), dof) {}
+
+void JointPositionTask::prepare(int dof) {
+  check_dof(*this, full_dimension(), dof);
+  Task::prepare(dof);
+}
+
+void JointPositionTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
+                                 Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  sigma = context.q_v;
+  jacobian.setIdentity();
+}
+
+// --- wrench ---
+
+WrenchTask::WrenchTask(std::string name) : Task(std::move(name), 6) {}
+
+void WrenchTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
+                          Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  assert(context.wrench.map().cols() == jacobian.cols());
+  sigma = context.wrench.wrench();
+  jacobian = context.wrench.map();
+}
+
+// --- joint torque ---
+
+JointTorqueTask::JointTorqueTask(std::string name, int dof) : Task(std::move(name), dof) {}
+
+void JointTorqueTask::prepare(int dof) {
+  check_dof(*this, full_dimension(), dof);
+  Task::prepare(dof);
+}
+
+void JointTorqueTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
+                               Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  assert(context.stiffness.rows() == sigma.size() && context.stiffness.cols() == sigma.size());
+  sigma.noalias() = context.stiffness * context.q_v;
+  sigma.noalias() -= context.stiffness * context.q;
+  jacobian = context.stiffness;
+}
+
+}  // namespace hitask

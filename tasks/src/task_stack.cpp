@@ -1,0 +1,538 @@
+// Copyright (c) hitask contributors. BSD-3-Clause.
+#include "hitask/tasks/task_stack.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "hitask/core/error.hpp"
+
+namespace hitask {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string format_number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+template <class Names>
+std::string join(const Names& names) {
+  std::string out;
+  for (const auto& n : names) {
+    if (!out.empty())
+      out += ", ";
+    out += n;
+  }
+  return out;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  SourceLocation at(const YAML::Node& node) const {
+    const YAML::Mark mark = node.Mark();
+    return SourceLocation{source_, mark.line >= 0 ? mark.line + 1 : 0,
+                          mark.column >= 0 ? mark.column + 1 : 0};
+  }
+  SourceLocation at(const YAML::Mark& mark) const {
+    return SourceLocation{source_, mark.line >= 0 ? mark.line + 1 : 0,
+                          mark.column >= 0 ? mark.column + 1 : 0};
+  }
+
+  [[noreturn]] void fail(const SourceLocation& where, const std::string& field,
+                         const std::string& message) const {
+    throw FileError(where, field.empty() ? message : "field '" + field + "': " + message);
+  }
+
+  static std::string kind_of(const YAML::Node& node) {
+    switch (node.Type()) {
+      case YAML::NodeType::Null:
+        return "nothing (an empty value)";
+      case YAML::NodeType::Scalar:
+        return "'" + node.Scalar() + "'";
+      case YAML::NodeType::Sequence:
+        return "a list";
+      case YAML::NodeType::Map:
+        return "a mapping";
+      default:
+        return "an undefined value";
+    }
+  }
+
+  // A scalar as a number, if it is one.
+  static bool as_number(const YAML::Node& node, double& out) {
+    if (!node.IsScalar())
+      return false;
+    return YAML::convert<double>::decode(node, out);
+  }
+
+  // Any value a task field or a limit may hold.
+  ParameterValue value(const YAML::Node& node, const std::string& field,
+                       const SourceLocation& fallback) const {
+    SourceLocation where = at(node);
+    if (where.line == 0)
+      where = fallback;
+    if (node.IsScalar()) {
+      double v;
+      if (as_number(node, v)) {
+        if (std::isnan(v))
+          fail(where, field, "expected a number, got NaN");
+        return ParameterValue::number(v, where);
+      }
+      return ParameterValue::word(node.Scalar(), where);
+    }
+    if (node.IsSequence()) {
+      if (node.size() == 0)
+        fail(where, field, "expected a value, got an empty list");
+      if (node[0].IsSequence()) {  // matrix
+        Eigen::MatrixXd m;
+        const std::size_t rows = node.size();
+        const std::size_t cols = node[0].size();
+        if (cols == 0)
+          fail(where, field, "matrix row 1 is empty");
+        m.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+        for (std::size_t i = 0; i < rows; ++i) {
+          const YAML::Node row = node[i];
+          if (!row.IsSequence() || row.size() != cols) {
+            fail(at(row).line > 0 ? at(row) : where, field,
+                 "expected a matrix with rows of " + std::to_string(cols) + " numbers; row " +
+                     std::to_string(i + 1) + " is " +
+                     (row.IsSequence() ? "a list of " + std::to_string(row.size()) : kind_of(row)));
+          }
+          for (std::size_t j = 0; j < cols; ++j) {
+            double v;
+            if (!as_number(row[j], v)) {
+              fail(at(row[j]).line > 0 ? at(row[j]) : where, field,
+                   "matrix entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) +
+                       ") must be a number, got " + kind_of(row[j]));
+            }
+            if (std::isnan(v)) {
+              fail(at(row[j]), field,
+                   "matrix entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) +
+                       ") is NaN");
+            }
+            m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v;
+          }
+        }
+        return ParameterValue::matrix(m, where);
+      }
+      std::vector<double> numbers;
+      std::vector<std::string> words;
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        const YAML::Node item = node[i];
+        const SourceLocation item_at = at(item).line > 0 ? at(item) : where;
+        if (!item.IsScalar()) {
+          fail(item_at, field,
+               "entry " + std::to_string(i + 1) + " must be a number or a word, got " +
+                   kind_of(item));
+        }
+        double v;
+        if (as_number(item, v)) {
+          if (std::isnan(v))
+            fail(item_at, field, "entry " + std::to_string(i + 1) + " is NaN");
+          numbers.push_back(v);
+        } else {
+          words.push_back(item.Scalar());
+        }
+        if (!numbers.empty() && !words.empty()) {
+          fail(item_at, field, "a list must hold only numbers or only words");
+        }
+      }
+      if (!words.empty())
+        return ParameterValue::word_list(std::move(words), where);
+      return ParameterValue::list(std::move(numbers), where);
+    }
+    fail(where, field, "expected a number, a word, a list or a matrix, got " + kind_of(node));
+  }
+
+  double number(const YAML::Node& node, const std::string& field,
+                const SourceLocation& fallback) const {
+    double v;
+    SourceLocation where = at(node).line > 0 ? at(node) : fallback;
+    if (!as_number(node, v))
+      fail(where, field, "expected a number, got " + kind_of(node));
+    if (!std::isfinite(v))
+      fail(where, field, "expected a finite number, got " + node.Scalar());
+    return v;
+  }
+
+  std::string word(const YAML::Node& node, const std::string& field,
+                   const SourceLocation& fallback) const {
+    SourceLocation where = at(node).line > 0 ? at(node) : fallback;
+    if (!node.IsScalar() || node.Scalar().empty()) {
+      fail(where, field, "expected a word (a string), got " + kind_of(node));
+    }
+    return node.Scalar();
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+};
+
+// Iterates a mapping; rejects non-string and duplicate keys.
+template <class F>
+void for_each_field(const Reader& r, const YAML::Node& map, const std::string& where_name, F&& f) {
+  std::set<std::string> seen;
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const SourceLocation key_at = r.at(it->first.Mark());
+    if (!it->first.IsScalar())
+      r.fail(key_at, "", where_name + ": keys must be plain names");
+    const std::string key = it->first.Scalar();
+    if (!seen.insert(key).second)
+      r.fail(key_at, key, "given twice in " + where_name);
+    f(key, it->second, key_at);
+  }
+}
+
+ParameterValue scaled(ParameterValue v, double scale) {
+  for (double& x : v.numbers)
+    x *= scale;
+  return v;
+}
+
+void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& at,
+                 TaskStackFile::Limits& limits) {
+  if (!node.IsMap())
+    r.fail(at, "limits", "expected a mapping of limits, got " + Reader::kind_of(node));
+  static constexpr std::array<std::string_view, 11> kKnown{
+      "position",     "position_deg",     "position_min", "position_min_deg",
+      "position_max", "position_max_deg", "velocity",     "velocity_deg",
+      "acceleration", "acceleration_deg", "torque"};
+  std::set<std::string> given;
+  for_each_field(
+      r, node, "limits",
+      [&](const std::string& key, const YAML::Node& value, const SourceLocation& key_at) {
+        const std::string field = "limits." + key;
+        if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end()) {
+          r.fail(key_at, field, "unknown limit, expected one of: " + join(kKnown));
+        }
+        const bool deg = key.ends_with("_deg");
+        const std::string base = deg ? key.substr(0, key.size() - 4) : key;
+        if (!given.insert(base).second) {
+          r.fail(key_at, field, "'" + base + "' is given twice (with and without _deg)");
+        }
+        ParameterValue v = r.value(value, field, key_at);
+        if (v.kind != ParameterValue::Kind::numbers) {
+          r.fail(v.location, field,
+                 "expected a number or a per-joint list of numbers, got " + v.describe());
+        }
+        if (deg)
+          v = scaled(std::move(v), kDeg);
+        if (base == "position") {
+          for (double x : v.numbers) {
+            if (!(x >= 0.0)) {
+              r.fail(v.location, field,
+                     "a symmetric position limit |q| <= v needs v >= 0, got " +
+                         format_number(deg ? x / kDeg : x));
+            }
+          }
+          limits.position_max = v;
+          limits.position_min = scaled(std::move(v), -1.0);
+        } else if (base == "position_min") {
+          limits.position_min = std::move(v);
+        } else if (base == "position_max") {
+          limits.position_max = std::move(v);
+        } else {
+          for (double x : v.numbers) {
+            if (!(x > 0.0)) {
+              r.fail(v.location, field,
+                     "expected positive limits (use .inf for none), got " +
+                         format_number(deg ? x / kDeg : x));
+            }
+          }
+          if (base == "velocity")
+            limits.velocity = std::move(v);
+          if (base == "acceleration")
+            limits.acceleration = std::move(v);
+          if (base == "torque")
+            limits.torque = std::move(v);
+        }
+      });
+  if (given.contains("position") &&
+      (given.contains("position_min") || given.contains("position_max"))) {
+    r.fail(at, "limits", "give either 'position' (symmetric) or 'position_min'/'position_max'");
+  }
+}
+
+TaskParameters read_task(const Reader& r, const YAML::Node& node, int index) {
+  const SourceLocation at = r.at(node);
+  const std::string what = "tasks[" + std::to_string(index) + "]";
+  if (!node.IsMap()) {
+    r.fail(at, what,
+           "expected a mapping with 'type', 'name' and the task's fields, got " +
+               Reader::kind_of(node));
+  }
+  if (!node["type"])
+    r.fail(at, what, "missing required field 'type'");
+  const std::string type = r.word(node["type"], what + ".type", at);
+  std::string name = "task" + std::to_string(index);
+  if (node["name"])
+    name = r.word(node["name"], what + ".name", at);
+  TaskParameters p(type, name, index, at);
+  for_each_field(
+      r, node, what,
+      [&](const std::string& key, const YAML::Node& value, const SourceLocation& key_at) {
+        if (key == "type" || key == "name")
+          return;
+        try {
+          p.set(key, r.value(value, key, key_at));
+        } catch (const FileError& e) {
+          // Re-throw with the task named.
+          std::string msg = e.what();
+          const std::string prefix = e.location().str() + ": ";
+          if (msg.rfind(prefix, 0) == 0)
+            msg = msg.substr(prefix.size());
+          throw FileError(e.location(), p.describe() + ": " + msg);
+        }
+      });
+  return p;
+}
+
+TaskStackFile parse_document(const YAML::Node& root, const std::string& source) {
+  const Reader r(source);
+  TaskStackFile file;
+  file.source = source;
+  const SourceLocation top{source, 1, 1};
+  if (!root.IsMap()) {
+    r.fail(root.IsNull() ? top : r.at(root), "",
+           "a task-stack file must be a mapping with 'robot', 'stiffness', 'tasks', ...; got " +
+               Reader::kind_of(root));
+  }
+  static constexpr std::array<std::string_view, 9> kKnown{"robot",   "control_rate", "stiffness",
+                                                          "limits",  "rho",          "freezing",
+                                                          "backend", "tasks",        "simulation"};
+  bool have_tasks = false;
+  for_each_field(
+      r, root, "the file",
+      [&](const std::string& key, const YAML::Node& value, const SourceLocation& key_at) {
+        if (key == "robot") {
+          if (!value.IsScalar() || value.Scalar().empty()) {
+            r.fail(key_at, key,
+                   "expected a robot name (e.g. lbr4, iiwa14) or a URDF path, got " +
+                       Reader::kind_of(value));
+          }
+          file.robot = {value.Scalar(), r.at(value)};
+        } else if (key == "control_rate") {
+          const double v = r.number(value, key, key_at);
+          if (!(v > 0.0))
+            r.fail(r.at(value), key, "expected a positive rate in Hz, got " + format_number(v));
+          file.control_rate = {v, r.at(value)};
+        } else if (key == "stiffness") {
+          ParameterValue v = r.value(value, key, key_at);
+          if (v.kind == ParameterValue::Kind::words) {
+            r.fail(
+                v.location, key,
+                "expected a number (K = k I), a per-joint list (diagonal) or an n x n matrix, in "
+                "Nm/rad; got " +
+                    v.describe());
+          }
+          file.stiffness = std::move(v);
+        } else if (key == "limits") {
+          read_limits(r, value, key_at, file.limits);
+        } else if (key == "rho") {
+          const double v = r.number(value, key, key_at);
+          if (!(v >= 0.0))
+            r.fail(r.at(value), key, "expected rho >= 0, got " + format_number(v));
+          file.rho = {v, r.at(value)};
+        } else if (key == "freezing") {
+          const std::string w = r.word(value, key, key_at);
+          const auto names = freezing_mode_names();
+          if (std::find(names.begin(), names.end(), w) == names.end()) {
+            r.fail(r.at(value), key,
+                   "unknown freezing mode '" + w + "', expected one of: " + join(names));
+          }
+          file.freezing = {w, r.at(value)};
+        } else if (key == "backend") {
+          file.backend = {r.word(value, key, key_at), r.at(value)};
+        } else if (key == "tasks") {
+          if (!value.IsSequence() || value.size() == 0) {
+            r.fail(key_at, key,
+                   "expected a non-empty list of tasks (highest priority first), got " +
+                       Reader::kind_of(value));
+          }
+          std::set<std::string> names;
+          for (std::size_t i = 0; i < value.size(); ++i) {
+            TaskParameters p = read_task(r, value[i], static_cast<int>(i + 1));
+            if (!names.insert(p.name()).second) {
+              r.fail(p.location(), "name", "task name '" + p.name() + "' is used twice");
+            }
+            file.tasks.push_back(std::move(p));
+          }
+          have_tasks = true;
+        } else if (key == "simulation") {
+          YAML::Emitter out;
+          out << value;
+          file.simulation = {out.c_str(), key_at};
+        } else {
+          r.fail(key_at, key, "unknown top-level field, expected one of: " + join(kKnown));
+        }
+      });
+  if (!file.robot.given())
+    r.fail(top, "robot", "missing required field (a robot name or URDF path)");
+  if (!file.stiffness)
+    r.fail(top, "stiffness", "missing required field (K in Nm/rad)");
+  if (!have_tasks)
+    r.fail(top, "tasks", "missing required field (the list of tasks)");
+  return file;
+}
+
+// Expands a number or per-joint list to n entries.
+Eigen::VectorXd per_joint(const ParameterValue& v, int n, const std::string& field) {
+  if (v.scalar)
+    return Eigen::VectorXd::Constant(n, v.numbers.front());
+  if (static_cast<int>(v.numbers.size()) != n) {
+    throw FileError(v.location, "field '" + field + "': expected one number or a list of " +
+                                    std::to_string(n) + " (one per joint), got " + v.describe());
+  }
+  return Eigen::Map<const Eigen::VectorXd>(v.numbers.data(), n);
+}
+
+Eigen::MatrixXd build_stiffness(const ParameterValue& v, int n) {
+  const auto fail = [&](const std::string& message) -> void {
+    throw FileError(v.location, "field 'stiffness': " + message);
+  };
+  Eigen::MatrixXd K;
+  if (v.kind == ParameterValue::Kind::numbers) {
+    K = per_joint(v, n, "stiffness").asDiagonal();
+  } else {
+    if (v.rows != n || v.cols != n) {
+      fail("expected an " + std::to_string(n) + " x " + std::to_string(n) + " matrix, got " +
+           v.describe());
+    }
+    K = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        v.numbers.data(), n, n);
+  }
+  if (!K.allFinite())
+    fail("entries must be finite");
+  const double scale = std::max(1.0, K.cwiseAbs().maxCoeff());
+  if ((K - K.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+    fail("K must be symmetric");
+  Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success || (K.diagonal().array() <= 0.0).any()) {
+    fail("K must be positive definite (every diagonal entry > 0 for a number or a list)");
+  }
+  return K;
+}
+
+}  // namespace
+
+std::span<const std::string_view> freezing_mode_names() {
+  static constexpr std::array<std::string_view, 2> kNames{"shifted_band", "relax_violated"};
+  return kNames;
+}
+
+TaskStackFile parse_task_stack(std::string_view yaml_text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::ParserException& e) {
+    throw FileError(SourceLocation{source_name, e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                                   e.mark.column >= 0 ? e.mark.column + 1 : 0},
+                    "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw FileError(SourceLocation{source_name, e.mark.line >= 0 ? e.mark.line + 1 : 0, 0},
+                    std::string("cannot read YAML: ") + e.what());
+  }
+  try {
+    return parse_document(root, source_name);
+  } catch (const YAML::Exception& e) {  // should not happen; keep the location if it does
+    throw FileError(SourceLocation{source_name, e.mark.line >= 0 ? e.mark.line + 1 : 0, 0},
+                    std::string("cannot read YAML: ") + e.what());
+  }
+}
+
+TaskStackFile read_task_stack_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw FileError(SourceLocation{path, 0, 0},
+                    std::string("cannot open task-stack file: ") + std::strerror(errno));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad())
+    throw FileError(SourceLocation{path, 0, 0}, "cannot read task-stack file");
+  return parse_task_stack(text.str(), path);
+}
+
+TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
+                           const TaskRegistry& registry,
+                           std::span<const std::string_view> known_backends) {
+  const int n = robot_limits.size();
+  const SourceLocation top{file.source, 0, 0};
+  if (n < 1)
+    throw FileError(file.robot.location, "field 'robot': the robot has no joints");
+  if (!file.stiffness)
+    throw FileError(top, "field 'stiffness': missing");
+
+  TaskStack stack;
+  stack.robot = file.robot.value;
+  stack.control_rate = file.control_rate.value;
+  stack.period = 1.0 / file.control_rate.value;
+  stack.rho = file.rho.value;
+  stack.freezing = file.freezing.value;
+  stack.backend = file.backend.value;
+  if (!known_backends.empty() && std::find(known_backends.begin(), known_backends.end(),
+                                           stack.backend) == known_backends.end()) {
+    throw FileError(file.backend.given() ? file.backend.location : top,
+                    "field 'backend': unknown backend '" + stack.backend +
+                        "', expected one of: " + join(known_backends));
+  }
+  stack.stiffness = build_stiffness(*file.stiffness, n);
+
+  // Limits: the file may tighten the robot's, never loosen them.
+  stack.limits = robot_limits;
+  JointLimits& L = stack.limits;
+  const auto apply = [&](const std::optional<ParameterValue>& v, const char* field,
+                         Eigen::VectorXd& target, bool is_lower, const char* unit) {
+    if (!v)
+      return;
+    const Eigen::VectorXd values = per_joint(*v, n, std::string("limits.") + field);
+    for (int j = 0; j < n; ++j) {
+      const bool looser = is_lower ? values(j) < target(j) : values(j) > target(j);
+      if (looser) {
+        throw FileError(v->location, std::string("field 'limits.") + field + "': joint " +
+                                         std::to_string(j + 1) + ": " + format_number(values(j)) +
+                                         " " + unit + " is outside the robot's own limit " +
+                                         format_number(target(j)) + " " + unit +
+                                         " (the file may only tighten limits)");
+      }
+    }
+    target = values;
+  };
+  apply(file.limits.position_min, "position_min", L.position_min, true, "rad");
+  apply(file.limits.position_max, "position_max", L.position_max, false, "rad");
+  apply(file.limits.velocity, "velocity", L.velocity_max, false, "rad/s");
+  apply(file.limits.acceleration, "acceleration", L.acceleration_max, false, "rad/s^2");
+  apply(file.limits.torque, "torque", L.torque_max, false, "Nm");
+  try {
+    L.validate(n, "limits");
+  } catch (const InvalidArgument& e) {
+    const SourceLocation where =
+        file.limits.position_min ? file.limits.position_min->location : top;
+    throw FileError(where, e.what());
+  }
+
+  const TaskSetup setup{n};
+  for (const TaskParameters& p : file.tasks)
+    stack.tasks.push_back(registry.make(p, setup));
+  return stack;
+}
+
+}  // namespace hitask
