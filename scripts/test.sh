@@ -19,3 +19,4 @@ run_suite() {
 run_suite ci
 run_suite sanitize
 run_suite eigen-no-malloc
+run_suite minimal

@@ -7,8 +7,90 @@ set(HITASK_SOLVER_SOURCES
   src/active_set_backend.cpp)
 
 # --- Ipopt (HITASK_WITH_IPOPT) and NLopt (HITASK_WITH_NLOPT) ---
-list(APPEND HITASK_SOLVER_SOURCES src/no_ipopt.cpp src/no_nlopt.cpp)
+# Each option is AUTO by default: the backend is built when its library is found and replaced by
+# a stub otherwise. ON makes the library required (configure fails naming the Debian package),
+# OFF always builds the stub. The backend's name exists in every build (see registry.cpp).
+set(HITASK_WITH_IPOPT AUTO CACHE STRING
+  "Ipopt QP backend: AUTO (build when found), ON (required), OFF (stub)")
+set(HITASK_WITH_NLOPT AUTO CACHE STRING
+  "NLopt QP backends: AUTO (build when found), ON (required), OFF (stub)")
+set_property(CACHE HITASK_WITH_IPOPT PROPERTY STRINGS AUTO ON OFF)
+set_property(CACHE HITASK_WITH_NLOPT PROPERTY STRINGS AUTO ON OFF)
+
+# hitask_backend_request(<option> <found> <package>): sets HITASK_<...>_ENABLED in the caller.
+function(hitask_backend_request option found package)
+  string(TOUPPER "${${option}}" value)
+  if(value STREQUAL "AUTO")
+    set(enabled ${found})
+  elseif(${option})
+    if(NOT found)
+      message(FATAL_ERROR "${option}=ON but the library was not found; install the Debian "
+        "package ${package} (or configure with -D${option}=OFF)")
+    endif()
+    set(enabled TRUE)
+  else()
+    set(enabled FALSE)
+  endif()
+  set(${option}_ENABLED ${enabled} PARENT_SCOPE)
+  if(enabled)
+    message(STATUS "hitask: ${option}: backend built")
+  else()
+    message(STATUS "hitask: ${option}: stub only (${option}=${${option}}, package ${package})")
+  endif()
+endfunction()
+
+set(HITASK_IPOPT_FOUND FALSE)
+if(HITASK_WITH_IPOPT)  # AUTO or ON
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(HITASK_IPOPT QUIET IMPORTED_TARGET ipopt)
+  endif()
+endif()
+hitask_backend_request(HITASK_WITH_IPOPT "${HITASK_IPOPT_FOUND}" coinor-libipopt-dev)
+
+set(HITASK_NLOPT_FOUND FALSE)
+if(HITASK_WITH_NLOPT)  # AUTO or ON
+  # Debian's libnlopt-dev ships the CMake config (target NLopt::nlopt, the C library);
+  # libnlopt-cxx-dev adds nlopt.hpp, a header-only C++ wrapper over that C API.
+  find_package(NLopt CONFIG QUIET)
+  find_path(HITASK_NLOPT_HPP_DIR nlopt.hpp HINTS ${NLOPT_INCLUDE_DIRS})
+  if(TARGET NLopt::nlopt AND HITASK_NLOPT_HPP_DIR)
+    set(HITASK_NLOPT_FOUND TRUE)
+  endif()
+endif()
+hitask_backend_request(HITASK_WITH_NLOPT "${HITASK_NLOPT_FOUND}" libnlopt-cxx-dev)
+
+if(HITASK_WITH_IPOPT_ENABLED)
+  list(APPEND HITASK_SOLVER_SOURCES src/ipopt_backend.cpp src/ipopt_qp_tnlp.cpp)
+else()
+  list(APPEND HITASK_SOLVER_SOURCES src/no_ipopt.cpp)
+endif()
+if(HITASK_WITH_NLOPT_ENABLED)
+  list(APPEND HITASK_SOLVER_SOURCES src/nlopt_backend.cpp)
+else()
+  list(APPEND HITASK_SOLVER_SOURCES src/no_nlopt.cpp)
+endif()
 
 hitask_add_module(NAME solvers
   SOURCES ${HITASK_SOLVER_SOURCES}
   PUBLIC_DEPS hitask::core)
+
+# --- Ipopt and NLopt: linked PRIVATE, never in public headers ---
+if(HITASK_WITH_IPOPT_ENABLED)
+  target_link_libraries(hitask_solvers PRIVATE PkgConfig::HITASK_IPOPT)
+endif()
+if(HITASK_WITH_NLOPT_ENABLED)
+  target_link_libraries(hitask_solvers PRIVATE NLopt::nlopt)
+  target_include_directories(hitask_solvers SYSTEM PRIVATE ${HITASK_NLOPT_HPP_DIR})
+endif()
+if(NOT BUILD_SHARED_LIBS)
+  # A static hitask_solvers carries its private libraries into consumers' link lines.
+  if(HITASK_WITH_IPOPT_ENABLED)
+    string(APPEND HITASK_CONFIG_DEPENDENCIES "\nfind_dependency(PkgConfig)\n"
+      "pkg_check_modules(HITASK_IPOPT REQUIRED IMPORTED_TARGET ipopt)")
+  endif()
+  if(HITASK_WITH_NLOPT_ENABLED)
+    string(APPEND HITASK_CONFIG_DEPENDENCIES "\nfind_dependency(NLopt CONFIG)")
+  endif()
+  set(HITASK_CONFIG_DEPENDENCIES "${HITASK_CONFIG_DEPENDENCIES}" PARENT_SCOPE)
+endif()
