@@ -142,7 +142,8 @@ void JointLimitShaper::shape(const Eigen::Ref<const Eigen::VectorXd>& q,
   // torque back within its limit by scaling the deflection uniformly (zero if none exceeds).
   double reduction = 0.0;
   if (coupled_ && valid) {
-    torque_.noalias() = stiffness_ * (q_v - q);
+    product_ = q_v - q;  // deflection (product_ is reused below)
+    torque_.noalias() = stiffness_ * product_;
     for (int i = 0; i < n; ++i) {
       const double magnitude = std::abs(torque_(i));
       if (magnitude > limits_.torque_max(i)) {

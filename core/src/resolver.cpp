@@ -211,7 +211,6 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   q_v_.setZero(n_);
   jacobian_v_.setZero(6, n_);
   jacobian_.setZero(6, n_);
-  wrench_ = WrenchEstimator(n_, options_.wrench_damping);
   A_.setZero(std::max(total_rows_, 1), n_);
   const int stacked = std::max(total_rows_, 1);
   sd_min_.setZero(stacked);
