@@ -1,6 +1,7 @@
 hitask_add_module(NAME core
   SOURCES
     src/active_set.cpp
+    src/impedance.cpp
     src/qp_check.cpp
     src/qp_options.cpp
     src/qp_problem.cpp

@@ -92,3 +92,25 @@ inline DhRobot lbr4_dh() {
 }
 
 }  // namespace hitask::test
+
+namespace hitask::test {
+
+/// The KUKA LBR iiwa 14 R820 of the design brief (standard DH, a = 0) with its datasheet limits.
+inline DhRobot iiwa14_dh() {
+  const double h = std::numbers::pi / 2;
+  std::vector<DhJoint> joints{{0, -h, 0.36, 0}, {0, h, 0, 0}, {0, h, 0.42, 0}, {0, -h, 0, 0},
+                              {0, -h, 0.40, 0}, {0, h, 0, 0}, {0, 0, 0.126, 0}};
+  JointLimits limits = JointLimits::unlimited(7);
+  const double qmax[] = {170, 120, 170, 120, 170, 120, 175};
+  const double vmax[] = {85, 85, 100, 75, 130, 135, 135};
+  const double tmax[] = {320, 320, 176, 176, 110, 40, 40};
+  for (int i = 0; i < 7; ++i) {
+    limits.position_min(i) = -deg(qmax[i]);
+    limits.position_max(i) = deg(qmax[i]);
+    limits.velocity_max(i) = deg(vmax[i]);
+    limits.torque_max(i) = tmax[i];
+  }
+  return DhRobot(std::move(joints), std::move(limits));
+}
+
+}  // namespace hitask::test

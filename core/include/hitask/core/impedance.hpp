@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/SVD>
 #include <string>
 
 #include "hitask/core/robot_model.hpp"
@@ -26,10 +27,11 @@ void joint_torque(const Eigen::MatrixXd& K, const Eigen::Ref<const Eigen::Vector
 class WrenchEstimator {
  public:
   /// `damping` (>= 0) is the Tikhonov factor lambda of (J J^T + lambda^2 I)^-1 J, in the units of
-  /// J's singular values.
+  /// J's singular values. Throws InvalidArgument if dof < 1 or damping is negative or not finite.
   explicit WrenchEstimator(int dof, double damping = 1e-3);
 
-  /// Recomputes the map and the estimate for J = J(q) and the current deflection. No allocation.
+  /// Recomputes the map and the estimate for J = J(q) and the current deflection. No allocation
+  /// and no throw; expects J of size 6 x dof, K dof x dof, q_v and q of size dof.
   void update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
               const Eigen::Ref<const Eigen::VectorXd>& q_v,
               const Eigen::Ref<const Eigen::VectorXd>& q);
@@ -40,8 +42,10 @@ class WrenchEstimator {
   const Vector6d& wrench() const { return wrench_; }
   /// Smallest over largest singular value of J, in [0, 1]; 0 means singular.
   double conditioning() const { return conditioning_; }
-  /// Smallest singular value of J.
+  /// Smallest singular value of J (the min(6, n)-th).
   double smallest_singular_value() const { return smallest_singular_value_; }
+  int dof() const { return dof_; }
+  double damping() const { return damping_; }
 
  private:
   int dof_;
@@ -49,6 +53,10 @@ class WrenchEstimator {
   Eigen::Matrix<double, 6, Eigen::Dynamic> map_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> pinv_transpose_;  // (J^T)^+, 6 x n
   Eigen::VectorXd deflection_;
+  Eigen::VectorXd torque_;
+  // J = U S V^T, preallocated for 6 x dof; (J^T)^+ = U diag(s / (s^2 + lambda^2)) V^T.
+  Eigen::JacobiSVD<Eigen::Matrix<double, 6, Eigen::Dynamic>> svd_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> scaled_u_;  // 6 x min(6, n)
   Vector6d wrench_ = Vector6d::Zero();
   double conditioning_ = 0.0;
   double smallest_singular_value_ = 0.0;

@@ -1,0 +1,109 @@
+#include "hitask/core/impedance.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "hitask/core/error.hpp"
+
+namespace hitask {
+
+void validate_stiffness(const Eigen::MatrixXd& K, int n, const std::string& what) {
+  if (K.rows() != n || K.cols() != n) {
+    throw InvalidArgument(what + ": is " + std::to_string(K.rows()) + " x " +
+                          std::to_string(K.cols()) + ", expected " + std::to_string(n) + " x " +
+                          std::to_string(n) + " (one row and column per joint)");
+  }
+  for (Eigen::Index r = 0; r < K.rows(); ++r) {
+    for (Eigen::Index c = 0; c < K.cols(); ++c) {
+      if (!std::isfinite(K(r, c))) {
+        throw InvalidArgument(what + ": entry (" + std::to_string(r + 1) + ", " +
+                              std::to_string(c + 1) + ") is not finite");
+      }
+    }
+  }
+  if (n == 0)
+    return;
+  const double scale = K.cwiseAbs().maxCoeff();
+  for (Eigen::Index r = 0; r < K.rows(); ++r) {
+    for (Eigen::Index c = r + 1; c < K.cols(); ++c) {
+      if (std::abs(K(r, c) - K(c, r)) > 1e-12 * std::max(scale, 1.0)) {
+        std::ostringstream msg;
+        msg << what << ": not symmetric: entry (" << r + 1 << ", " << c + 1 << ") = " << K(r, c)
+            << " but (" << c + 1 << ", " << r + 1 << ") = " << K(c, r);
+        throw InvalidArgument(msg.str());
+      }
+    }
+  }
+  const Eigen::VectorXd eig =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(K, Eigen::EigenvaluesOnly).eigenvalues();
+  if (!(eig.minCoeff() > 0.0) || Eigen::LLT<Eigen::MatrixXd>(K).info() != Eigen::Success) {
+    std::ostringstream msg;
+    msg << what << ": not positive definite (smallest eigenvalue " << eig.minCoeff()
+        << "; a joint stiffness must be > 0 Nm/rad)";
+    throw InvalidArgument(msg.str());
+  }
+}
+
+void joint_torque(const Eigen::MatrixXd& K, const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                  const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> tau) {
+  // Column by column, so that no temporary for (q_v - q) is created.
+  tau.setZero();
+  for (Eigen::Index j = 0; j < K.cols(); ++j)
+    tau += K.col(j) * (q_v(j) - q(j));
+}
+
+WrenchEstimator::WrenchEstimator(int dof, double damping)
+    : dof_(dof),
+      damping_(damping),
+      map_(6, std::max(dof, 0)),
+      pinv_transpose_(6, std::max(dof, 0)),
+      deflection_(std::max(dof, 0)),
+      torque_(std::max(dof, 0)),
+      svd_(6, std::max(dof, 1), Eigen::ComputeFullU | Eigen::ComputeThinV),
+      scaled_u_(6, std::min(6, std::max(dof, 1))) {
+  if (dof < 1) {
+    throw InvalidArgument("WrenchEstimator: dof must be >= 1, got " + std::to_string(dof));
+  }
+  if (!std::isfinite(damping) || damping < 0.0) {
+    throw InvalidArgument("WrenchEstimator: damping must be finite and >= 0, got " +
+                          std::to_string(damping));
+  }
+  map_.setZero();
+  pinv_transpose_.setZero();
+  deflection_.setZero();
+  torque_.setZero();
+  scaled_u_.setZero();
+}
+
+void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
+                             const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                             const Eigen::Ref<const Eigen::VectorXd>& q) {
+  eigen_assert(jacobian_at_q.cols() == dof_ && K.rows() == dof_ && K.cols() == dof_);
+  eigen_assert(q_v.size() == dof_ && q.size() == dof_);
+  svd_.compute(jacobian_at_q);
+  const auto& sigma = svd_.singularValues();  // min(6, n), descending
+  const Eigen::Index r = sigma.size();
+  const double largest = sigma(0);
+  smallest_singular_value_ = sigma(r - 1);
+  conditioning_ = largest > 0.0 ? smallest_singular_value_ / largest : 0.0;
+
+  // (J^T)^+ = (J J^T + lambda^2 I)^-1 J = U diag(s / (s^2 + lambda^2)) V^T.
+  const double lambda2 = damping_ * damping_;
+  const auto& U = svd_.matrixU();
+  for (Eigen::Index k = 0; k < r; ++k) {
+    const double s = sigma(k);
+    const double denominator = s * s + lambda2;
+    const double factor = denominator > 0.0 ? s / denominator : 0.0;
+    scaled_u_.col(k) = U.col(k) * factor;
+  }
+  pinv_transpose_.noalias() = scaled_u_.lazyProduct(svd_.matrixV().transpose());
+  map_.noalias() = pinv_transpose_.lazyProduct(K);
+  deflection_ = q_v - q;
+  torque_.noalias() = K.lazyProduct(deflection_);
+  wrench_.noalias() = pinv_transpose_.lazyProduct(torque_);
+}
+
+}  // namespace hitask

@@ -1,0 +1,125 @@
+// A serial-chain robot model loaded from URDF: kinematics (RobotModel) and rigid-body dynamics
+// for simulation. URDF parsing uses urdfdom and the computations use Orocos KDL; neither appears
+// in this header.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hitask/core/robot_model.hpp"
+#include "hitask/robots/arm_dynamics.hpp"
+
+namespace hitask {
+
+/// Which part of a URDF tree becomes the chain, and the frame the model reports.
+struct ChainOptions {
+  /// First link of the chain (its frame is the base frame). Empty: the URDF root link.
+  std::string base_link;
+  /// Last link of the chain. Empty: follow the tree from the base link while each link has
+  /// exactly one child; a branch is an error that lists the candidates.
+  std::string tip_link;
+  /// Fixed tool frame in the tip link's frame (m; tool axes in tip-link axes). The pose and the
+  /// Jacobian refer to this frame's origin. Identity: the tip link frame itself.
+  Pose tool_offset;
+  /// Gravitational acceleration in base axes, m/s^2, used by `gravity()`.
+  Eigen::Vector3d gravity_vector{0.0, 0.0, -9.81};
+};
+
+/// Kind of a moving joint of the chain. Fixed URDF joints are folded into the chain and are not
+/// counted in `dof()`.
+enum class JointKind { revolute, continuous, prismatic };
+
+/// Mass properties of one body of the chain (one per chain segment, including bodies attached by
+/// fixed joints and the massless tool segment), in that body's frame.
+struct BodyInertial {
+  std::string name;                                   ///< URDF link name ("tool" for the offset)
+  double mass = 0.0;                                  ///< kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< centre of mass, m, body frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, kg m^2, body axes
+};
+
+/// Robot model built from a URDF chain. Kinematics calls (`forward_kinematics`, `jacobian`,
+/// `pose_and_jacobian`, `body_pose`) use preallocated workspaces and do not allocate or throw;
+/// they expect q of size dof() with finite entries (use `check_configuration` off the hot path).
+/// The dynamics calls are meant for simulation; see docs/robots.md for their allocation
+/// behaviour. One instance must not be used from two threads at once; copies are independent.
+class KdlRobot final : public RobotModel, public ArmDynamics {
+ public:
+  /// Loads a URDF file. Throws InvalidArgument naming the file, link or joint on a missing or
+  /// malformed file, unknown base/tip links, unsupported joints or bad limits/inertias.
+  static KdlRobot from_urdf_file(const std::string& path, const ChainOptions& options = {});
+  /// Loads URDF text; `source` names it in error messages.
+  static KdlRobot from_urdf_string(const std::string& urdf, const ChainOptions& options = {},
+                                   const std::string& source = "URDF text");
+  /// Loads a built-in robot ("lbr4", "iiwa14"); see `builtin_robot_names()`.
+  static KdlRobot builtin(const std::string& name, const ChainOptions& options = {});
+
+  KdlRobot(const KdlRobot& other);
+  KdlRobot& operator=(const KdlRobot& other);
+  KdlRobot(KdlRobot&& other) noexcept;
+  KdlRobot& operator=(KdlRobot&& other) noexcept;
+  ~KdlRobot() override;
+
+  // RobotModel
+  int dof() const override;
+  const std::vector<std::string>& joint_names() const override;
+  const JointLimits& limits() const override;
+  void forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, Pose& tool) const override;
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Jacobian& jacobian) const override;
+  void pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Pose& tool,
+                         Jacobian& jacobian) const override;
+
+  /// Replaces the limits (e.g. to add acceleration limits, which URDF cannot express). Validated.
+  void set_limits(const JointLimits& limits);
+
+  /// The URDF's robot name, where it came from (file path, "built-in lbr4", ...), and the chain.
+  const std::string& robot_name() const;
+  const std::string& source() const;
+  const std::string& base_link() const;
+  const std::string& tip_link() const;
+  const Pose& tool_offset() const;
+  const Eigen::Vector3d& gravity_vector() const;
+  /// Kind of each moving joint, in chain order.
+  const std::vector<JointKind>& joint_kinds() const;
+
+  /// The bodies of the chain, base excluded, in chain order.
+  const std::vector<BodyInertial>& bodies() const;
+  /// Pose of body `index` (0 <= index < bodies().size()) in the base frame. No allocation.
+  void body_pose(const Eigen::Ref<const Eigen::VectorXd>& q, int index, Pose& pose) const;
+
+  // ArmDynamics (for simulation): M(q) qdd + c(q, qd) + g(q) = tau.
+  const RobotModel& kinematics() const override { return *this; }
+  /// Joint-space mass matrix M(q), symmetric positive definite; `M` is resized to n x n if needed
+  /// (no allocation when it already is).
+  void mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::MatrixXd& M) const override;
+  /// Coriolis and centrifugal torques c(q, qd) = C(q, qd) qd; `c` must have size n.
+  void coriolis(const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& qd,
+                Eigen::Ref<Eigen::VectorXd> c) const override;
+  /// Gravity torques g(q) = dV/dq (the torques that hold the arm still); `g` must have size n.
+  void gravity(const Eigen::Ref<const Eigen::VectorXd>& q,
+               Eigen::Ref<Eigen::VectorXd> g) const override;
+
+  /// Throws InvalidArgument (prefixed by `what`) unless q has dof() entries, all finite. For use
+  /// off the real-time path, e.g. on user input.
+  void check_configuration(const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const std::string& what = "q") const;
+
+ private:
+  struct Impl;
+  explicit KdlRobot(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Names accepted by `KdlRobot::builtin` and `load_robot`.
+std::vector<std::string> builtin_robot_names();
+/// True if `name` is a built-in robot name.
+bool is_builtin_robot(const std::string& name);
+/// The URDF text of a built-in robot; throws InvalidArgument listing the names if unknown.
+std::string builtin_robot_urdf(const std::string& name);
+/// A built-in name if `name_or_path` is one, otherwise a URDF file path.
+KdlRobot load_robot(const std::string& name_or_path, const ChainOptions& options = {});
+
+}  // namespace hitask

@@ -1,0 +1,305 @@
+#include "urdf_chain.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <kdl/frames.hpp>
+#include <kdl/joint.hpp>
+#include <kdl/rigidbodyinertia.hpp>
+#include <kdl/rotationalinertia.hpp>
+#include <kdl/segment.hpp>
+#include <limits>
+#include <mutex>
+#include <sstream>
+
+#include "hitask/core/error.hpp"
+
+namespace hitask::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Collects urdfdom's console_bridge messages while a parse runs, so that a parse failure can
+// report what urdfdom complained about instead of printing it to stderr. console_bridge's handler
+// is process-wide, hence the mutex; this only runs at setup time.
+class CapturedLog : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!text_.empty())
+        text_ += "; ";
+      text_ += text;
+    }
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::string text_;
+};
+
+urdf::ModelInterfaceSharedPtr parse(const std::string& urdf, const std::string& source) {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  CapturedLog captured;
+  console_bridge::useOutputHandler(&captured);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(urdf);
+  } catch (const std::exception& e) {
+    console_bridge::restorePreviousOutputHandler();
+    throw InvalidArgument(source + ": not a valid URDF: " + e.what());
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) {
+    throw InvalidArgument(source + ": not a valid URDF" +
+                          (captured.text().empty() ? std::string() : ": " + captured.text()));
+  }
+  return model;
+}
+
+std::string link_list(const urdf::ModelInterface& model) {
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  std::vector<std::string> names;
+  for (const auto& link : links)
+    names.push_back(link->name);
+  std::sort(names.begin(), names.end());
+  std::string out;
+  for (const std::string& name : names)
+    out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+KDL::Frame to_kdl(const urdf::Pose& pose) {
+  double x = 0, y = 0, z = 0, w = 1;
+  pose.rotation.getQuaternion(x, y, z, w);
+  return KDL::Frame(KDL::Rotation::Quaternion(x, y, z, w),
+                    KDL::Vector(pose.position.x, pose.position.y, pose.position.z));
+}
+
+KDL::Frame to_kdl(const Pose& pose) {
+  const Eigen::Matrix3d& r = pose.rotation;
+  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0),
+                                  r(2, 1), r(2, 2)),
+                    KDL::Vector(pose.position.x(), pose.position.y(), pose.position.z()));
+}
+
+std::string joint_label(const urdf::Joint& joint) {
+  return "joint '" + joint.name + "' (from link '" + joint.parent_link_name + "' to link '" +
+         joint.child_link_name + "')";
+}
+
+const char* type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
+  }
+}
+
+// Mass properties of a URDF link in the link frame; checked for physical sense.
+BodyInertial body_of(const urdf::Link& link, const std::string& source) {
+  BodyInertial body;
+  body.name = link.name;
+  if (!link.inertial)
+    return body;
+  const urdf::Inertial& in = *link.inertial;
+  const std::string where = source + ": link '" + link.name + "': ";
+  if (!std::isfinite(in.mass) || in.mass < 0.0) {
+    throw InvalidArgument(where + "mass must be finite and >= 0, got " + std::to_string(in.mass));
+  }
+  Eigen::Matrix3d inertia;
+  inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!inertia.allFinite())
+    throw InvalidArgument(where + "inertia has a non-finite entry");
+  const double scale = std::max(1.0, inertia.cwiseAbs().maxCoeff());
+  if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly)
+          .eigenvalues()
+          .minCoeff() < -1e-12 * scale) {
+    throw InvalidArgument(where + "inertia is not positive semi-definite");
+  }
+  double x = 0, y = 0, z = 0, w = 1;
+  in.origin.rotation.getQuaternion(x, y, z, w);
+  const Eigen::Matrix3d rotation = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  body.mass = in.mass;
+  body.com = Eigen::Vector3d(in.origin.position.x, in.origin.position.y, in.origin.position.z);
+  body.inertia = rotation * inertia * rotation.transpose();
+  return body;
+}
+
+KDL::RigidBodyInertia to_kdl(const BodyInertial& body) {
+  const Eigen::Matrix3d& I = body.inertia;
+  return KDL::RigidBodyInertia(
+      body.mass, KDL::Vector(body.com.x(), body.com.y(), body.com.z()),
+      KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
+}
+
+}  // namespace
+
+ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
+                          const std::string& source) {
+  const urdf::ModelInterfaceSharedPtr model = parse(urdf, source);
+  ChainData data;
+  data.robot_name = model->getName();
+  data.source = source;
+
+  if (!options.tool_offset.position.allFinite() || !options.tool_offset.rotation.allFinite()) {
+    throw InvalidArgument(source + ": tool offset has a non-finite entry");
+  }
+  const Eigen::Matrix3d& tool_r = options.tool_offset.rotation;
+  if ((tool_r.transpose() * tool_r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+      tool_r.determinant() < 0.0) {
+    throw InvalidArgument(source + ": tool offset rotation is not a rotation matrix");
+  }
+
+  // Base and tip links.
+  const std::string base = options.base_link.empty() ? model->getRoot()->name : options.base_link;
+  urdf::LinkConstSharedPtr base_link = model->getLink(base);
+  if (!base_link) {
+    throw InvalidArgument(source + ": base link '" + base +
+                          "' not found; links are: " + link_list(*model));
+  }
+  std::string tip = options.tip_link;
+  if (tip.empty()) {
+    urdf::LinkConstSharedPtr link = base_link;
+    while (link->child_links.size() == 1)
+      link = link->child_links.front();
+    if (link->child_links.size() > 1) {
+      std::string children;
+      for (const auto& child : link->child_links) {
+        children += (children.empty() ? "'" : ", '") + child->name + "'";
+      }
+      throw InvalidArgument(source + ": link '" + link->name + "' branches into " + children +
+                            "; choose a tip link");
+    }
+    tip = link->name;
+  }
+  urdf::LinkConstSharedPtr tip_link = model->getLink(tip);
+  if (!tip_link) {
+    throw InvalidArgument(source + ": tip link '" + tip +
+                          "' not found; links are: " + link_list(*model));
+  }
+  if (tip == base) {
+    throw InvalidArgument(source + ": tip link '" + tip +
+                          "' is the base link; a chain needs at "
+                          "least one joint between them");
+  }
+
+  // Path tip -> base through parent links.
+  std::vector<urdf::LinkConstSharedPtr> path;
+  for (urdf::LinkConstSharedPtr link = tip_link; link->name != base;) {
+    path.push_back(link);
+    urdf::LinkConstSharedPtr parent = link->getParent();
+    if (!parent) {
+      throw InvalidArgument(source + ": tip link '" + tip + "' is not below base link '" + base +
+                            "' in the URDF tree");
+    }
+    link = parent;
+  }
+  std::reverse(path.begin(), path.end());
+  data.base_link = base;
+  data.tip_link = tip;
+
+  std::vector<double> lower, upper, velocity, effort;
+  for (const urdf::LinkConstSharedPtr& link : path) {
+    const urdf::Joint& joint = *link->parent_joint;
+    const std::string label = source + ": " + joint_label(joint);
+    const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
+    const KDL::Vector axis = origin.M * KDL::Vector(joint.axis.x, joint.axis.y, joint.axis.z);
+    KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
+    switch (joint.type) {
+      case urdf::Joint::FIXED:
+        break;
+      case urdf::Joint::REVOLUTE:
+      case urdf::Joint::CONTINUOUS:
+      case urdf::Joint::PRISMATIC: {
+        if (joint.mimic) {
+          throw InvalidArgument(label + " mimics joint '" + joint.mimic->joint_name +
+                                "'; mimic joints are not supported in a chain");
+        }
+        if (!(axis.Norm() > 1e-9))
+          throw InvalidArgument(label + " has a zero axis");
+        const bool prismatic = joint.type == urdf::Joint::PRISMATIC;
+        // KDL rotates (or slides) about the axis line through `origin.p`; the segment's tip
+        // frame at q = 0 is the URDF joint frame, which is the child link's frame.
+        kdl_joint = KDL::Joint(joint.name, origin.p, axis,
+                               prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+        double lo = -kInf, hi = kInf, vel = kInf, eff = kInf;
+        if (joint.limits) {
+          if (joint.type != urdf::Joint::CONTINUOUS) {
+            lo = joint.limits->lower;
+            hi = joint.limits->upper;
+          }
+          // URDF writes 0 (or omits the attribute) where a limit is not known.
+          if (joint.limits->velocity > 0.0)
+            vel = joint.limits->velocity;
+          if (joint.limits->effort > 0.0)
+            eff = joint.limits->effort;
+        }
+        if (!(lo <= hi)) {
+          throw InvalidArgument(label + ": lower limit " + std::to_string(lo) +
+                                " is greater than upper limit " + std::to_string(hi));
+        }
+        if (std::isnan(vel) || std::isnan(eff)) {
+          throw InvalidArgument(label + ": velocity or effort limit is NaN");
+        }
+        data.joint_names.push_back(joint.name);
+        data.joint_kinds.push_back(prismatic                               ? JointKind::prismatic
+                                   : joint.type == urdf::Joint::CONTINUOUS ? JointKind::continuous
+                                                                           : JointKind::revolute);
+        lower.push_back(lo);
+        upper.push_back(hi);
+        velocity.push_back(vel);
+        effort.push_back(eff);
+        break;
+      }
+      default:
+        throw InvalidArgument(label + " is " + type_name(joint.type) +
+                              "; a serial chain supports revolute, continuous, prismatic and "
+                              "fixed joints");
+    }
+    BodyInertial body = body_of(*link, source);
+    data.chain.addSegment(KDL::Segment(link->name, kdl_joint, origin, to_kdl(body)));
+    data.bodies.push_back(std::move(body));
+  }
+  if (data.joint_names.empty()) {
+    throw InvalidArgument(source + ": no moving joint between base link '" + base +
+                          "' and tip link '" + tip + "'");
+  }
+
+  const Pose& tool = options.tool_offset;
+  if (!tool.position.isZero(0.0) || !tool.rotation.isIdentity(0.0)) {
+    BodyInertial body;
+    body.name = "tool";
+    data.chain.addSegment(
+        KDL::Segment("tool", KDL::Joint("tool", KDL::Joint::Fixed), to_kdl(tool), to_kdl(body)));
+    data.bodies.push_back(body);
+  }
+
+  const int n = static_cast<int>(data.joint_names.size());
+  data.limits = JointLimits::unlimited(n);
+  for (int j = 0; j < n; ++j) {
+    data.limits.position_min(j) = lower[static_cast<std::size_t>(j)];
+    data.limits.position_max(j) = upper[static_cast<std::size_t>(j)];
+    data.limits.velocity_max(j) = velocity[static_cast<std::size_t>(j)];
+    data.limits.torque_max(j) = effort[static_cast<std::size_t>(j)];
+  }
+  data.limits.validate(n, source + " joint limits");
+  return data;
+}
+
+}  // namespace hitask::detail

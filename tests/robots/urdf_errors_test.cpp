@@ -1,0 +1,213 @@
+// Bad URDF input: every failure is an InvalidArgument naming the file, link or joint and what was
+// expected.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "hitask/core/error.hpp"
+#include "hitask/robots/kdl_robot.hpp"
+
+namespace hitask {
+namespace {
+
+// A three-link URDF whose second joint is `joint2` (text spliced in).
+std::string urdf_with(const std::string& joint2, const std::string& extra = "") {
+  return R"(<?xml version="1.0"?>
+<robot name="toy">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="l2"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="10"/>
+  </joint>
+  )" + joint2 +
+         extra + "\n</robot>\n";
+}
+
+const std::string kRevolute2 = R"(<joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.5"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" velocity="2" effort="0"/>
+  </joint>)";
+
+std::string message_of(const std::string& urdf, const ChainOptions& options = {}) {
+  try {
+    KdlRobot::from_urdf_string(urdf, options, "test.urdf");
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+#define EXPECT_CONTAINS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
+
+TEST(UrdfLoading, ToyChainLoads) {
+  const KdlRobot robot = KdlRobot::from_urdf_string(urdf_with(kRevolute2));
+  EXPECT_EQ(robot.dof(), 2);
+  EXPECT_EQ(robot.tip_link(), "l2");
+  EXPECT_TRUE(std::isinf(robot.limits().torque_max(1)));  // effort="0": unknown
+  EXPECT_DOUBLE_EQ(robot.limits().velocity_max(1), 2.0);
+}
+
+TEST(UrdfLoading, PrismaticAndContinuousJoints) {
+  const std::string joint2 = R"(<joint name="j2" type="prismatic">
+    <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.5"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="0.3" velocity="0.5" effort="100"/>
+  </joint>)";
+  std::string urdf = urdf_with(joint2);
+  urdf.replace(urdf.find("type=\"revolute\""), 15, "type=\"continuous\"");
+  const KdlRobot robot = KdlRobot::from_urdf_string(urdf);
+  EXPECT_EQ(robot.joint_kinds(),
+            (std::vector<JointKind>{JointKind::continuous, JointKind::prismatic}));
+  EXPECT_TRUE(std::isinf(robot.limits().position_max(0)));
+  EXPECT_DOUBLE_EQ(robot.limits().position_max(1), 0.3);
+  Pose p;
+  Jacobian J(6, 2);
+  Eigen::Vector2d q(0.5, 0.2);
+  robot.pose_and_jacobian(q, p, J);
+  // Slide 0.2 along l1's x (rotated by 0.5 about z), 0.6 up.
+  EXPECT_NEAR(p.position.x(), 0.2 * std::cos(0.5), 1e-12);
+  EXPECT_NEAR(p.position.y(), 0.2 * std::sin(0.5), 1e-12);
+  EXPECT_NEAR(p.position.z(), 0.6, 1e-12);
+  EXPECT_NEAR(J(0, 1), std::cos(0.5), 1e-12);
+  EXPECT_NEAR(J(5, 1), 0.0, 1e-12);
+  EXPECT_NEAR(J(5, 0), 1.0, 1e-12);
+}
+
+TEST(UrdfErrors, MissingFile) {
+  try {
+    KdlRobot::from_urdf_file("/nonexistent/dir/arm.urdf");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_CONTAINS(e.what(), "/nonexistent/dir/arm.urdf");
+    EXPECT_CONTAINS(e.what(), "cannot be opened");
+  }
+  // load_robot treats unknown names as paths.
+  EXPECT_THROW(load_robot("no_such_robot"), InvalidArgument);
+}
+
+TEST(UrdfErrors, MalformedFileNamesTheFile) {
+  const std::string path = ::testing::TempDir() + "hitask_malformed.urdf";
+  {
+    std::ofstream out(path);
+    out << "<robot name=\"broken\"><link name=\"a\"></robot";
+  }
+  try {
+    KdlRobot::from_urdf_file(path);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_CONTAINS(e.what(), path);
+    EXPECT_CONTAINS(e.what(), "not a valid URDF");
+  }
+  std::remove(path.c_str());
+}
+
+TEST(UrdfErrors, NotARobot) {
+  EXPECT_CONTAINS(message_of("<?xml version=\"1.0\"?><nothing/>"), "not a valid URDF");
+  EXPECT_CONTAINS(message_of(""), "test.urdf");
+  // A joint referring to a link that does not exist: urdfdom's reason is passed on.
+  const std::string bad = urdf_with(
+      R"(<joint name="j2" type="fixed"><parent link="l1"/><child link="ghost"/></joint>)");
+  const std::string msg = message_of(bad);
+  EXPECT_CONTAINS(msg, "not a valid URDF");
+  EXPECT_CONTAINS(msg, "ghost");
+}
+
+TEST(UrdfErrors, UnknownBaseOrTipLink) {
+  ChainOptions options;
+  options.base_link = "pedestal";
+  std::string msg = message_of(urdf_with(kRevolute2), options);
+  EXPECT_CONTAINS(msg, "base link 'pedestal' not found");
+  EXPECT_CONTAINS(msg, "base, l1, l2");
+  options = {};
+  options.tip_link = "gripper";
+  msg = message_of(urdf_with(kRevolute2), options);
+  EXPECT_CONTAINS(msg, "tip link 'gripper' not found");
+  EXPECT_CONTAINS(msg, "test.urdf");
+}
+
+TEST(UrdfErrors, TipNotBelowBase) {
+  ChainOptions options;
+  options.base_link = "l2";
+  options.tip_link = "l1";
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options),
+                  "tip link 'l1' is not below base link 'l2'");
+  options.base_link = "l1";
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "is the base link");
+}
+
+TEST(UrdfErrors, UnsupportedJointTypes) {
+  for (const char* type : {"floating", "planar"}) {
+    const std::string joint2 = std::string("<joint name=\"j2\" type=\"") + type +
+                               R"("><parent link="l1"/><child link="l2"/></joint>)";
+    const std::string msg = message_of(urdf_with(joint2));
+    EXPECT_CONTAINS(msg, "joint 'j2' (from link 'l1' to link 'l2') is " + std::string(type));
+    EXPECT_CONTAINS(msg, "revolute, continuous, prismatic and fixed");
+  }
+  // A floating joint outside the chain is fine.
+  ChainOptions options;
+  options.tip_link = "l1";
+  const std::string joint2 =
+      R"(<joint name="j2" type="floating"><parent link="l1"/><child link="l2"/></joint>)";
+  EXPECT_EQ(KdlRobot::from_urdf_string(urdf_with(joint2), options).dof(), 1);
+}
+
+TEST(UrdfErrors, MimicJoint) {
+  const std::string joint2 = R"(<joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/><mimic joint="j1"/>
+    <limit lower="-2" upper="2" velocity="2" effort="1"/>
+  </joint>)";
+  EXPECT_CONTAINS(message_of(urdf_with(joint2)),
+                  "joint 'j2' (from link 'l1' to link 'l2') mimics joint 'j1'");
+}
+
+TEST(UrdfErrors, BranchNeedsATip) {
+  const std::string extra = R"(
+  <link name="camera"/>
+  <joint name="cam" type="fixed"><parent link="l1"/><child link="camera"/></joint>)";
+  const std::string msg = message_of(urdf_with(kRevolute2, extra));
+  EXPECT_CONTAINS(msg, "link 'l1' branches into");
+  EXPECT_CONTAINS(msg, "'camera'");
+  EXPECT_CONTAINS(msg, "choose a tip link");
+  ChainOptions options;
+  options.tip_link = "l2";
+  EXPECT_EQ(KdlRobot::from_urdf_string(urdf_with(kRevolute2, extra), options).dof(), 2);
+}
+
+TEST(UrdfErrors, BadLimitsAndInertia) {
+  std::string joint2 = kRevolute2;
+  joint2.replace(joint2.find("lower=\"-2\""), 10, "lower=\"3\"");
+  EXPECT_CONTAINS(message_of(urdf_with(joint2)),
+                  "joint 'j2' (from link 'l1' to link 'l2'): lower limit");
+  std::string urdf = urdf_with(kRevolute2);
+  urdf.replace(urdf.find("<mass value=\"1\"/>"), 18, "<mass value=\"-1\"/>");
+  EXPECT_CONTAINS(message_of(urdf), "link 'l1': mass must be finite and >= 0");
+  urdf = urdf_with(kRevolute2);
+  urdf.replace(urdf.find("ixx=\"0.01\""), 10, "ixx=\"-0.5\"");
+  EXPECT_CONTAINS(message_of(urdf), "link 'l1': inertia is not positive semi-definite");
+}
+
+TEST(UrdfErrors, OnlyFixedJoints) {
+  ChainOptions options;
+  options.base_link = "l1";
+  options.tip_link = "l2";
+  const std::string joint2 =
+      R"(<joint name="j2" type="fixed"><parent link="l1"/><child link="l2"/></joint>)";
+  EXPECT_CONTAINS(message_of(urdf_with(joint2), options),
+                  "no moving joint between base link 'l1' and tip link 'l2'");
+}
+
+TEST(UrdfErrors, BadToolOffset) {
+  ChainOptions options;
+  options.tool_offset.rotation(0, 0) = 2.0;
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "tool offset rotation");
+  options = {};
+  options.tool_offset.position(1) = NAN;
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "tool offset");
+}
+
+}  // namespace
+}  // namespace hitask
