@@ -4,7 +4,11 @@
 # --- in-house active-set solver (always built) ---
 set(HITASK_SOLVER_SOURCES
   src/registry.cpp
-  src/active_set_backend.cpp)
+  src/active_set_backend.cpp
+  src/active_set_solver.cpp
+  src/active_set_dual.cpp
+  src/active_set_least_distance.cpp
+  src/ldl_working_set.cpp)
 
 # --- Ipopt (HITASK_WITH_IPOPT) and NLopt (HITASK_WITH_NLOPT) ---
 # Each option is AUTO by default: the backend is built when its library is found and replaced by

@@ -1,11 +1,11 @@
-// Placeholder until the in-house solver lands: the registry needs a factory to link.
+// Registry entry of the in-house solver.
 #include "backend_factories.hpp"
-#include "hitask/core/error.hpp"
+#include "hitask/solvers/active_set.hpp"
 
 namespace hitask::detail {
 
 std::unique_ptr<QpBackend> make_active_set_backend() {
-  throw NotAvailable("the active_set backend is being written");
+  return std::make_unique<ActiveSetSolver>();
 }
 
 }  // namespace hitask::detail

@@ -1,0 +1,48 @@
+// The in-house QP solver: a dual active-set method in least-distance form with an LDL' factor of
+// the working set, proximal-point iterations for positive semi-definite H, and reuse of every
+// factor when only g and the bounds change between solves. See docs/solvers.md.
+#pragma once
+
+#include <memory>
+#include <string_view>
+
+#include "hitask/core/qp_backend.hpp"
+
+namespace hitask {
+
+class ActiveSetSolver final : public QpBackend {
+ public:
+  /// What the last solve did, for tests and benchmarks.
+  struct SolveInfo {
+    /// H and C equaled those of the previous solve, so the Cholesky factor and M were reused.
+    bool reused_matrices = false;
+    /// ...and the warm start was the previous working set, so its LDL' factor was kept too.
+    bool reused_working_set = false;
+    /// H was only positive semi-definite: solved by proximal-point outer iterations.
+    bool proximal = false;
+    /// Outer iterations (1 unless proximal).
+    int outer_iterations = 0;
+  };
+
+  ActiveSetSolver();
+  ~ActiveSetSolver() override;
+  ActiveSetSolver(ActiveSetSolver&&) noexcept;
+  ActiveSetSolver& operator=(ActiveSetSolver&&) noexcept;
+
+  std::string_view name() const noexcept override { return "active_set"; }
+  void setup(QpDims capacity, const QpOptions& options) override;
+  QpStatus solve(const QpProblem& problem, QpSolution& solution,
+                 const ActiveSet* warm_start = nullptr) noexcept override;
+  QpDims capacity() const noexcept override;
+
+  const QpOptions& options() const noexcept;
+  const SolveInfo& last_solve() const noexcept;
+  /// Forgets the cached factors: the next solve factors H and C afresh.
+  void forget_factors() noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hitask

@@ -1,0 +1,322 @@
+#include "active_set_dual.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hitask::detail {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A candidate whose LDL' pivot is below this fraction of |m_k|^2 counts as linearly dependent
+// on the working set (the sine of its angle to their span is below 1e-6).
+constexpr double kDependenceTolerance = 1e-12;
+// Multipliers within this fraction of the largest one count as zero when judging their sign,
+// so that rounding noise on degenerate constraints does not trigger removals.
+constexpr double kSignTolerance = 1e-13;
+// Steps shorter than this are degenerate: they change the working set but not the dual
+// objective, which is where cycling can happen.
+constexpr double kDegenerateStep = 1e-12;
+
+double sign_of(Side s) {
+  return static_cast<double>(static_cast<int>(s));
+}
+
+ActiveSide to_active_side(Side s) {
+  switch (s) {
+    case Side::lower:
+      return ActiveSide::lower;
+    case Side::upper:
+      return ActiveSide::upper;
+    case Side::equality:
+      return ActiveSide::equality;
+  }
+  return ActiveSide::inactive;
+}
+
+// The side a warm-start entry asks for, if it is valid for the current bounds.
+bool side_from_guess(ActiveSide guess, int k, const DualBounds& b, Side& side) {
+  if (guess == ActiveSide::inactive)
+    return false;
+  if (b.equality[k] != 0) {
+    side = Side::equality;
+    return true;
+  }
+  if (guess == ActiveSide::upper && b.hi[k] < kInf) {
+    side = Side::upper;
+    return true;
+  }
+  if (guess == ActiveSide::lower && b.lo[k] > -kInf) {
+    side = Side::lower;
+    return true;
+  }
+  return false;
+}
+
+ActiveSide guess_of(const ActiveSet& warm, int rows, int k) {
+  return k < rows ? warm.row(k) : warm.bound(k - rows);
+}
+}  // namespace
+
+void DualActiveSet::reserve(QpDims capacity) {
+  const int n = capacity.variables;
+  const int total = capacity.rows + capacity.variables;
+  ldl_.reserve(n);
+  index_.assign(static_cast<std::size_t>(n), -1);
+  side_.assign(static_cast<std::size_t>(n), Side::equality);
+  position_.assign(static_cast<std::size_t>(total), -1);
+  y_.setZero(n);
+  y_target_.setZero(n);
+  cross_.setZero(n);
+  u_.setZero(n);
+  values_.setZero(total);
+}
+
+void DualActiveSet::clear() {
+  for (int p = 0; p < ldl_.size(); ++p)
+    position_[index_[p]] = -1;
+  ldl_.clear();
+}
+
+bool DualActiveSet::matches(const ActiveSet& warm, int rows, const DualBounds& b) const {
+  const int total = rows + warm.dims().variables;
+  int count = 0;
+  for (int k = 0; k < total; ++k) {
+    const ActiveSide guess = guess_of(warm, rows, k);
+    const int p = position_[k];
+    if (p < 0) {
+      if (guess != ActiveSide::inactive)
+        return false;
+      continue;
+    }
+    Side side;
+    if (!side_from_guess(guess, k, b, side) || side != side_[p])
+      return false;
+    ++count;
+  }
+  return count == ldl_.size();
+}
+
+void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
+                         const DualBounds& b) {
+  clear();
+  const int rows = form.rows();
+  const int n = form.variables();
+  // Equalities first: they never leave, so a dependent inequality should give way to them.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k = 0; k < rows + n && ldl_.size() < n; ++k) {
+      if ((b.equality[k] != 0) != (pass == 0))
+        continue;
+      Side side;
+      if (!side_from_guess(guess_of(warm, rows, k), k, b, side))
+        continue;
+      append(form, k, side, 0.0);
+    }
+  }
+}
+
+bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y) {
+  const int size = ldl_.size();
+  if (size >= form.variables())
+    return false;
+  for (int p = 0; p < size; ++p)
+    cross_[p] = form.gram(index_[p], k);
+  if (!ldl_.append(cross_.data(), form.gram(k, k), kDependenceTolerance))
+    return false;
+  index_[size] = k;
+  side_[size] = side;
+  y_[size] = y;
+  position_[k] = size;
+  return true;
+}
+
+void DualActiveSet::remove(int position) {
+  const int size = ldl_.size();
+  ldl_.remove(position);
+  position_[index_[position]] = -1;
+  for (int p = position + 1; p < size; ++p) {
+    index_[p - 1] = index_[p];
+    side_[p - 1] = side_[p];
+    y_[p - 1] = y_[p];
+    position_[index_[p - 1]] = p - 1;
+  }
+}
+
+double DualActiveSet::target(int p, const DualBounds& b) const {
+  const int k = index_[p];
+  return side_[p] == Side::upper ? b.hi[k] : b.lo[k];
+}
+
+void DualActiveSet::solve_multipliers(const DualBounds& b) {
+  // M_W u = t with u = -M_W' y  =>  (M_W M_W') y = -t.
+  const int size = ldl_.size();
+  for (int p = 0; p < size; ++p)
+    y_target_[p] = -target(p, b);
+  ldl_.solve(y_target_.data());
+}
+
+void DualActiveSet::update_primal(const LeastDistanceForm& form) {
+  const int n = form.variables();
+  for (int c = 0; c < n; ++c)
+    u_[c] = 0.0;
+  for (int p = 0; p < ldl_.size(); ++p)
+    form.add_row(index_[p], -y_[p], u_.data());
+  form.row_values(u_.data(), values_.data());
+}
+
+DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
+                               const DualSettings& settings, int& iterations) {
+  const int total = form.constraints();
+  bool bland = false;  // smallest-index choices once a degenerate step was seen
+
+  for (int p = 0; p < ldl_.size(); ++p)
+    y_[p] = 0.0;
+  // A warm start may hold constraints whose multipliers have the wrong sign. With y = 0 every
+  // subset is dual feasible, so they can all go at once.
+  for (;;) {
+    solve_multipliers(b);
+    double largest = 0.0;
+    for (int p = 0; p < ldl_.size(); ++p)
+      largest = std::max(largest, std::abs(y_target_[p]));
+    bool removed = false;
+    for (int p = ldl_.size() - 1; p >= 0; --p) {
+      if (side_[p] == Side::equality)
+        continue;
+      if (sign_of(side_[p]) * y_target_[p] < -kSignTolerance * largest) {
+        if (iterations >= settings.max_iterations)
+          return DualOutcome::iteration_limit;
+        remove(p);
+        ++iterations;
+        removed = true;
+      }
+    }
+    if (!removed)
+      break;
+  }
+  for (int p = 0; p < ldl_.size(); ++p)
+    y_[p] = y_target_[p];
+
+  for (;;) {
+    // y is optimal for the working set: look for the constraint to add.
+    update_primal(form);
+    const double* v = values_.data();
+    int add = -1;
+    double worst = settings.primal_tolerance;
+    Side add_side = Side::upper;
+    for (int k = 0; k < total; ++k) {
+      if (position_[k] >= 0)
+        continue;
+      const double above = v[k] - b.hi[k];
+      const double below = b.lo[k] - v[k];
+      const double violation = std::max(above, below);
+      if (violation > worst) {
+        worst = violation;
+        add = k;
+        add_side = above > below ? Side::upper : Side::lower;
+        if (bland)
+          break;  // Bland's rule: the first violated constraint
+      }
+    }
+    if (add < 0)
+      return DualOutcome::optimal;
+    const Side side = b.equality[add] != 0 ? Side::equality : add_side;
+    const double sigma = sign_of(add_side);
+
+    // Add it. If it is a combination of the working set, move the multipliers along the
+    // direction that keeps u fixed and raises the dual objective until one of them reaches
+    // zero; that constraint leaves and the new one can enter. No such constraint means the
+    // dual is unbounded: the problem is infeasible.
+    double y_new = 0.0;
+    while (!append(form, add, side, y_new)) {
+      const int size = ldl_.size();
+      for (int p = 0; p < size; ++p)
+        cross_[p] = form.gram(index_[p], add);
+      ldl_.solve(cross_.data());  // m_add = M_W' alpha, alpha in cross_
+      double alpha_max = 0.0;
+      for (int p = 0; p < size; ++p)
+        alpha_max = std::max(alpha_max, std::abs(cross_[p]));
+      int block = -1;
+      double step = kInf;
+      for (int p = 0; p < size; ++p) {
+        if (side_[p] == Side::equality)
+          continue;
+        // Coefficients at rounding level are zero: m_add does not depend on that constraint.
+        if (std::abs(cross_[p]) <= kSignTolerance * alpha_max)
+          continue;
+        const double dy = -sigma * cross_[p];
+        if (sign_of(side_[p]) * dy >= 0.0)
+          continue;
+        const double t = std::max(0.0, -y_[p] / dy);
+        if (t < step || (bland && t == step && index_[p] < index_[block])) {
+          step = t;
+          block = p;
+        }
+      }
+      if (block < 0)
+        return DualOutcome::infeasible;
+      if (iterations >= settings.max_iterations)
+        return DualOutcome::iteration_limit;
+      for (int p = 0; p < size; ++p)
+        y_[p] -= step * sigma * cross_[p];
+      y_new += step * sigma;
+      remove(block);
+      ++iterations;
+      if (step <= kDegenerateStep)
+        bland = settings.anti_cycling;
+    }
+    if (iterations >= settings.max_iterations)
+      return DualOutcome::iteration_limit;
+    ++iterations;
+
+    // Move y towards the multipliers optimal for the new working set; drop the first
+    // constraint whose multiplier would change sign on the way.
+    for (;;) {
+      solve_multipliers(b);
+      const int size = ldl_.size();
+      double largest = 0.0;
+      for (int p = 0; p < size; ++p)
+        largest = std::max(largest, std::abs(y_target_[p]));
+      int block = -1;
+      double step = 1.0;
+      for (int p = 0; p < size; ++p) {
+        if (side_[p] == Side::equality)
+          continue;
+        const double s = sign_of(side_[p]);
+        if (s * y_target_[p] >= -kSignTolerance * largest)
+          continue;
+        const double t = std::max(0.0, y_[p] / (y_[p] - y_target_[p]));
+        if (block < 0 || t < step || (bland && t == step && index_[p] < index_[block])) {
+          step = t;
+          block = p;
+        }
+      }
+      if (block < 0) {
+        for (int p = 0; p < size; ++p)
+          y_[p] = y_target_[p];
+        break;
+      }
+      if (iterations >= settings.max_iterations)
+        return DualOutcome::iteration_limit;
+      for (int p = 0; p < size; ++p)
+        y_[p] += step * (y_target_[p] - y_[p]);
+      remove(block);
+      ++iterations;
+      if (step <= kDegenerateStep)
+        bland = settings.anti_cycling;
+    }
+  }
+}
+
+void DualActiveSet::export_to(ActiveSet& out, int rows) const {
+  out.clear();
+  for (int p = 0; p < ldl_.size(); ++p) {
+    const int k = index_[p];
+    if (k < rows) {
+      out.set_row(k, to_active_side(side_[p]));
+    } else {
+      out.set_bound(k - rows, to_active_side(side_[p]));
+    }
+  }
+}
+
+}  // namespace hitask::detail

@@ -1,0 +1,86 @@
+// The dual active-set iteration on a problem in least-distance form (the method of DAQP):
+// the working set W holds linearly independent constraints at one of their bounds; its
+// multipliers y stay dual feasible (right sign) throughout, and every step either adds the most
+// violated constraint or removes one whose multiplier would change sign. The primal point is
+// u = -M_W' y. The Gram matrix M_W M_W' is kept as an LDL' factor with rank-one updates.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "active_set_least_distance.hpp"
+#include "hitask/core/active_set.hpp"
+#include "ldl_working_set.hpp"
+
+namespace hitask::detail {
+
+/// Which bound a working-set entry holds; also the sign its multiplier must have.
+enum class Side : std::int8_t { lower = -1, equality = 0, upper = 1 };
+
+enum class DualOutcome { optimal, infeasible, iteration_limit };
+
+/// Per-solve settings of the iteration.
+struct DualSettings {
+  int max_iterations = 1000;
+  double primal_tolerance = 1e-9;
+  bool anti_cycling = true;
+};
+
+/// Constraint bounds in the u-space of LeastDistanceForm: lo_k <= m_k u <= hi_k, and whether
+/// constraint k is an equality (its original lower and upper bounds coincide).
+struct DualBounds {
+  const double* lo;
+  const double* hi;
+  const std::uint8_t* equality;
+};
+
+class DualActiveSet {
+ public:
+  void reserve(QpDims capacity);
+
+  /// Empties the working set (a cold start).
+  void clear();
+  /// True if the working set is exactly `warm` and each side is still valid for `bounds`:
+  /// the factor can be kept as it is.
+  bool matches(const ActiveSet& warm, int rows, const DualBounds& bounds) const;
+  /// Rebuilds the working set from a guess: entries with an invalid side and entries that are
+  /// linearly dependent on earlier ones are skipped.
+  void load(const ActiveSet& warm, const LeastDistanceForm& form, const DualBounds& bounds);
+
+  /// Iterates from multipliers zero on the current working set. `iterations` is incremented for
+  /// every change of the working set and checked against the cap.
+  DualOutcome run(const LeastDistanceForm& form, const DualBounds& bounds,
+                  const DualSettings& settings, int& iterations);
+
+  /// Recomputes u = -M_W' y and the constraint values m_k u from the current multipliers.
+  void update_primal(const LeastDistanceForm& form);
+
+  int size() const { return ldl_.size(); }
+  int constraint(int p) const { return index_[p]; }
+  Side side(int p) const { return side_[p]; }
+  double multiplier(int p) const { return y_[p]; }
+  /// m_k u for every constraint, as of the last update_primal() (or the end of run()).
+  const double* values() const { return values_.data(); }
+
+  /// Writes the working set into `out` (already sized for the problem).
+  void export_to(ActiveSet& out, int rows) const;
+
+ private:
+  bool append(const LeastDistanceForm& form, int k, Side side, double y);
+  void remove(int position);
+  void solve_multipliers(const DualBounds& bounds);
+  double target(int p, const DualBounds& bounds) const;
+
+  LdlWorkingSet ldl_;
+  std::vector<int> index_;     // constraint of each working-set position
+  std::vector<Side> side_;     // its side
+  std::vector<int> position_;  // working-set position of each constraint, -1 if not in W
+  Eigen::VectorXd y_;          // current multipliers (dual feasible)
+  Eigen::VectorXd y_target_;   // multipliers optimal for the working set
+  Eigen::VectorXd cross_;      // Gram entries of a candidate with W
+  Eigen::VectorXd u_;
+  Eigen::VectorXd values_;
+};
+
+}  // namespace hitask::detail

@@ -1,0 +1,49 @@
+// The QP in least-distance form. With H = R'R and u = R x + R^-T g the objective becomes
+// 1/2 |u|^2 + const and constraint k reads lo_k <= m_k u + c_k x_unc <= hi_k, where
+// x_unc = -H^-1 g and m_k is a row of M = C R^-1 (general rows, k < m) or of R^-1 (the bound on
+// x_j, k = m + j). Bounds are never stored as general rows: they are rows of R^-1, and when H
+// is diagonal those are scaled unit vectors, so every product with them is one multiplication.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "hitask/core/qp_problem.hpp"
+
+namespace hitask::detail {
+
+class LeastDistanceForm {
+ public:
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  void reserve(QpDims capacity);
+
+  /// Factors H + shift I and forms M for the first `dims` of H and C. Returns false if a pivot
+  /// of the Cholesky factor falls below pivot_floor (H + shift I is not safely positive
+  /// definite); the form is then unusable.
+  bool factor(const QpProblem& problem, double shift, double pivot_floor);
+
+  int variables() const { return n_; }
+  int rows() const { return m_; }
+  int constraints() const { return m_ + n_; }
+  bool diagonal() const { return diagonal_; }
+
+  /// m_k . m_l
+  double gram(int k, int l) const;
+  /// u += a * m_k
+  void add_row(int k, double a, double* u) const;
+  /// out_k = m_k . u for every constraint k (rows first, then bounds).
+  void row_values(const double* u, double* out) const;
+  /// x = -(H + shift I)^-1 g (g has variables() entries).
+  void unconstrained_minimum(const double* g, double* x) const;
+
+ private:
+  int n_ = 0;
+  int m_ = 0;
+  bool diagonal_ = false;
+  RowMajor r_inv_;                // R^-1, upper triangular (dense H only)
+  Eigen::VectorXd r_inv_d_;       // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
+  mutable Eigen::VectorXd work_;  // scratch of unconstrained_minimum
+  RowMajor m_rows_;               // M = C R^-1, row-major: constraint products read one row
+};
+
+}  // namespace hitask::detail

@@ -1,0 +1,352 @@
+// ActiveSetSolver: validation, the cache that decides when to refactor, the proximal outer loop
+// for semi-definite H, and filling the solution. The iteration itself is in active_set_dual.cpp.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "active_set_dual.hpp"
+#include "active_set_least_distance.hpp"
+#include "hitask/core/error.hpp"
+#include "hitask/core/qp_check.hpp"
+#include "hitask/solvers/active_set.hpp"
+
+namespace hitask {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Cholesky pivots below this fraction of (1 + max |H_jj|) make H count as semi-definite; the
+// proximal term then keeps the least-distance form well conditioned.
+constexpr double kSemidefinitePivot = 1e-10;
+// Residuals above tolerance but within this factor of it give solved_inaccurate.
+constexpr double kInaccurateFactor = 1e3;
+
+bool same_block(const QpProblem::ConstMatrixView& a, const Eigen::MatrixXd& cache) {
+  const int rows = static_cast<int>(a.rows());
+  const int cols = static_cast<int>(a.cols());
+  for (int j = 0; j < cols; ++j) {
+    for (int i = 0; i < rows; ++i) {
+      if (a(i, j) != cache(i, j))
+        return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+struct ActiveSetSolver::Impl {
+  QpDims capacity;
+  QpOptions options;
+  SolveInfo info;
+
+  detail::LeastDistanceForm form;
+  detail::DualActiveSet dual;
+
+  // What the factors were computed for.
+  bool factors_valid = false;
+  bool semidefinite = false;
+  QpDims factored_dims;
+  Eigen::MatrixXd H_cache;
+  Eigen::MatrixXd C_cache;
+
+  // Per-solve vectors.
+  Eigen::VectorXd g_shifted;  // g - eps x_k (proximal) or g
+  Eigen::VectorXd x_unc;      // unconstrained minimum of the (shifted) problem
+  Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
+  std::vector<std::uint8_t> equality;
+  Eigen::VectorXd x, x_center, last_x;
+  bool last_x_valid = false;
+  QpDims last_x_dims;
+
+  void setup(QpDims cap, const QpOptions& opts) {
+    opts.validate();
+    if (cap.variables < 0 || cap.rows < 0) {
+      throw InvalidArgument("ActiveSetSolver::setup: capacity must be non-negative");
+    }
+    capacity = cap;
+    options = opts;
+    const int total = cap.rows + cap.variables;
+    form.reserve(cap);
+    dual.reserve(cap);
+    H_cache.setZero(cap.variables, cap.variables);
+    C_cache.setZero(cap.rows, cap.variables);
+    g_shifted.setZero(cap.variables);
+    x_unc.setZero(cap.variables);
+    lo.setZero(total);
+    hi.setZero(total);
+    equality.assign(static_cast<std::size_t>(total), 0);
+    x.setZero(cap.variables);
+    x_center.setZero(cap.variables);
+    last_x.setZero(cap.variables);
+    factors_valid = false;
+    last_x_valid = false;
+  }
+
+  // Factors H (adding the proximal weight if H is only semi-definite) unless H and C are the
+  // ones already factored. Returns false if even H + eps I cannot be factored (H indefinite).
+  bool prepare_factors(const QpProblem& p) {
+    const int n = p.variables();
+    const int m = p.rows();
+    info.reused_matrices = factors_valid && factored_dims == p.dims() &&
+                           same_block(p.H(), H_cache) && same_block(p.C(), C_cache);
+    if (info.reused_matrices)
+      return true;
+    H_cache.topLeftCorner(n, n) = p.H();
+    C_cache.topLeftCorner(m, n) = p.C();
+    factored_dims = p.dims();
+    dual.clear();
+    double diag_max = 0.0;
+    for (int j = 0; j < n; ++j)
+      diag_max = std::max(diag_max, std::abs(p.H()(j, j)));
+    const double floor = kSemidefinitePivot * (1.0 + diag_max);
+    semidefinite = !form.factor(p, 0.0, floor);
+    if (semidefinite) {
+      // H + eps I has pivots of at least about eps if H is semi-definite.
+      factors_valid = form.factor(p, options.proximal_weight, 1e-3 * options.proximal_weight);
+    } else {
+      factors_valid = true;
+    }
+    return factors_valid;
+  }
+
+  // Shifted bounds for the current g_shifted.
+  void prepare_bounds(const QpProblem& p) {
+    const int n = p.variables();
+    const int m = p.rows();
+    form.unconstrained_minimum(g_shifted.data(), x_unc.data());
+    const auto C = p.C();
+    for (int i = 0; i < m; ++i) {
+      double cx = 0.0;
+      for (int j = 0; j < n; ++j)
+        cx += C(i, j) * x_unc[j];
+      lo[i] = p.lbC()(i) - cx;
+      hi[i] = p.ubC()(i) - cx;
+      equality[i] = p.lbC()(i) == p.ubC()(i) ? 1 : 0;
+    }
+    for (int j = 0; j < n; ++j) {
+      lo[m + j] = p.lb()(j) - x_unc[j];
+      hi[m + j] = p.ub()(j) - x_unc[j];
+      equality[m + j] = p.lb()(j) == p.ub()(j) ? 1 : 0;
+    }
+  }
+
+  detail::DualBounds bounds() const { return {lo.data(), hi.data(), equality.data()}; }
+
+  // x = x_unc + R^-1 u: the bound rows' values are exactly R^-1 u.
+  void primal_from_dual(int m, int n) {
+    const double* v = dual.values();
+    for (int j = 0; j < n; ++j)
+      x[j] = x_unc[j] + v[m + j];
+  }
+
+  static void invalid(QpSolution& s, ProblemDefect defect) {
+    s.x().setZero();
+    s.row_multipliers().setZero();
+    s.bound_multipliers().setZero();
+    s.active.clear();
+    s.iterations = 0;
+    s.objective = 0.0;
+    s.primal_residual = 0.0;
+    s.dual_residual = 0.0;
+    s.defect = defect;
+    s.status = QpStatus::invalid_problem;
+  }
+
+  static void fail(const QpProblem& p, QpSolution& s, QpStatus status) {
+    s.status = status;
+    project_onto_bounds(p, s.x());
+  }
+
+  QpStatus solve(const QpProblem& p, QpSolution& s, const ActiveSet* warm) {
+    info = SolveInfo{};
+    if (!s.capacity().holds(p.dims())) {
+      // Nothing can be written into a solution that is too small.
+      s.status = QpStatus::invalid_problem;
+      s.defect = ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1};
+      return s.status;
+    }
+    // No s.reset(): the warm start is often s.active itself and is read below.
+    s.resize(p.dims());
+    s.defect = ProblemDefect{};
+    if (!capacity.holds(p.dims())) {
+      invalid(s, ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1});
+      return s.status;
+    }
+    if (options.validate_problem) {
+      const ProblemDefect defect = find_defect(p, capacity);
+      if (defect) {
+        invalid(s, defect);
+        return s.status;
+      }
+    }
+    const int n = p.variables();
+    const int m = p.rows();
+    if (!prepare_factors(p)) {
+      invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
+      fail(p, s, QpStatus::numerical_error);
+      return s.status;
+    }
+    info.proximal = semidefinite;
+    const double eps = semidefinite ? options.proximal_weight : 0.0;
+    const bool warm_usable = warm != nullptr && warm->dims() == p.dims();
+    if (semidefinite && warm_usable && last_x_valid && last_x_dims == p.dims()) {
+      x_center.head(n) = last_x.head(n);
+    } else {
+      x_center.head(n).setZero();
+    }
+
+    const detail::DualSettings settings{options.max_iterations, options.primal_tolerance,
+                                        options.anti_cycling};
+    int iterations = 0;
+    detail::DualOutcome outcome = detail::DualOutcome::optimal;
+    bool converged = !semidefinite;
+    const int max_outer = semidefinite ? options.max_proximal_iterations : 1;
+    for (int outer = 0; outer < max_outer; ++outer) {
+      for (int j = 0; j < n; ++j)
+        g_shifted[j] = p.g()(j) - eps * x_center[j];
+      prepare_bounds(p);
+      if (outer == 0) {
+        if (!warm_usable) {
+          dual.clear();
+        } else if (info.reused_matrices && dual.matches(*warm, m, bounds())) {
+          info.reused_working_set = true;
+        } else {
+          dual.load(*warm, form, bounds());
+        }
+      }
+      outcome = dual.run(form, bounds(), settings, iterations);
+      info.outer_iterations = outer + 1;
+      dual.update_primal(form);
+      primal_from_dual(m, n);
+      if (outcome != detail::DualOutcome::optimal || !semidefinite)
+        break;
+      // The proximal solve's stationarity differs from the original one by eps (x - x_k).
+      double step = 0.0;
+      for (int j = 0; j < n; ++j)
+        step = std::max(step, std::abs(x[j] - x_center[j]));
+      x_center.head(n) = x.head(n);
+      if (eps * step <= 0.5 * options.dual_tolerance) {
+        converged = true;
+        break;
+      }
+    }
+
+    fill_solution(p, s, iterations);
+    if (outcome == detail::DualOutcome::infeasible) {
+      fail(p, s, QpStatus::infeasible);
+    } else if (outcome == detail::DualOutcome::iteration_limit) {
+      fail(p, s, QpStatus::iteration_limit);
+    } else {
+      judge(p, s, converged);
+    }
+    if (is_usable(s.status)) {
+      last_x.head(n) = s.x();
+      last_x_valid = true;
+      last_x_dims = p.dims();
+    }
+    return s.status;
+  }
+
+  void fill_solution(const QpProblem& p, QpSolution& s, int iterations) {
+    const int n = p.variables();
+    const int m = p.rows();
+    s.iterations = iterations;
+    s.x() = x.head(n);
+    auto y = s.row_multipliers();
+    auto z = s.bound_multipliers();
+    y.setZero();
+    z.setZero();
+    double wrong_sign = 0.0;
+    for (int q = 0; q < dual.size(); ++q) {
+      const int k = dual.constraint(q);
+      const double mult = dual.multiplier(q);
+      if (k < m) {
+        y[k] = mult;
+      } else {
+        z[k - m] = mult;
+      }
+      if (dual.side(q) == detail::Side::upper)
+        wrong_sign = std::max(wrong_sign, -mult);
+      if (dual.side(q) == detail::Side::lower)
+        wrong_sign = std::max(wrong_sign, mult);
+    }
+    dual.export_to(s.active, m);
+    // Residuals from the original data: stationarity Hx + g + C'y + z, violations of Cx and x.
+    const auto H = p.H();
+    const auto C = p.C();
+    const auto xs = s.x();
+    double stationarity = 0.0;
+    for (int j = 0; j < n; ++j) {
+      double r = p.g()(j) + z[j];
+      for (int i = 0; i < n; ++i)
+        r += H(i, j) * xs[i];
+      for (int q = 0; q < dual.size(); ++q) {
+        const int k = dual.constraint(q);
+        if (k < m)
+          r += C(k, j) * y[k];
+      }
+      stationarity = std::max(stationarity, std::abs(r));
+    }
+    double primal = 0.0;
+    for (int i = 0; i < m; ++i) {
+      double v = 0.0;
+      for (int j = 0; j < n; ++j)
+        v += C(i, j) * xs[j];
+      primal = std::max({primal, p.lbC()(i) - v, v - p.ubC()(i)});
+    }
+    for (int j = 0; j < n; ++j)
+      primal = std::max({primal, p.lb()(j) - xs[j], xs[j] - p.ub()(j)});
+    s.primal_residual = primal;
+    s.dual_residual = std::max(stationarity, wrong_sign);
+    s.objective = p.objective(xs);
+  }
+
+  void judge(const QpProblem& p, QpSolution& s, bool converged) const {
+    const bool finite =
+        s.x().allFinite() && std::isfinite(s.dual_residual) && std::isfinite(s.objective);
+    if (!finite) {
+      fail(p, s, QpStatus::numerical_error);
+      return;
+    }
+    const double pt = options.primal_tolerance;
+    const double dt = options.dual_tolerance;
+    if (s.primal_residual <= pt && s.dual_residual <= dt) {
+      s.status = QpStatus::solved;
+    } else if (s.primal_residual <= kInaccurateFactor * pt &&
+               s.dual_residual <= kInaccurateFactor * dt) {
+      s.status = QpStatus::solved_inaccurate;
+    } else {
+      fail(p, s, converged ? QpStatus::numerical_error : QpStatus::iteration_limit);
+    }
+  }
+};
+
+ActiveSetSolver::ActiveSetSolver() : impl_(std::make_unique<Impl>()) {}
+ActiveSetSolver::~ActiveSetSolver() = default;
+ActiveSetSolver::ActiveSetSolver(ActiveSetSolver&&) noexcept = default;
+ActiveSetSolver& ActiveSetSolver::operator=(ActiveSetSolver&&) noexcept = default;
+
+void ActiveSetSolver::setup(QpDims capacity, const QpOptions& options) {
+  impl_->setup(capacity, options);
+}
+
+QpStatus ActiveSetSolver::solve(const QpProblem& problem, QpSolution& solution,
+                                const ActiveSet* warm_start) noexcept {
+  return impl_->solve(problem, solution, warm_start);
+}
+
+QpDims ActiveSetSolver::capacity() const noexcept {
+  return impl_->capacity;
+}
+const QpOptions& ActiveSetSolver::options() const noexcept {
+  return impl_->options;
+}
+const ActiveSetSolver::SolveInfo& ActiveSetSolver::last_solve() const noexcept {
+  return impl_->info;
+}
+void ActiveSetSolver::forget_factors() noexcept {
+  impl_->factors_valid = false;
+}
+
+}  // namespace hitask

@@ -1,0 +1,90 @@
+#include "ldl_working_set.hpp"
+
+namespace hitask::detail {
+
+void LdlWorkingSet::reserve(int capacity) {
+  l_.setZero(capacity, capacity);
+  d_.setZero(capacity);
+  work_.setZero(capacity);
+  size_ = 0;
+}
+
+bool LdlWorkingSet::append(const double* cross, double self, double relative_tolerance) {
+  const int k = size_;
+  if (k >= capacity())
+    return false;
+  // L D l = cross: forward substitution gives z = D l, then l = z / D.
+  double* z = work_.data();
+  double pivot = self;
+  for (int i = 0; i < k; ++i) {
+    double zi = cross[i];
+    const double* li = l_.row(i).data();
+    for (int j = 0; j < i; ++j)
+      zi -= li[j] * z[j];
+    z[i] = zi;
+    pivot -= zi * zi / d_[i];
+  }
+  if (!(pivot > relative_tolerance * self))
+    return false;
+  double* row = l_.row(k).data();
+  for (int i = 0; i < k; ++i)
+    row[i] = z[i] / d_[i];
+  d_[k] = pivot;
+  size_ = k + 1;
+  return true;
+}
+
+void LdlWorkingSet::remove(int position) {
+  const int k = size_;
+  // Deleting row/column p leaves L22 D2 L22' + d_p w w' for the trailing block, with w the
+  // part of column p below the diagonal: a positive rank-one update, done in place (the
+  // classic stable recurrence of Gill, Golub, Murray and Saunders).
+  double* w = work_.data();
+  for (int r = position + 1; r < k; ++r)
+    w[r] = l_(r, position);
+  double alpha = d_[position];
+  for (int j = position + 1; j < k; ++j) {
+    const double p = w[j];
+    const double dj = d_[j];
+    const double d_new = dj + alpha * p * p;
+    const double beta = p * alpha / d_new;
+    alpha = dj * alpha / d_new;
+    d_[j] = d_new;
+    for (int r = j + 1; r < k; ++r) {
+      w[r] -= p * l_(r, j);
+      l_(r, j) += beta * w[r];
+    }
+  }
+  // Close the gap: rows after p move up, columns after p move left.
+  for (int r = position + 1; r < k; ++r) {
+    double* dst = l_.row(r - 1).data();
+    const double* src = l_.row(r).data();
+    for (int c = 0; c < position; ++c)
+      dst[c] = src[c];
+    for (int c = position + 1; c < r; ++c)
+      dst[c - 1] = src[c];
+    d_[r - 1] = d_[r];
+  }
+  size_ = k - 1;
+}
+
+void LdlWorkingSet::solve(double* x) const {
+  const int k = size_;
+  for (int i = 0; i < k; ++i) {
+    const double* li = l_.row(i).data();
+    double v = x[i];
+    for (int j = 0; j < i; ++j)
+      v -= li[j] * x[j];
+    x[i] = v;
+  }
+  for (int i = 0; i < k; ++i)
+    x[i] /= d_[i];
+  for (int i = k - 1; i >= 0; --i) {
+    double v = x[i];
+    for (int r = i + 1; r < k; ++r)
+      v -= l_(r, i) * x[r];
+    x[i] = v;
+  }
+}
+
+}  // namespace hitask::detail

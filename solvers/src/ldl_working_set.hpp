@@ -1,0 +1,37 @@
+// The LDL' factor of the working set's Gram matrix G = M_W M_W', kept up to date by rank-one
+// changes as constraints enter and leave the working set. Storage is sized once by reserve().
+#pragma once
+
+#include <Eigen/Core>
+
+namespace hitask::detail {
+
+class LdlWorkingSet {
+ public:
+  /// Allocates for at most `capacity` rows.
+  void reserve(int capacity);
+  void clear() { size_ = 0; }
+  int size() const { return size_; }
+  int capacity() const { return static_cast<int>(d_.size()); }
+
+  /// Appends a row whose Gram entries with the rows already in the factor are cross[0..size())
+  /// and with itself `self`. Returns false, leaving the factor unchanged, if the new row is
+  /// numerically a combination of the others (its pivot is below relative_tolerance * self) or
+  /// the factor is full. Uses `work` (capacity entries) as scratch.
+  bool append(const double* cross, double self, double relative_tolerance);
+
+  /// Deletes row and column `position`; the rows after it move up by one.
+  void remove(int position);
+
+  /// Solves G x = rhs in place (rhs has size() entries).
+  void solve(double* rhs) const;
+
+ private:
+  // Unit lower triangular, row-major so that forward substitution reads rows.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> l_;
+  Eigen::VectorXd d_;
+  Eigen::VectorXd work_;
+  int size_ = 0;
+};
+
+}  // namespace hitask::detail

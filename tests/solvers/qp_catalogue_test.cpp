@@ -1,0 +1,107 @@
+// Every compiled-in backend solves the whole catalogue; solutions are judged by their KKT
+// residuals and the known optimum, with tolerances from kBackendTolerances.
+#include "qp_catalogue.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hitask/core/qp_check.hpp"
+#include "hitask/solvers/registry.hpp"
+
+namespace hitask::test {
+namespace {
+
+class Catalogue : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    catalogue_ = qp_catalogue();
+    capacity_ = catalogue_capacity(catalogue_);
+    backend_ = make_backend(GetParam());
+    backend_->setup(capacity_, QpOptions{});
+    tolerance_ = tolerance_for(GetParam());
+  }
+
+  // Checks a solution of an Expect::optimal problem.
+  void expect_optimal(const CatalogueProblem& c, const QpSolution& s) const {
+    ASSERT_TRUE(is_usable(s.status)) << to_string(s.status);
+    const KktResiduals r =
+        kkt_residuals(c.problem, s.x(), s.row_multipliers(), s.bound_multipliers());
+    EXPECT_LE(r.scaled(), tolerance_.kkt)
+        << "stationarity " << r.stationarity << " primal " << r.primal << " dual " << r.dual
+        << " complementarity " << r.complementarity;
+    const double f = c.problem.objective(s.x());
+    EXPECT_NEAR(f, c.objective, tolerance_.objective * (1.0 + std::abs(c.objective)));
+    EXPECT_NEAR(s.objective, f, 1e-12 * (1.0 + std::abs(f)));
+    if (c.unique && c.x_star.size() > 0) {
+      const double err = (s.x() - c.x_star).lpNorm<Eigen::Infinity>();
+      EXPECT_LE(err, tolerance_.x * (1.0 + c.x_star.lpNorm<Eigen::Infinity>()));
+    }
+  }
+
+  std::vector<CatalogueProblem> catalogue_;
+  QpDims capacity_;
+  std::unique_ptr<QpBackend> backend_;
+  BackendTolerance tolerance_;
+};
+
+TEST_P(Catalogue, SolvesEveryProblemColdToKktTolerance) {
+  QpSolution s(capacity_);
+  for (const CatalogueProblem& c : catalogue_) {
+    SCOPED_TRACE(c.name);
+    backend_->solve(c.problem, s);
+    if (c.expect == Expect::infeasible) {
+      EXPECT_EQ(s.status, QpStatus::infeasible);
+      EXPECT_TRUE(s.x().allFinite());
+      EXPECT_TRUE((s.x().array() >= c.problem.lb().array()).all());
+      EXPECT_TRUE((s.x().array() <= c.problem.ub().array()).all());
+      continue;
+    }
+    expect_optimal(c, s);
+  }
+}
+
+TEST_P(Catalogue, WarmStartFromItsOwnSolutionSolvesAgain) {
+  QpSolution s(capacity_);
+  for (const CatalogueProblem& c : catalogue_) {
+    if (c.expect != Expect::optimal)
+      continue;
+    SCOPED_TRACE(c.name);
+    backend_->solve(c.problem, s);
+    backend_->solve(c.problem, s, &s.active);
+    expect_optimal(c, s);
+  }
+}
+
+TEST_P(Catalogue, WarmStartFromAnotherProblemDoesNotMatter) {
+  // The previous problem's active set is a wrong guess for the next one.
+  QpSolution s(capacity_);
+  QpSolution previous(capacity_);
+  for (std::size_t i = 1; i < catalogue_.size(); ++i) {
+    const CatalogueProblem& c = catalogue_[i];
+    if (c.expect != Expect::optimal)
+      continue;
+    SCOPED_TRACE(c.name);
+    ActiveSet guess(capacity_);
+    guess.resize(c.problem.dims());
+    const CatalogueProblem& other = catalogue_[i - 1];
+    for (int r = 0; r < std::min(c.problem.rows(), other.problem.rows()); ++r) {
+      guess.set_row(r, (r % 3 == 0) ? ActiveSide::upper : ActiveSide::lower);
+    }
+    for (int j = 0; j < c.problem.variables(); ++j) {
+      guess.set_bound(j, (j % 2 == 0) ? ActiveSide::lower : ActiveSide::equality);
+    }
+    backend_->solve(c.problem, s, &guess);
+    expect_optimal(c, s);
+  }
+}
+
+std::string backend_test_name(const ::testing::TestParamInfo<std::string>& info) {
+  return info.param;
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, Catalogue, ::testing::ValuesIn(available_backends()),
+                         backend_test_name);
+
+}  // namespace
+}  // namespace hitask::test
