@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "hitask/core/error.hpp"
@@ -61,9 +62,7 @@ WrenchEstimator::WrenchEstimator(int dof, double damping)
       map_(6, std::max(dof, 0)),
       pinv_transpose_(6, std::max(dof, 0)),
       deflection_(std::max(dof, 0)),
-      torque_(std::max(dof, 0)),
-      svd_(6, std::max(dof, 1), Eigen::ComputeFullU | Eigen::ComputeThinV),
-      scaled_u_(6, std::min(6, std::max(dof, 1))) {
+      torque_(std::max(dof, 0)) {
   if (dof < 1) {
     throw InvalidArgument("WrenchEstimator: dof must be >= 1, got " + std::to_string(dof));
   }
@@ -75,7 +74,6 @@ WrenchEstimator::WrenchEstimator(int dof, double damping)
   pinv_transpose_.setZero();
   deflection_.setZero();
   torque_.setZero();
-  scaled_u_.setZero();
 }
 
 void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
@@ -83,23 +81,26 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
                              const Eigen::Ref<const Eigen::VectorXd>& q) {
   eigen_assert(jacobian_at_q.cols() == dof_ && K.rows() == dof_ && K.cols() == dof_);
   eigen_assert(q_v.size() == dof_ && q.size() == dof_);
-  svd_.compute(jacobian_at_q);
-  const auto& sigma = svd_.singularValues();  // min(6, n), descending
-  const Eigen::Index r = sigma.size();
-  const double largest = sigma(0);
-  smallest_singular_value_ = sigma(r - 1);
+  jjt_.noalias() = jacobian_at_q.lazyProduct(jacobian_at_q.transpose());
+  eigen_.compute(jjt_);
+  const Vector6d& ev = eigen_.eigenvalues();  // ascending; sigma_k^2 of J, 6 - n zeros if n < 6
+  const Eigen::Matrix<double, 6, 6>& U = eigen_.eigenvectors();
+  const int rank = std::min(6, dof_);
+  const double largest = std::sqrt(std::max(ev(5), 0.0));
+  smallest_singular_value_ = std::sqrt(std::max(ev(6 - rank), 0.0));
   conditioning_ = largest > 0.0 ? smallest_singular_value_ / largest : 0.0;
 
-  // (J^T)^+ = (J J^T + lambda^2 I)^-1 J = U diag(s / (s^2 + lambda^2)) V^T.
+  // (J J^T + lambda^2 I)^-1; without damping, directions with sigma^2 at rounding level are
+  // dropped (the pseudo-inverse of a rank-deficient J).
   const double lambda2 = damping_ * damping_;
-  const auto& U = svd_.matrixU();
-  for (Eigen::Index k = 0; k < r; ++k) {
-    const double s = sigma(k);
-    const double denominator = s * s + lambda2;
-    const double factor = denominator > 0.0 ? s / denominator : 0.0;
-    scaled_u_.col(k) = U.col(k) * factor;
+  const double cutoff = 16.0 * std::numeric_limits<double>::epsilon() * std::max(ev(5), 0.0);
+  Vector6d gain;
+  for (int k = 0; k < 6; ++k) {
+    const double d = std::max(ev(k), 0.0) + lambda2;
+    gain(k) = d > cutoff && d > 0.0 ? 1.0 / d : 0.0;
   }
-  pinv_transpose_.noalias() = scaled_u_.lazyProduct(svd_.matrixV().transpose());
+  inverse_.noalias() = U.lazyProduct(gain.asDiagonal() * U.transpose());
+  pinv_transpose_.noalias() = inverse_.lazyProduct(jacobian_at_q);
   map_.noalias() = pinv_transpose_.lazyProduct(K);
   deflection_ = q_v - q;
   torque_.noalias() = K.lazyProduct(deflection_);

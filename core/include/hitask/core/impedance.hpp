@@ -3,7 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <string>
 
 #include "hitask/core/robot_model.hpp"
@@ -40,7 +40,8 @@ class WrenchEstimator {
   const Eigen::Matrix<double, 6, Eigen::Dynamic>& map() const { return map_; }
   /// h = (J^T)^+ K (q_v - q).
   const Vector6d& wrench() const { return wrench_; }
-  /// Smallest over largest singular value of J, in [0, 1]; 0 means singular.
+  /// Smallest over largest singular value of J, in [0, 1]; 0 means singular. The singular values
+  /// come from the eigenvalues of J J^T, so values below about 1e-8 are not resolved.
   double conditioning() const { return conditioning_; }
   /// Smallest singular value of J (the min(6, n)-th).
   double smallest_singular_value() const { return smallest_singular_value_; }
@@ -54,9 +55,11 @@ class WrenchEstimator {
   Eigen::Matrix<double, 6, Eigen::Dynamic> pinv_transpose_;  // (J^T)^+, 6 x n
   Eigen::VectorXd deflection_;
   Eigen::VectorXd torque_;
-  // J = U S V^T, preallocated for 6 x dof; (J^T)^+ = U diag(s / (s^2 + lambda^2)) V^T.
-  Eigen::JacobiSVD<Eigen::Matrix<double, 6, Eigen::Dynamic>> svd_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> scaled_u_;  // 6 x min(6, n)
+  // J J^T = U diag(sigma^2) U^T (fixed 6 x 6, so no allocation);
+  // (J^T)^+ = U diag(1 / (sigma^2 + lambda^2)) U^T J.
+  Eigen::Matrix<double, 6, 6> jjt_ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> inverse_ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen_;
   Vector6d wrench_ = Vector6d::Zero();
   double conditioning_ = 0.0;
   double smallest_singular_value_ = 0.0;
