@@ -477,17 +477,19 @@ CatalogueProblem anchor_problem(std::uint32_t seed) {
   CatalogueProblem c = random_known_optimum(spec);
   // Two-sided rows and finite bounds everywhere: replace infinite sides by finite ones.
   QpProblem& p = c.problem;
+  // x* stays feasible (and optimal: the new sides are inactive there).
+  const Eigen::VectorXd cx = p.C() * c.x_star;
   for (int i = 0; i < p.rows(); ++i) {
     if (!std::isfinite(p.lbC()(i)))
-      p.lbC()(i) = p.ubC()(i) - 1.0;
+      p.lbC()(i) = cx(i) - 1.0;
     if (!std::isfinite(p.ubC()(i)))
-      p.ubC()(i) = p.lbC()(i) + 1.0;
+      p.ubC()(i) = cx(i) + 1.0;
   }
   for (int j = 0; j < p.variables(); ++j) {
     if (!std::isfinite(p.lb()(j)))
-      p.lb()(j) = p.ub()(j) - 1.0;
+      p.lb()(j) = c.x_star(j) - 1.0;
     if (!std::isfinite(p.ub()(j)))
-      p.ub()(j) = p.lb()(j) + 1.0;
+      p.ub()(j) = c.x_star(j) + 1.0;
   }
   c.name = "anchor n=15 m=20 seed=" + std::to_string(seed);
   return c;
