@@ -1,0 +1,2 @@
+// Anti-cycling tests (being written).
+#include <gtest/gtest.h>
