@@ -31,7 +31,8 @@ std::string SourceLocation::str() const {
   out << (file.empty() ? std::string_view("<input>") : std::string_view(file));
   if (line > 0) {
     out << ':' << line;
-    if (column > 0) out << ':' << column;
+    if (column > 0)
+      out << ':' << column;
   }
   return out.str();
 }
@@ -315,7 +316,11 @@ void apply_common_parameters(Task& task, const TaskParameters& p,
     task.set_subspace(S);
   } catch (const InvalidArgument& e) {
     const char* key = p.has("subspace") ? "subspace" : (axis_names.empty() ? "joints" : "axes");
-    p.fail(key, e.what());
+    std::string what = e.what();
+    const std::string own = "task '" + task.name() + "': ";
+    if (what.rfind(own, 0) == 0)
+      what = what.substr(own.size());
+    p.fail(key, what);
   }
   const int m = task.rows();
 

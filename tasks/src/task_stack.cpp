@@ -243,12 +243,12 @@ void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& 
                          format_number(deg ? x / kDeg : x));
             }
           }
-          limits.position_max = v;
-          limits.position_min = scaled(std::move(v), -1.0);
+          limits.position_max = TaskStackFile::Limit{v, key, deg};
+          limits.position_min = TaskStackFile::Limit{scaled(std::move(v), -1.0), key, deg};
         } else if (base == "position_min") {
-          limits.position_min = std::move(v);
+          limits.position_min = TaskStackFile::Limit{std::move(v), key, deg};
         } else if (base == "position_max") {
-          limits.position_max = std::move(v);
+          limits.position_max = TaskStackFile::Limit{std::move(v), key, deg};
         } else {
           for (double x : v.numbers) {
             if (!(x > 0.0)) {
@@ -257,12 +257,13 @@ void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& 
                          format_number(deg ? x / kDeg : x));
             }
           }
+          TaskStackFile::Limit limit{std::move(v), key, deg};
           if (base == "velocity")
-            limits.velocity = std::move(v);
+            limits.velocity = std::move(limit);
           if (base == "acceleration")
-            limits.acceleration = std::move(v);
+            limits.acceleration = std::move(limit);
           if (base == "torque")
-            limits.torque = std::move(v);
+            limits.torque = std::move(limit);
         }
       });
   if (given.contains("position") &&
@@ -499,33 +500,37 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
   // Limits: the file may tighten the robot's, never loosen them.
   stack.limits = robot_limits;
   JointLimits& L = stack.limits;
-  const auto apply = [&](const std::optional<ParameterValue>& v, const char* field,
-                         Eigen::VectorXd& target, bool is_lower, const char* unit) {
-    if (!v)
+  const auto apply = [&](const std::optional<TaskStackFile::Limit>& limit, Eigen::VectorXd& target,
+                         bool is_lower, const char* unit, const char* degree_unit) {
+    if (!limit)
       return;
-    const Eigen::VectorXd values = per_joint(*v, n, std::string("limits.") + field);
+    const std::string field = "limits." + limit->key;
+    const double shown = limit->degrees ? 1.0 / kDeg : 1.0;
+    const std::string shown_unit = limit->degrees ? degree_unit : unit;
+    Eigen::VectorXd values = per_joint(limit->value, n, field);
     for (int j = 0; j < n; ++j) {
       const bool looser = is_lower ? values(j) < target(j) : values(j) > target(j);
       if (looser) {
-        throw FileError(v->location, std::string("field 'limits.") + field + "': joint " +
-                                         std::to_string(j + 1) + ": " + format_number(values(j)) +
-                                         " " + unit + " is outside the robot's own limit " +
-                                         format_number(target(j)) + " " + unit +
-                                         " (the file may only tighten limits)");
+        throw FileError(limit->value.location,
+                        "field '" + field + "': joint " + std::to_string(j + 1) + ": " +
+                            format_number(values(j) * shown) + " " + shown_unit +
+                            " is outside the robot's own limit " +
+                            format_number(target(j) * shown) + " " + shown_unit +
+                            " (the file may only tighten limits)");
       }
     }
     target = values;
   };
-  apply(file.limits.position_min, "position_min", L.position_min, true, "rad");
-  apply(file.limits.position_max, "position_max", L.position_max, false, "rad");
-  apply(file.limits.velocity, "velocity", L.velocity_max, false, "rad/s");
-  apply(file.limits.acceleration, "acceleration", L.acceleration_max, false, "rad/s^2");
-  apply(file.limits.torque, "torque", L.torque_max, false, "Nm");
+  apply(file.limits.position_min, L.position_min, true, "rad", "deg");
+  apply(file.limits.position_max, L.position_max, false, "rad", "deg");
+  apply(file.limits.velocity, L.velocity_max, false, "rad/s", "deg/s");
+  apply(file.limits.acceleration, L.acceleration_max, false, "rad/s^2", "deg/s^2");
+  apply(file.limits.torque, L.torque_max, false, "Nm", "Nm");
   try {
     L.validate(n, "limits");
   } catch (const InvalidArgument& e) {
     const SourceLocation where =
-        file.limits.position_min ? file.limits.position_min->location : top;
+        file.limits.position_min ? file.limits.position_min->value.location : top;
     throw FileError(where, e.what());
   }
 

@@ -41,14 +41,21 @@ struct TaskStackFile {
   /// K in Nm/rad: a number (K = k I), a list (diagonal) or a matrix; required.
   std::optional<ParameterValue> stiffness;
 
-  /// Joint limits, SI (degrees already converted). Each optional: a number for all joints or a
-  /// per-joint list. Omitted ones come from the robot model.
+  /// One limit as written: the values in SI (degrees already converted), the key used
+  /// (e.g. "velocity_deg") and whether it was in degrees.
+  struct Limit {
+    ParameterValue value;
+    std::string key;
+    bool degrees = false;
+  };
+  /// Joint limits. Each optional: a number for all joints or a per-joint list. Omitted ones come
+  /// from the robot model.
   struct Limits {
-    std::optional<ParameterValue> position_min;  ///< rad
-    std::optional<ParameterValue> position_max;  ///< rad
-    std::optional<ParameterValue> velocity;      ///< rad/s, |qd_v| <= velocity
-    std::optional<ParameterValue> acceleration;  ///< rad/s^2
-    std::optional<ParameterValue> torque;        ///< Nm, |K (q_v - q)| <= torque
+    std::optional<Limit> position_min;  ///< rad
+    std::optional<Limit> position_max;  ///< rad
+    std::optional<Limit> velocity;      ///< rad/s, |qd_v| <= velocity
+    std::optional<Limit> acceleration;  ///< rad/s^2, |qdd_v| <= acceleration
+    std::optional<Limit> torque;        ///< Nm, |K (q_v - q)| <= torque
   } limits;
 
   Located<double> rho{0.01, {}};                      ///< regularization; default 0.01
