@@ -5,143 +5,169 @@
 
 namespace hitask::detail {
 
+namespace {
+using Vec = Eigen::Map<Eigen::VectorXd>;
+using ConstVec = Eigen::Map<const Eigen::VectorXd>;
+
+// Eigen's reductions are vectorized; plain loops are not (no reassociation without fast-math).
+double dot(const double* a, const double* b, int n) {
+  return ConstVec(a, n).dot(ConstVec(b, n));
+}
+void axpy(double a, const double* x, double* y, int n) {
+  Vec(y, n) += a * ConstVec(x, n);
+}
+}  // namespace
+
 void LeastDistanceForm::reserve(QpDims capacity) {
   const int n = capacity.variables;
+  h_.setZero(n, n);
+  c_.setZero(capacity.rows, n);
   r_inv_.setZero(n, n);
   r_inv_d_.setZero(n);
   work_.setZero(n);
   m_rows_.setZero(capacity.rows, n);
+  m_ready_.assign(static_cast<std::size_t>(capacity.rows), 0);
   n_ = 0;
   m_ = 0;
 }
 
-namespace {
-bool is_diagonal(const QpProblem::ConstMatrixView& H) {
-  const int n = static_cast<int>(H.rows());
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      if (i != j && H(i, j) != 0.0)
+bool LeastDistanceForm::same_matrices(const QpProblem& p) const {
+  if (p.variables() != n_ || p.rows() != m_)
+    return false;
+  const auto H = p.H();
+  const auto C = p.C();
+  for (int j = 0; j < n_; ++j) {
+    for (int i = 0; i < n_; ++i) {
+      if (H(i, j) != h_(i, j))
+        return false;
+    }
+  }
+  for (int i = 0; i < m_; ++i) {
+    const double* ci = c_.row(i).data();
+    for (int j = 0; j < n_; ++j) {
+      if (C(i, j) != ci[j])
         return false;
     }
   }
   return true;
 }
-}  // namespace
 
-bool LeastDistanceForm::factor(const QpProblem& problem, double shift, double pivot_floor) {
-  const auto H = problem.H();
-  const auto C = problem.C();
-  n_ = problem.variables();
-  m_ = problem.rows();
+bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_floor) {
+  n_ = p.variables();
+  m_ = p.rows();
+  h_.topLeftCorner(n_, n_) = p.H();
+  c_.topLeftCorner(m_, n_) = p.C();
+  diagonal_ = true;
+  for (int j = 0; j < n_ && diagonal_; ++j) {
+    for (int i = 0; i < n_; ++i) {
+      if (i != j && h_(i, j) != 0.0) {
+        diagonal_ = false;
+        break;
+      }
+    }
+  }
+  return refactor(shift, pivot_floor);
+}
+
+bool LeastDistanceForm::refactor(double shift, double pivot_floor) {
   const int n = n_;
-  diagonal_ = is_diagonal(H);
+  for (int i = 0; i < m_; ++i)
+    m_ready_[static_cast<std::size_t>(i)] = 0;
   if (diagonal_) {
     for (int j = 0; j < n; ++j) {
-      const double h = H(j, j) + shift;
+      const double h = h_(j, j) + shift;
       if (!(h >= pivot_floor) || h <= 0.0)
         return false;
       r_inv_d_[j] = 1.0 / std::sqrt(h);
     }
-    for (int i = 0; i < m_; ++i) {
-      double* mi = m_rows_.row(i).data();
-      for (int j = 0; j < n; ++j)
-        mi[j] = C(i, j) * r_inv_d_[j];
-    }
     return true;
   }
-  // Cholesky H + shift I = R'R into r_inv_ (upper part), then invert it in place, column by
-  // column from the right so each column only reads entries of R not yet overwritten.
+  // Right-looking Cholesky H + shift I = R'R on the upper triangle, row by row (contiguous).
   RowMajor& R = r_inv_;
   for (int j = 0; j < n; ++j) {
-    double pivot = H(j, j) + shift;
-    for (int i = 0; i < j; ++i)
-      pivot -= R(i, j) * R(i, j);
+    for (int c = j; c < n; ++c)
+      R(j, c) = h_(j, c);
+    R(j, j) += shift;
+  }
+  for (int j = 0; j < n; ++j) {
+    const double pivot = R(j, j);
     if (!(pivot >= pivot_floor) || pivot <= 0.0)
       return false;
     const double rjj = std::sqrt(pivot);
+    const double inv = 1.0 / rjj;
     R(j, j) = rjj;
-    for (int c = j + 1; c < n; ++c) {
-      double v = H(j, c);
-      for (int i = 0; i < j; ++i)
-        v -= R(i, j) * R(i, c);
-      R(j, c) = v / rjj;
-    }
-    for (int c = 0; c < j; ++c)
-      R(j, c) = 0.0;
+    double* rj = R.row(j).data();
+    for (int c = j + 1; c < n; ++c)
+      rj[c] *= inv;
+    for (int c = j + 1; c < n; ++c)
+      axpy(-rj[c], rj + c, R.row(c).data() + c, n - c);
   }
-  // Inverse of an upper triangular R, in place: process rows bottom-up; row r of R^-1 only needs
-  // rows below r of R^-1, which are done, and row r of R, which is still intact.
+  // R^-1 in place, bottom-up: row r of R^-1 is -(1/R_rr) sum_{i>r} R_ri (row i of R^-1), and
+  // those rows are already done while row r of R is still intact.
+  double* acc = work_.data();
   for (int r = n - 1; r >= 0; --r) {
     const double inv = 1.0 / R(r, r);
     for (int c = r + 1; c < n; ++c)
-      work_[c] = R(r, c);
-    R(r, r) = inv;
-    for (int c = r + 1; c < n; ++c) {
-      double v = 0.0;
-      for (int i = r + 1; i <= c; ++i)
-        v += work_[i] * R(i, c);
-      R(r, c) = -inv * v;
-    }
+      acc[c] = 0.0;
+    double* rr = R.row(r).data();
+    for (int i = r + 1; i < n; ++i)
+      axpy(rr[i], R.row(i).data() + i, acc + i, n - i);
+    rr[r] = inv;
+    for (int c = r + 1; c < n; ++c)
+      rr[c] = -inv * acc[c];
   }
   for (int j = 0; j < n; ++j)
     r_inv_d_[j] = R(j, j);
-  // M row i = sum_j C(i, j) * (row j of R^-1); row j of R^-1 starts at column j.
-  for (int i = 0; i < m_; ++i) {
-    double* mi = m_rows_.row(i).data();
-    for (int c = 0; c < n; ++c)
-      mi[c] = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double cij = C(i, j);
-      if (cij == 0.0)
-        continue;
-      const double* rj = R.row(j).data();
-      for (int c = j; c < n; ++c)
-        mi[c] += cij * rj[c];
-    }
-  }
   return true;
+}
+
+const double* LeastDistanceForm::m_row(int i) const {
+  double* mi = m_rows_.row(i).data();
+  std::uint8_t& ready = m_ready_[static_cast<std::size_t>(i)];
+  if (ready != 0)
+    return mi;
+  ready = 1;
+  const int n = n_;
+  const double* ci = c_.row(i).data();
+  if (diagonal_) {
+    for (int j = 0; j < n; ++j)
+      mi[j] = ci[j] * r_inv_d_[j];
+    return mi;
+  }
+  // Row i of C R^-1 = sum_j C_ij (row j of R^-1, which starts at column j).
+  for (int c = 0; c < n; ++c)
+    mi[c] = 0.0;
+  for (int j = 0; j < n; ++j) {
+    if (ci[j] != 0.0)
+      axpy(ci[j], r_inv_.row(j).data() + j, mi + j, n - j);
+  }
+  return mi;
 }
 
 double LeastDistanceForm::gram(int k, int l) const {
   const int n = n_;
   if (k > l)
     std::swap(k, l);
-  if (l < m_) {  // two general rows
-    const double* a = m_rows_.row(k).data();
-    const double* b = m_rows_.row(l).data();
-    double s = 0.0;
-    for (int c = 0; c < n; ++c)
-      s += a[c] * b[c];
-    return s;
-  }
+  if (l < m_)
+    return dot(m_row(k), m_row(l), n);  // two general rows
   const int jl = l - m_;
   if (k < m_) {  // general row k, bound jl
-    const double* a = m_rows_.row(k).data();
+    const double* a = m_row(k);
     if (diagonal_)
       return a[jl] * r_inv_d_[jl];
-    const double* b = r_inv_.row(jl).data();
-    double s = 0.0;
-    for (int c = jl; c < n; ++c)
-      s += a[c] * b[c];
-    return s;
+    return dot(a + jl, r_inv_.row(jl).data() + jl, n - jl);
   }
   const int jk = k - m_;
   if (diagonal_)
     return jk == jl ? r_inv_d_[jk] * r_inv_d_[jk] : 0.0;
-  const double* a = r_inv_.row(jk).data();
-  const double* b = r_inv_.row(jl).data();
-  double s = 0.0;
-  for (int c = jl; c < n; ++c)
-    s += a[c] * b[c];  // jl >= jk: both rows start by column jl
-  return s;
+  // jl >= jk: both rows of R^-1 are zero before column jl.
+  return dot(r_inv_.row(jk).data() + jl, r_inv_.row(jl).data() + jl, n - jl);
 }
 
 void LeastDistanceForm::add_row(int k, double a, double* u) const {
   const int n = n_;
   if (k < m_) {
-    const double* mk = m_rows_.row(k).data();
-    for (int c = 0; c < n; ++c)
-      u[c] += a * mk[c];
+    axpy(a, m_row(k), u, n);
     return;
   }
   const int j = k - m_;
@@ -149,33 +175,26 @@ void LeastDistanceForm::add_row(int k, double a, double* u) const {
     u[j] += a * r_inv_d_[j];
     return;
   }
-  const double* rj = r_inv_.row(j).data();
-  for (int c = j; c < n; ++c)
-    u[c] += a * rj[c];
+  axpy(a, r_inv_.row(j).data() + j, u + j, n - j);
 }
 
 void LeastDistanceForm::row_values(const double* u, double* out) const {
+  // Bounds first: their values w = R^-1 u are what the rows need, m_k u = C_k w.
   const int n = n_;
-  for (int i = 0; i < m_; ++i) {
-    const double* mi = m_rows_.row(i).data();
-    double s = 0.0;
-    for (int c = 0; c < n; ++c)
-      s += mi[c] * u[c];
-    out[i] = s;
-  }
-  double* ob = out + m_;
+  double* w = out + m_;
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      ob[j] = r_inv_d_[j] * u[j];
-    return;
+      w[j] = r_inv_d_[j] * u[j];
+  } else {
+    for (int j = 0; j < n; ++j)
+      w[j] = dot(r_inv_.row(j).data() + j, u + j, n - j);
   }
-  for (int j = 0; j < n; ++j) {
-    const double* rj = r_inv_.row(j).data();
-    double s = 0.0;
-    for (int c = j; c < n; ++c)
-      s += rj[c] * u[c];
-    ob[j] = s;
-  }
+  row_products(w, out);
+}
+
+void LeastDistanceForm::row_products(const double* x, double* out) const {
+  for (int i = 0; i < m_; ++i)
+    out[i] = dot(c_.row(i).data(), x, n_);
 }
 
 void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) const {
@@ -189,19 +208,10 @@ void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) const 
   double* v = work_.data();
   for (int c = 0; c < n; ++c)
     v[c] = 0.0;
-  for (int j = 0; j < n; ++j) {
-    const double gj = g[j];
-    const double* rj = r_inv_.row(j).data();
-    for (int c = j; c < n; ++c)
-      v[c] += gj * rj[c];
-  }
-  for (int j = 0; j < n; ++j) {
-    const double* rj = r_inv_.row(j).data();
-    double s = 0.0;
-    for (int c = j; c < n; ++c)
-      s += rj[c] * v[c];
-    x[j] = -s;
-  }
+  for (int j = 0; j < n; ++j)
+    axpy(g[j], r_inv_.row(j).data() + j, v + j, n - j);
+  for (int j = 0; j < n; ++j)
+    x[j] = -dot(r_inv_.row(j).data() + j, v + j, n - j);
 }
 
 }  // namespace hitask::detail

@@ -3,9 +3,13 @@
 // x_unc = -H^-1 g and m_k is a row of M = C R^-1 (general rows, k < m) or of R^-1 (the bound on
 // x_j, k = m + j). Bounds are never stored as general rows: they are rows of R^-1, and when H
 // is diagonal those are scaled unit vectors, so every product with them is one multiplication.
+// Rows of M are formed only when the working set needs them (typically a third of them); the
+// primal check uses C (R^-1 u) instead.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <vector>
 
 #include "hitask/core/qp_problem.hpp"
 
@@ -17,10 +21,14 @@ class LeastDistanceForm {
 
   void reserve(QpDims capacity);
 
-  /// Factors H + shift I and forms M for the first `dims` of H and C. Returns false if a pivot
-  /// of the Cholesky factor falls below pivot_floor (H + shift I is not safely positive
-  /// definite); the form is then unusable.
+  /// True if the problem's H and C equal, entry by entry, those of the last factor() call.
+  bool same_matrices(const QpProblem& problem) const;
+
+  /// Copies H and C, factors H + shift I. Returns false if a Cholesky pivot falls below
+  /// pivot_floor (H + shift I is not safely positive definite); the form is then unusable.
   bool factor(const QpProblem& problem, double shift, double pivot_floor);
+  /// Factors again with another shift, keeping the copies of H and C.
+  bool refactor(double shift, double pivot_floor);
 
   int variables() const { return n_; }
   int rows() const { return m_; }
@@ -33,17 +41,27 @@ class LeastDistanceForm {
   void add_row(int k, double a, double* u) const;
   /// out_k = m_k . u for every constraint k (rows first, then bounds).
   void row_values(const double* u, double* out) const;
+  /// C(i, :) . x for every row i.
+  void row_products(const double* x, double* out) const;
+  /// Row i of the copy of C.
+  const double* c_row(int i) const { return c_.row(i).data(); }
   /// x = -(H + shift I)^-1 g (g has variables() entries).
   void unconstrained_minimum(const double* g, double* x) const;
 
  private:
+  const double* m_row(int i) const;
+
   int n_ = 0;
   int m_ = 0;
   bool diagonal_ = false;
-  RowMajor r_inv_;                // R^-1, upper triangular (dense H only)
-  Eigen::VectorXd r_inv_d_;       // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
-  mutable Eigen::VectorXd work_;  // scratch of unconstrained_minimum
-  RowMajor m_rows_;               // M = C R^-1, row-major: constraint products read one row
+  Eigen::MatrixXd h_;        // copy of H
+  RowMajor c_;               // copy of C, row-major for row products
+  RowMajor r_inv_;           // R^-1, upper triangular (dense H only)
+  Eigen::VectorXd r_inv_d_;  // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
+  mutable Eigen::VectorXd work_;
+  // M = C R^-1, row-major; row i is formed on first use after each factor().
+  mutable RowMajor m_rows_;
+  mutable std::vector<std::uint8_t> m_ready_;
 };
 
 }  // namespace hitask::detail

@@ -22,16 +22,31 @@ constexpr double kSemidefinitePivot = 1e-10;
 // Residuals above tolerance but within this factor of it give solved_inaccurate.
 constexpr double kInaccurateFactor = 1e3;
 
-bool same_block(const QpProblem::ConstMatrixView& a, const Eigen::MatrixXd& cache) {
-  const int rows = static_cast<int>(a.rows());
-  const int cols = static_cast<int>(a.cols());
-  for (int j = 0; j < cols; ++j) {
-    for (int i = 0; i < rows; ++i) {
-      if (a(i, j) != cache(i, j))
-        return false;
-    }
+// find_defect's checks of g and the bounds, in its order, for H and C already validated.
+ProblemDefect find_vector_defect(const QpProblem& p) {
+  for (int j = 0; j < p.variables(); ++j) {
+    if (!std::isfinite(p.g()(j)))
+      return {DefectKind::nonfinite_g, j, -1};
   }
-  return true;
+  const auto valid_lower = [](double lo) { return !std::isnan(lo) && lo != kInf; };
+  const auto valid_upper = [](double hi) { return !std::isnan(hi) && hi != -kInf; };
+  for (int i = 0; i < p.rows(); ++i) {
+    const double lo = p.lbC()(i);
+    const double hi = p.ubC()(i);
+    if (!valid_lower(lo) || !valid_upper(hi))
+      return {DefectKind::invalid_row_bound, i, -1};
+    if (lo > hi)
+      return {DefectKind::crossed_row_bounds, i, -1};
+  }
+  for (int j = 0; j < p.variables(); ++j) {
+    const double lo = p.lb()(j);
+    const double hi = p.ub()(j);
+    if (!valid_lower(lo) || !valid_upper(hi))
+      return {DefectKind::invalid_bound, j, -1};
+    if (lo > hi)
+      return {DefectKind::crossed_bounds, j, -1};
+  }
+  return {};
 }
 }  // namespace
 
@@ -43,19 +58,18 @@ struct ActiveSetSolver::Impl {
   detail::LeastDistanceForm form;
   detail::DualActiveSet dual;
 
-  // What the factors were computed for.
+  // The factors describe the H and C copied into `form`; `validated` if they passed
+  // find_defect then (so an identical H and C need no second check).
   bool factors_valid = false;
+  bool validated = false;
   bool semidefinite = false;
-  QpDims factored_dims;
-  Eigen::MatrixXd H_cache;
-  Eigen::MatrixXd C_cache;
 
   // Per-solve vectors.
   Eigen::VectorXd g_shifted;  // g - eps x_k (proximal) or g
   Eigen::VectorXd x_unc;      // unconstrained minimum of the (shifted) problem
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
-  Eigen::VectorXd x, x_center, last_x;
+  Eigen::VectorXd x, x_center, last_x, gradient, row_work;
   bool last_x_valid = false;
   QpDims last_x_dims;
 
@@ -69,8 +83,6 @@ struct ActiveSetSolver::Impl {
     const int total = cap.rows + cap.variables;
     form.reserve(cap);
     dual.reserve(cap);
-    H_cache.setZero(cap.variables, cap.variables);
-    C_cache.setZero(cap.rows, cap.variables);
     g_shifted.setZero(cap.variables);
     x_unc.setZero(cap.variables);
     lo.setZero(total);
@@ -79,34 +91,26 @@ struct ActiveSetSolver::Impl {
     x.setZero(cap.variables);
     x_center.setZero(cap.variables);
     last_x.setZero(cap.variables);
+    gradient.setZero(cap.variables);
+    row_work.setZero(cap.rows);
     factors_valid = false;
     last_x_valid = false;
   }
 
-  // Factors H (adding the proximal weight if H is only semi-definite) unless H and C are the
-  // ones already factored. Returns false if even H + eps I cannot be factored (H indefinite).
-  bool prepare_factors(const QpProblem& p) {
+  // Factors H, adding the proximal weight if H is only semi-definite. Returns false if even
+  // H + eps I cannot be factored (H indefinite).
+  bool refactor(const QpProblem& p) {
     const int n = p.variables();
-    const int m = p.rows();
-    info.reused_matrices = factors_valid && factored_dims == p.dims() &&
-                           same_block(p.H(), H_cache) && same_block(p.C(), C_cache);
-    if (info.reused_matrices)
-      return true;
-    H_cache.topLeftCorner(n, n) = p.H();
-    C_cache.topLeftCorner(m, n) = p.C();
-    factored_dims = p.dims();
     dual.clear();
     double diag_max = 0.0;
     for (int j = 0; j < n; ++j)
       diag_max = std::max(diag_max, std::abs(p.H()(j, j)));
     const double floor = kSemidefinitePivot * (1.0 + diag_max);
     semidefinite = !form.factor(p, 0.0, floor);
-    if (semidefinite) {
-      // H + eps I has pivots of at least about eps if H is semi-definite.
-      factors_valid = form.factor(p, options.proximal_weight, 1e-3 * options.proximal_weight);
-    } else {
-      factors_valid = true;
-    }
+    // H + eps I has pivots of at least about eps if H is semi-definite.
+    factors_valid =
+        !semidefinite || form.refactor(options.proximal_weight, 1e-3 * options.proximal_weight);
+    validated = options.validate_problem;
     return factors_valid;
   }
 
@@ -115,19 +119,16 @@ struct ActiveSetSolver::Impl {
     const int n = p.variables();
     const int m = p.rows();
     form.unconstrained_minimum(g_shifted.data(), x_unc.data());
-    const auto C = p.C();
+    form.row_products(x_unc.data(), row_work.data());
     for (int i = 0; i < m; ++i) {
-      double cx = 0.0;
-      for (int j = 0; j < n; ++j)
-        cx += C(i, j) * x_unc[j];
-      lo[i] = p.lbC()(i) - cx;
-      hi[i] = p.ubC()(i) - cx;
-      equality[i] = p.lbC()(i) == p.ubC()(i) ? 1 : 0;
+      lo[i] = p.lbC()(i) - row_work[i];
+      hi[i] = p.ubC()(i) - row_work[i];
+      equality[static_cast<std::size_t>(i)] = p.lbC()(i) == p.ubC()(i) ? 1 : 0;
     }
     for (int j = 0; j < n; ++j) {
       lo[m + j] = p.lb()(j) - x_unc[j];
       hi[m + j] = p.ub()(j) - x_unc[j];
-      equality[m + j] = p.lb()(j) == p.ub()(j) ? 1 : 0;
+      equality[static_cast<std::size_t>(m + j)] = p.lb()(j) == p.ub()(j) ? 1 : 0;
     }
   }
 
@@ -173,8 +174,11 @@ struct ActiveSetSolver::Impl {
       invalid(s, ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1});
       return s.status;
     }
+    // Compare H and C with the factored copies rather than trusting any flag.
+    info.reused_matrices = factors_valid && form.same_matrices(p);
     if (options.validate_problem) {
-      const ProblemDefect defect = find_defect(p, capacity);
+      const ProblemDefect defect =
+          info.reused_matrices && validated ? find_vector_defect(p) : find_defect(p, capacity);
       if (defect) {
         invalid(s, defect);
         return s.status;
@@ -182,7 +186,7 @@ struct ActiveSetSolver::Impl {
     }
     const int n = p.variables();
     const int m = p.rows();
-    if (!prepare_factors(p)) {
+    if (!info.reused_matrices && !refactor(p)) {
       invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
       fail(p, s, QpStatus::numerical_error);
       return s.status;
@@ -190,6 +194,7 @@ struct ActiveSetSolver::Impl {
     info.proximal = semidefinite;
     const double eps = semidefinite ? options.proximal_weight : 0.0;
     const bool warm_usable = warm != nullptr && warm->dims() == p.dims();
+    // The proximal centre starts at the last solution when warm, else at 0.
     if (semidefinite && warm_usable && last_x_valid && last_x_dims == p.dims()) {
       x_center.head(n) = last_x.head(n);
     } else {
@@ -210,14 +215,16 @@ struct ActiveSetSolver::Impl {
         if (!warm_usable) {
           dual.clear();
         } else if (info.reused_matrices && dual.matches(*warm, m, bounds())) {
-          info.reused_working_set = true;
+          info.reused_working_set = true;  // keep the LDL' factor as it is
         } else {
           dual.load(*warm, form, bounds());
         }
       }
+      // Later outer iterations continue from the working set and factor of the last one.
       outcome = dual.run(form, bounds(), settings, iterations);
       info.outer_iterations = outer + 1;
-      dual.update_primal(form);
+      if (outcome != detail::DualOutcome::optimal)
+        dual.update_primal(form);
       primal_from_dual(m, n);
       if (outcome != detail::DualOutcome::optimal || !semidefinite)
         break;
@@ -274,25 +281,25 @@ struct ActiveSetSolver::Impl {
     dual.export_to(s.active, m);
     // Residuals from the original data: stationarity Hx + g + C'y + z, violations of Cx and x.
     const auto H = p.H();
-    const auto C = p.C();
     const auto xs = s.x();
-    double stationarity = 0.0;
-    for (int j = 0; j < n; ++j) {
-      double r = p.g()(j) + z[j];
-      for (int i = 0; i < n; ++i)
-        r += H(i, j) * xs[i];
-      for (int q = 0; q < dual.size(); ++q) {
-        const int k = dual.constraint(q);
-        if (k < m)
-          r += C(k, j) * y[k];
-      }
-      stationarity = std::max(stationarity, std::abs(r));
+    double* r = gradient.data();
+    for (int j = 0; j < n; ++j)
+      r[j] = H.col(j).dot(xs) + p.g()(j) + z[j];
+    for (int q = 0; q < dual.size(); ++q) {
+      const int k = dual.constraint(q);
+      if (k >= m)
+        continue;
+      const double* ck = form.c_row(k);
+      for (int j = 0; j < n; ++j)
+        r[j] += ck[j] * y[k];
     }
+    double stationarity = 0.0;
+    for (int j = 0; j < n; ++j)
+      stationarity = std::max(stationarity, std::abs(r[j]));
+    form.row_products(xs.data(), row_work.data());
     double primal = 0.0;
     for (int i = 0; i < m; ++i) {
-      double v = 0.0;
-      for (int j = 0; j < n; ++j)
-        v += C(i, j) * xs[j];
+      const double v = row_work[i];
       primal = std::max({primal, p.lbC()(i) - v, v - p.ubC()(i)});
     }
     for (int j = 0; j < n; ++j)

@@ -1,0 +1,15 @@
+# Google Benchmark suites. Add a suite with hitask_add_bench(<target> SOURCES ... LIBS ...).
+# Run with --benchmark_repetitions=10 --benchmark_report_aggregates_only=true and quote medians.
+find_package(benchmark REQUIRED)
+
+function(hitask_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark hitask_build_flags)
+endfunction()
+
+# QP backends on drifting robot-sized problems. Reuses the test catalogue's problem generators.
+hitask_add_bench(hitask_bench_qp
+  SOURCES qp_bench.cpp ${PROJECT_SOURCE_DIR}/tests/solvers/qp_catalogue.cpp
+  LIBS hitask::solvers)
+target_include_directories(hitask_bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests/solvers)
