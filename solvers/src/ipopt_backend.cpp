@@ -142,6 +142,14 @@ QpStatus IpoptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
   project_onto_bounds(problem, tnlp_->start_x().head(n));
 
   tnlp_->set_problem(problem);
+  int equalities = 0;
+  int free_variables = 0;
+  for (int i = 0; i < m; ++i)
+    equalities += problem.lbC()(i) == problem.ubC()(i) ? 1 : 0;
+  for (int j = 0; j < n; ++j)
+    free_variables += problem.lb()(j) != problem.ub()(j) ? 1 : 0;
+  tnlp_->set_equality_relaxation(equalities > free_variables ? 0.5 * options_.primal_tolerance
+                                                             : 0.0);
   tnlp_->clear_result();
   const Ipopt::ApplicationReturnStatus ipopt_status = app_->OptimizeTNLP(tnlp_ref_);
   QpStatus status = map_status(ipopt_status);

@@ -74,6 +74,10 @@ bool QpTnlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number*
   for (Index i = 0; i < m; ++i) {
     g_l[i] = to_ipopt_lower(problem_->lbC()(i));
     g_u[i] = to_ipopt_upper(problem_->ubC()(i));
+    if (equality_relaxation_ > 0.0 && g_l[i] == g_u[i]) {
+      g_l[i] -= equality_relaxation_;
+      g_u[i] += equality_relaxation_;
+    }
   }
   return true;
 }

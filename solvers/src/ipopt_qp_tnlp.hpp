@@ -25,6 +25,10 @@ class QpTnlp final : public Ipopt::TNLP {
 
   /// The problem the next OptimizeTNLP call solves; must outlive that call.
   void set_problem(const QpProblem& problem) { problem_ = &problem; }
+  /// Ipopt refuses problems with more equality constraints than free variables ("too few
+  /// degrees of freedom") even when they are consistent (repeated rows). For those the backend
+  /// passes equality rows as the band b -+ `half_width` (0 = native equalities).
+  void set_equality_relaxation(double half_width) { equality_relaxation_ = half_width; }
 
   /// Starting point (first problem().variables() entries are used).
   Eigen::VectorXd& start_x() { return start_x_; }
@@ -72,6 +76,7 @@ class QpTnlp final : public Ipopt::TNLP {
 
  private:
   const QpProblem* problem_ = nullptr;
+  double equality_relaxation_ = 0.0;
   Eigen::VectorXd start_x_, start_lambda_, start_z_lower_, start_z_upper_;
   Eigen::VectorXd x_, y_, z_, z_lower_, z_upper_;
   Eigen::VectorXd work_;  // H x for eval_f

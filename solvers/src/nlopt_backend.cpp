@@ -27,7 +27,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Evaluation caps per QpOptions::max_iterations. SLSQP needs about one objective evaluation per
 // iteration (plus line-search steps); AUGLAG counts every LBFGS evaluation of every subproblem.
 constexpr int kSlsqpEvaluationsPerIteration = 5;
-constexpr int kAuglagEvaluationsPerIteration = 100;
+constexpr int kAuglagEvaluationsPerIteration = 10;
 
 // How far below our tolerances NLopt's own stopping tests are set: its tests are on steps and
 // objective changes, ours on the KKT residuals, so NLopt must stop late rather than early.
@@ -59,12 +59,13 @@ void constraints(unsigned m, double* result, unsigned n, const double* x, double
   for (unsigned k = 0; k < m; ++k) {
     const int i = set.rows[k];
     const double v = p.C().row(i).dot(xv);
+    const double band = set.relax > 0.0 && p.lbC()(i) == p.ubC()(i) ? set.relax : 0.0;
     switch (set.kind) {
       case 0:
-        result[k] = v - p.ubC()(i);
+        result[k] = v - p.ubC()(i) - band;
         break;
       case 1:
-        result[k] = p.lbC()(i) - v;
+        result[k] = p.lbC()(i) - band - v;
         break;
       default:
         result[k] = v - p.lbC()(i);
@@ -143,10 +144,18 @@ QpStatus NloptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
     set->problem = &problem;
     set->rows.clear();
   }
+  int equalities = 0;
+  int free_variables = 0;
+  for (int i = 0; i < m; ++i)
+    equalities += problem.lbC()(i) == problem.ubC()(i) ? 1 : 0;
+  for (int j = 0; j < n; ++j)
+    free_variables += problem.lb()(j) != problem.ub()(j) ? 1 : 0;
+  const bool relax_equalities = equalities > free_variables;
+  upper_.relax = lower_.relax = relax_equalities ? 0.5 * options_.primal_tolerance : 0.0;
   for (int i = 0; i < m; ++i) {
     const double lo = problem.lbC()(i);
     const double hi = problem.ubC()(i);
-    if (lo == hi) {
+    if (lo == hi && !relax_equalities) {
       equal_.rows.push_back(i);
       continue;
     }
@@ -212,27 +221,32 @@ QpStatus NloptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
   opt.set_maxeval(max_evaluations);
   if (algorithm_ == NloptAlgorithm::auglag_lbfgs) {
     nlopt::opt local(nlopt::LD_LBFGS, un);
-    local.set_xtol_rel(xtol);
-    local.set_ftol_rel(ftol);
-    local.set_ftol_abs(ftol);
+    // The subproblems must be solved far more accurately than the outer tolerances: with
+    // LBFGS stopping on our ftol the estimated stationarity residual stalls near 1e-5.
+    local.set_xtol_rel(1e-15);
+    local.set_ftol_rel(0.0);
+    local.set_ftol_abs(0.0);
     local.set_maxeval(max_evaluations);
     opt.set_local_optimizer(local);
   }
 
   // NLopt reports trouble by exceptions; x keeps the best point found so far in every case.
   bool evaluations_exhausted = false;
-  double f = 0.0;
-  try {
-    const nlopt::result result = opt.optimize(x_, f);
-    evaluations_exhausted = result == nlopt::MAXEVAL_REACHED || result == nlopt::MAXTIME_REACHED;
-  } catch (const nlopt::roundoff_limited&) {
-  } catch (const nlopt::forced_stop&) {
-  } catch (const std::bad_alloc&) {
-    throw;
-  } catch (const std::exception&) {
-    // NLOPT_FAILURE or NLOPT_INVALID_ARGS: judged on the point like everything else.
-  }
-  solution.iterations = opt.get_numevals();
+  const auto run = [&]() {
+    double f = 0.0;
+    try {
+      const nlopt::result result = opt.optimize(x_, f);
+      evaluations_exhausted = result == nlopt::MAXEVAL_REACHED || result == nlopt::MAXTIME_REACHED;
+    } catch (const nlopt::roundoff_limited&) {
+    } catch (const nlopt::forced_stop&) {
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception&) {
+      // NLOPT_FAILURE or NLOPT_INVALID_ARGS: judged on the point like everything else.
+    }
+    return opt.get_numevals();
+  };
+  solution.iterations = run();
 
   const Eigen::Map<const Eigen::VectorXd> x_found(x_.data(), n);
   if (x_found.allFinite()) {
@@ -259,10 +273,10 @@ QpStatus NloptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
     status = QpStatus::solved;
   } else if (worst <= 1e3) {
     status = QpStatus::solved_inaccurate;
-  } else if (evaluations_exhausted) {
-    status = QpStatus::iteration_limit;
   } else if (primal > 1e3) {
     status = QpStatus::infeasible;
+  } else if (evaluations_exhausted) {
+    status = QpStatus::iteration_limit;
   } else {
     status = QpStatus::numerical_error;
   }
@@ -303,48 +317,102 @@ void NloptBackend::estimate_multipliers(const QpProblem& problem, QpSolution& so
   for (int j = 0; j < n; ++j)
     consider(-(j + 1), x(j), problem.lb()(j), problem.ub()(j));
 
-  // Fit, drop the wrong-signed ones, fit again (at most as often as there are constraints).
-  Eigen::VectorXd mu;
-  for (std::size_t round = 0; round <= active_index_.size(); ++round) {
-    const auto k = static_cast<Eigen::Index>(active_index_.size());
-    if (k == 0) {
-      mu.resize(0);
-      break;
+  // Sign-constrained least squares (Lawson-Hanson NNLS with free entries):
+  //   min |A mu + grad|  s.t.  sign_c * mu_c >= 0 for the one-sided constraints.
+  // Columns are flipped so that every constrained entry must be >= 0.
+  const auto k = static_cast<Eigen::Index>(active_index_.size());
+  if (k == 0)
+    return;
+  auto A = active_columns_.topLeftCorner(n, k);
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const int index = active_index_[static_cast<std::size_t>(c)];
+    if (index >= 0) {
+      A.col(c) = problem.C().row(index).transpose();
+    } else {
+      A.col(c).setZero();
+      A(-index - 1, c) = 1.0;
     }
-    auto A = active_columns_.leftCols(k).topRows(n);
+    if (active_sign_[static_cast<std::size_t>(c)] < 0)
+      A.col(c) = -A.col(c);
+  }
+  const auto is_free = [&](Eigen::Index c) {
+    return active_sign_[static_cast<std::size_t>(c)] == 0;
+  };
+  Eigen::VectorXd mu = Eigen::VectorXd::Zero(k);
+  Eigen::VectorXd trial(k);
+  std::vector<char> passive(static_cast<std::size_t>(k), 0);
+  std::vector<Eigen::Index> columns;
+  columns.reserve(static_cast<std::size_t>(k));
+  // Least squares over the passive columns (minimum norm), zero elsewhere.
+  const auto fit_passive = [&]() {
+    columns.clear();
     for (Eigen::Index c = 0; c < k; ++c) {
-      const int index = active_index_[static_cast<std::size_t>(c)];
-      if (index >= 0) {
-        A.col(c) = problem.C().row(index).transpose();
-      } else {
-        A.col(c).setZero();
-        A(-index - 1, c) = 1.0;
+      if (passive[static_cast<std::size_t>(c)])
+        columns.push_back(c);
+    }
+    trial.setZero();
+    if (columns.empty())
+      return;
+    Eigen::MatrixXd Ap(n, static_cast<Eigen::Index>(columns.size()));
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      Ap.col(static_cast<Eigen::Index>(c)) = A.col(columns[c]);
+    const Eigen::VectorXd sol =
+        Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(Ap).solve(-grad_.head(n));
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      trial(columns[c]) = sol(static_cast<Eigen::Index>(c));
+  };
+  for (Eigen::Index c = 0; c < k; ++c)
+    passive[static_cast<std::size_t>(c)] = is_free(c) ? 1 : 0;
+  fit_passive();
+  mu = trial;
+  const double gradient_tol =
+      1e-14 * (1.0 + grad_.head(n).cwiseAbs().maxCoeff()) * scale_only.scale;
+  for (int outer = 0; outer < 3 * static_cast<int>(k) + 3; ++outer) {
+    const Eigen::VectorXd w = -A.transpose() * (A * mu + grad_.head(n));
+    Eigen::Index best = -1;
+    for (Eigen::Index c = 0; c < k; ++c) {
+      if (passive[static_cast<std::size_t>(c)])
+        continue;
+      if (w(c) > gradient_tol && (best < 0 || w(c) > w(best)))
+        best = c;
+    }
+    if (best < 0)
+      break;
+    passive[static_cast<std::size_t>(best)] = 1;
+    for (int inner = 0; inner <= static_cast<int>(k); ++inner) {
+      fit_passive();
+      double alpha = 1.0;
+      bool blocked = false;
+      for (Eigen::Index c = 0; c < k; ++c) {
+        if (!passive[static_cast<std::size_t>(c)] || is_free(c) || trial(c) > 0.0)
+          continue;
+        const double step = mu(c) / (mu(c) - trial(c));
+        if (step < alpha)
+          alpha = step;
+        blocked = true;
+      }
+      if (!blocked)
+        break;
+      mu += alpha * (trial - mu);
+      for (Eigen::Index c = 0; c < k; ++c) {
+        if (passive[static_cast<std::size_t>(c)] && !is_free(c) && mu(c) <= 1e-15) {
+          passive[static_cast<std::size_t>(c)] = 0;
+          mu(c) = 0.0;
+        }
       }
     }
-    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> fit(A);
-    mu = fit.solve(-grad_.head(n));
-    std::size_t kept = 0;
-    for (std::size_t c = 0; c < active_index_.size(); ++c) {
-      const double value = mu(static_cast<Eigen::Index>(c));
-      const bool wrong =
-          (active_sign_[c] > 0 && value < 0.0) || (active_sign_[c] < 0 && value > 0.0);
-      if (wrong)
-        continue;
-      active_index_[kept] = active_index_[c];
-      active_sign_[kept] = active_sign_[c];
-      mu(static_cast<Eigen::Index>(kept)) = value;
-      ++kept;
+    mu = trial;
+    for (Eigen::Index c = 0; c < k; ++c) {
+      if (!is_free(c))
+        mu(c) = std::max(mu(c), 0.0);
     }
-    if (kept == active_index_.size())
-      break;
-    active_index_.resize(kept);
-    active_sign_.resize(kept);
   }
-  for (std::size_t c = 0; c < active_index_.size(); ++c) {
-    const int index = active_index_[c];
-    const double value = mu(static_cast<Eigen::Index>(c));
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const auto cs = static_cast<std::size_t>(c);
+    const double value = active_sign_[cs] < 0 ? -mu(c) : mu(c);
     if (!std::isfinite(value))
       continue;
+    const int index = active_index_[cs];
     if (index >= 0) {
       y(index) = value;
     } else {

@@ -46,6 +46,9 @@ class NloptBackend final : public QpBackend {
     const QpProblem* problem = nullptr;
     std::vector<int> rows;  // row indices
     int kind = 0;           // 0: C x - ubC <= 0, 1: lbC - C x <= 0, 2: C x - lbC = 0
+    /// > 0: equality rows sit in the one-sided sets as the band b -+ relax (used when there are
+    /// more equality rows than free variables, which SLSQP refuses even when consistent).
+    double relax = 0.0;
   };
 
  private:

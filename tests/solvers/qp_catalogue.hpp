@@ -36,9 +36,9 @@ struct BackendTolerance {
 };
 inline constexpr BackendTolerance kBackendTolerances[] = {
     {"active_set", 1e-8, 1e-8, 1e-6},
-    {"ipopt", 1e-5, 1e-5, 1e-3},
-    {"nlopt_slsqp", 1e-5, 1e-5, 1e-3},
-    {"nlopt_auglag", 1e-5, 1e-5, 1e-3},
+    {"ipopt", 1e-8, 1e-8, 1e-3},         // measured max: kkt 3e-10, f 1e-9, x 3e-4
+    {"nlopt_slsqp", 1e-6, 1e-8, 5e-3},   // measured max: kkt 2e-7, f 2e-10, x 2e-3
+    {"nlopt_auglag", 1e-6, 1e-7, 1e-3},  // measured max: kkt 1e-7, f 5e-9, x 9e-5
 };
 BackendTolerance loose_tolerance();
 BackendTolerance tolerance_for(std::string_view backend);
