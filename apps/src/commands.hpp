@@ -8,4 +8,7 @@ namespace hitask::app {
 /// `hitask solvers`: lists every QP backend and whether it was compiled in.
 void add_solvers_command(CLI::App& app);
 
+/// `hitask robot info|fk`: joints and limits, and forward kinematics, of a built-in or URDF robot.
+void add_robot_command(CLI::App& app);
+
 }  // namespace hitask::app

@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hitask: hierarchical inequality task control for joint-impedance controlled robots"};
   app.require_subcommand(1);
   hitask::app::add_solvers_command(app);
+  hitask::app::add_robot_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -243,8 +243,16 @@ std::string builtin_robot_urdf(const std::string& name) {
 }
 
 KdlRobot load_robot(const std::string& name_or_path, const ChainOptions& options) {
-  if (is_builtin_robot(name_or_path))
+  if (is_builtin_robot(name_or_path)) {
     return KdlRobot::builtin(name_or_path, options);
+  }
+  if (!std::ifstream(name_or_path)) {
+    std::string names;
+    for (const std::string& n : builtin_robot_names())
+      names += (names.empty() ? "" : ", ") + n;
+    throw InvalidArgument("robot '" + name_or_path + "' is neither a built-in robot (" + names +
+                          ") nor a readable URDF file");
+  }
   return KdlRobot::from_urdf_file(name_or_path, options);
 }
 

@@ -86,7 +86,12 @@ TEST(UrdfErrors, MissingFile) {
     EXPECT_CONTAINS(e.what(), "cannot be opened");
   }
   // load_robot treats unknown names as paths.
-  EXPECT_THROW(load_robot("no_such_robot"), InvalidArgument);
+  try {
+    load_robot("no_such_robot");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_CONTAINS(e.what(), "'no_such_robot' is neither a built-in robot (lbr4, iiwa14)");
+  }
 }
 
 TEST(UrdfErrors, MalformedFileNamesTheFile) {

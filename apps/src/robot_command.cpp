@@ -1,0 +1,208 @@
+// `hitask robot info|fk`: inspect a built-in or URDF robot model.
+#include <Eigen/Geometry>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "hitask/core/error.hpp"
+#include "hitask/robots/kdl_robot.hpp"
+
+namespace hitask::app {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct RobotArgs {
+  std::string robot;
+  std::string base_link;
+  std::string tip_link;
+  std::vector<double> tool_xyz;
+  std::vector<double> tool_rpy;
+  bool degrees = false;
+  int precision = 6;
+};
+
+void add_robot_options(CLI::App* cmd, RobotArgs& args) {
+  std::string names;
+  for (const std::string& n : builtin_robot_names())
+    names += (names.empty() ? "" : ", ") + n;
+  cmd->add_option("robot", args.robot, "Built-in robot name (" + names + ") or URDF file path")
+      ->required();
+  cmd->add_option("--base", args.base_link, "Base link of the chain (default: the URDF root)");
+  cmd->add_option("--tip", args.tip_link,
+                  "Tip link of the chain (default: follow the tree while it does not branch)");
+  cmd->add_option("--tool", args.tool_xyz, "Tool point in the tip link frame: X Y Z [m]")
+      ->expected(3);
+  cmd->add_option("--tool-rpy", args.tool_rpy,
+                  "Tool axes relative to the tip link: roll pitch yaw about fixed x, y, z as in "
+                  "URDF [rad, or deg with --deg]")
+      ->expected(3);
+  cmd->add_flag("--deg", args.degrees,
+                "Angles on the command line (q, --tool-rpy) are in degrees instead of radians");
+  cmd->add_option("--precision", args.precision, "Digits after the decimal point (default 6)")
+      ->check(CLI::Range(0, 17));
+}
+
+KdlRobot load(const RobotArgs& args) {
+  ChainOptions options;
+  options.base_link = args.base_link;
+  options.tip_link = args.tip_link;
+  if (!args.tool_xyz.empty()) {
+    options.tool_offset.position =
+        Eigen::Vector3d(args.tool_xyz[0], args.tool_xyz[1], args.tool_xyz[2]);
+  }
+  if (!args.tool_rpy.empty()) {
+    const double s = args.degrees ? kDeg : 1.0;
+    options.tool_offset.rotation =
+        (Eigen::AngleAxisd(s * args.tool_rpy[2], Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(s * args.tool_rpy[1], Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(s * args.tool_rpy[0], Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+  }
+  return load_robot(args.robot, options);
+}
+
+std::string number(double value, int precision) {
+  if (std::isinf(value))
+    return value > 0 ? "unlimited" : "-unlimited";
+  // No "-0.000": values that round to zero print as zero.
+  if (std::abs(value) < 0.5 * std::pow(10.0, -precision))
+    value = 0.0;
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(precision) << value;
+  return out.str();
+}
+
+const char* kind_name(JointKind kind) {
+  switch (kind) {
+    case JointKind::revolute:
+      return "revolute";
+    case JointKind::continuous:
+      return "continuous";
+    case JointKind::prismatic:
+      return "prismatic";
+  }
+  return "?";
+}
+
+void describe_chain(const KdlRobot& robot, int precision) {
+  std::cout << "robot: " << robot.robot_name() << " (" << robot.source() << ")\n";
+  std::cout << "chain: " << robot.base_link() << " -> " << robot.tip_link() << ", " << robot.dof()
+            << " joints\n";
+  const Pose& tool = robot.tool_offset();
+  if (!tool.position.isZero(0.0) || !tool.rotation.isIdentity(0.0)) {
+    const Eigen::Vector3d rpy = tool.rotation.eulerAngles(2, 1, 0).reverse();
+    std::cout << "tool offset in " << robot.tip_link() << " frame: position [m] "
+              << number(tool.position.x(), precision) << " " << number(tool.position.y(), precision)
+              << " " << number(tool.position.z(), precision) << ", rpy [rad] "
+              << number(rpy.x(), precision) << " " << number(rpy.y(), precision) << " "
+              << number(rpy.z(), precision) << "\n";
+  } else {
+    std::cout << "tool offset: none (tool frame = " << robot.tip_link() << " frame)\n";
+  }
+}
+
+void print_info(const KdlRobot& robot, const RobotArgs& args) {
+  const int p = args.precision;
+  describe_chain(robot, p);
+  double mass = 0.0;
+  for (const BodyInertial& body : robot.bodies())
+    mass += body.mass;
+  std::cout << "moving mass: " << number(mass, 3) << " kg (sum over the chain's links)\n";
+  const Eigen::Vector3d& g = robot.gravity_vector();
+  std::cout << "gravity [m/s^2]: " << g.x() << " " << g.y() << " " << g.z() << "\n\n";
+
+  std::cout << "Joint limits. Revolute joints: position in deg and rad, velocity in deg/s and "
+               "rad/s,\nacceleration in rad/s^2, torque in Nm. Prismatic joints: m, m/s, m/s^2, "
+               "N (SI columns only).\n";
+  const std::vector<std::string> header{"#",           "joint",        "type",
+                                        "min [deg]",   "max [deg]",    "min [rad|m]",
+                                        "max [rad|m]", "vel [deg/s]",  "vel [rad/s|m/s]",
+                                        "acc [SI]",    "torque [Nm|N]"};
+  std::vector<std::vector<std::string>> rows{header};
+  const JointLimits& l = robot.limits();
+  for (int j = 0; j < robot.dof(); ++j) {
+    const JointKind kind = robot.joint_kinds()[static_cast<std::size_t>(j)];
+    const bool angular = kind != JointKind::prismatic;
+    const auto deg = [&](double v) { return angular ? number(v / kDeg, 2) : std::string("-"); };
+    rows.push_back({std::to_string(j + 1), robot.joint_names()[static_cast<std::size_t>(j)],
+                    kind_name(kind), deg(l.position_min(j)), deg(l.position_max(j)),
+                    number(l.position_min(j), p), number(l.position_max(j), p),
+                    deg(l.velocity_max(j)), number(l.velocity_max(j), p),
+                    number(l.acceleration_max(j), p), number(l.torque_max(j), 2)});
+  }
+  std::vector<std::size_t> width(header.size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c)
+      width[c] = std::max(width[c], row[c].size());
+  }
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      std::cout << (c == 0 ? "" : "  ") << (c < 3 ? std::left : std::right)
+                << std::setw(static_cast<int>(width[c])) << row[c];
+    }
+    std::cout << "\n";
+  }
+}
+
+void print_fk(const KdlRobot& robot, const RobotArgs& args, const std::vector<double>& values) {
+  Eigen::VectorXd q =
+      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  robot.check_configuration(q, "fk: q");
+  if (args.degrees) {
+    for (int j = 0; j < robot.dof(); ++j) {
+      if (robot.joint_kinds()[static_cast<std::size_t>(j)] != JointKind::prismatic)
+        q(j) *= kDeg;
+    }
+  }
+  const int p = args.precision;
+  describe_chain(robot, p);
+  bool prismatic = false;
+  for (JointKind kind : robot.joint_kinds())
+    prismatic = prismatic || kind == JointKind::prismatic;
+  std::cout << "q [rad" << (prismatic ? "; m for prismatic joints" : "") << "]:";
+  for (int j = 0; j < robot.dof(); ++j)
+    std::cout << " " << number(q(j), p);
+  std::cout << "\n";
+  Pose pose;
+  robot.forward_kinematics(q, pose);
+  std::cout << "position [m], base axes:\n";
+  for (int r = 0; r < 3; ++r)
+    std::cout << "  " << std::setw(p + 4) << number(pose.position(r), p);
+  std::cout << "\nrotation (columns: tool axes in base axes), one row per line:\n";
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      std::cout << "  " << std::setw(p + 4) << number(pose.rotation(r, c), p);
+    }
+    std::cout << "\n";
+  }
+}
+
+}  // namespace
+
+void add_robot_command(CLI::App& app) {
+  CLI::App* robot = app.add_subcommand("robot", "Inspect robot models (built-in or URDF)");
+  robot->require_subcommand(1);
+
+  auto info_args = std::make_shared<RobotArgs>();
+  CLI::App* info = robot->add_subcommand("info", "Print the chain's joints and limits");
+  add_robot_options(info, *info_args);
+  info->callback([info_args] { print_info(load(*info_args), *info_args); });
+
+  auto fk_args = std::make_shared<RobotArgs>();
+  auto q = std::make_shared<std::vector<double>>();
+  CLI::App* fk = robot->add_subcommand(
+      "fk", "Print the tool position and rotation at joint positions q (rad, or deg with --deg)");
+  add_robot_options(fk, *fk_args);
+  fk->add_option("q", *q, "Joint positions q1 ... qn (rad unless --deg; prismatic joints in m)")
+      ->required();
+  fk->callback([fk_args, q] { print_fk(load(*fk_args), *fk_args, *q); });
+}
+
+}  // namespace hitask::app
