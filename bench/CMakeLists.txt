@@ -13,3 +13,8 @@ hitask_add_bench(hitask_bench_qp
   SOURCES qp_bench.cpp ${PROJECT_SOURCE_DIR}/tests/solvers/qp_catalogue.cpp
   LIBS hitask::solvers)
 target_include_directories(hitask_bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests/solvers)
+
+# Robot model kinematics (LBR IV): FK and the Jacobians at q and q_v, wrench estimate, dynamics.
+hitask_add_bench(hitask_bench_robot
+  SOURCES robot_bench.cpp
+  LIBS hitask::robots)
