@@ -1,9 +1,23 @@
 find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+# Everything of the command-line tool but main(), so the scenario tests can run experiments.
+add_library(hitask_app STATIC
+  src/csv_table.cpp
+  src/experiment.cpp
+  src/plots.cpp
+  src/progress.cpp
+  src/run_report.cpp
+  src/simulation_section.cpp)
+target_include_directories(hitask_app PUBLIC src)
+target_link_libraries(hitask_app
+  PUBLIC hitask::core hitask::solvers hitask::robots hitask::tasks
+  PRIVATE yaml-cpp hitask_build_flags)
 
 add_executable(hitask
   src/main.cpp
   src/robot_command.cpp
+  src/run_command.cpp
   src/solvers_command.cpp)
-target_include_directories(hitask PRIVATE src)
-target_link_libraries(hitask PRIVATE hitask::core hitask::solvers hitask::robots CLI11::CLI11 hitask_build_flags)
+target_link_libraries(hitask PRIVATE hitask_app CLI11::CLI11 hitask_build_flags)
 install(TARGETS hitask RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

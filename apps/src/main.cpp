@@ -5,9 +5,11 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"hitask: hierarchical inequality task control for joint-impedance controlled robots"};
+  CLI::App app{
+      "hitask: hierarchical inequality task control for joint-impedance controlled robots"};
   app.require_subcommand(1);
   hitask::app::add_solvers_command(app);
+  hitask::app::add_run_command(app);
   hitask::app::add_robot_command(app);
   try {
     app.parse(argc, argv);

@@ -44,8 +44,12 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
         const PlotSeries& s = panel.series[i];
         if (i)
           gp << ", \\\n     ";
-        gp << quoted(csv_path) << " using \"t\":" << quoted(s.column) << " with lines lt "
-           << (s.color + 1) << (s.bound ? " dt 3 lw 1" : " dt 1 lw 1.5")
+        if (s.column.empty()) {
+          gp << quoted(csv_path) << " using \"t\":(" << s.constant << ") with lines lt ";
+        } else {
+          gp << quoted(csv_path) << " using \"t\":" << quoted(s.column) << " with lines lt ";
+        }
+        gp << (s.color + 1) << (s.bound ? " dt 3 lw 1" : " dt 1 lw 1.5")
            << (s.title.empty() ? " notitle" : " title " + quoted(s.title));
       }
       gp << "\n";

@@ -8,8 +8,9 @@
 namespace hitask::app {
 
 struct PlotSeries {
-  std::string column;  ///< CSV column name
+  std::string column;  ///< CSV column name; empty: a horizontal line at `constant`
   std::string title;   ///< legend entry ("" for none)
+  double constant = 0.0;
   bool bound = false;  ///< drawn dotted
   int color = 0;       ///< gnuplot line type index, reused for a series and its bounds
 };

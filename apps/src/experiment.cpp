@@ -1,0 +1,225 @@
+#include "experiment.hpp"
+
+#include <cmath>
+
+#include "hitask/core/error.hpp"
+#include "hitask/core/impedance.hpp"
+#include "hitask/core/resolver.hpp"
+#include "hitask/robots/kdl_robot.hpp"
+#include "hitask/robots/simulator.hpp"
+#include "hitask/solvers/registry.hpp"
+#include "hitask/tasks/registry.hpp"
+#include "hitask/tasks/task_stack.hpp"
+#include "simulation_section.hpp"
+
+namespace hitask::app {
+
+int RunLog::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] == name)
+      return static_cast<int>(i);
+  }
+  throw InvalidArgument("run log has no column '" + name + "'");
+}
+
+std::vector<double> RunLog::series(const std::string& name) const {
+  const auto c = static_cast<std::size_t>(column(name));
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const auto& row : rows)
+    out.push_back(row[c]);
+  return out;
+}
+
+double RunLog::value(std::size_t row, const std::string& name) const {
+  return rows.at(row)[static_cast<std::size_t>(column(name))];
+}
+
+namespace {
+
+FreezeMode freeze_mode_from(const std::string& name) {
+  if (name == "relax_violated")
+    return FreezeMode::relax_violated_side;
+  return FreezeMode::shifted_band;
+}
+
+std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& levels) {
+  std::vector<std::string> c{"t"};
+  const auto joint_block = [&](const std::string& prefix) {
+    for (int j = 1; j <= n; ++j)
+      c.push_back(prefix + std::to_string(j));
+  };
+  joint_block("q_");
+  joint_block("q_v_");
+  joint_block("qd_v_");
+  joint_block("tau_");
+  joint_block("q_norm_");
+  for (const char* axis : {"x", "y", "z"})
+    c.push_back(std::string("p_") + axis);
+  for (const char* axis : {"x", "y", "z"})
+    c.push_back(std::string("p_v_") + axis);
+  for (const char* k : {"fx", "fy", "fz", "tx", "ty", "tz"})
+    c.push_back(std::string("h_") + k);
+  for (const char* k : {"fx", "fy", "fz"})
+    c.push_back(std::string("h_true_") + k);
+  c.push_back("wrench_conditioning");
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    const std::string level = std::to_string(l + 1);
+    c.push_back("slack_norm_" + level);
+    c.push_back("status_" + level);
+    for (int k = 1; k <= levels[l].rows; ++k) {
+      const std::string suffix = level + "_" + std::to_string(k);
+      c.push_back("sigma_" + suffix);
+      c.push_back("sigma_min_" + suffix);
+      c.push_back("sigma_max_" + suffix);
+    }
+  }
+  c.push_back("outcome");
+  c.push_back("qp_us");
+  c.push_back("cycle_us");
+  return c;
+}
+
+std::vector<std::string_view> backend_names() {
+  std::vector<std::string_view> names;
+  for (const BackendInfo& info : backends())
+    names.push_back(info.name);
+  return names;
+}
+
+}  // namespace
+
+RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrides,
+                      const ProgressCallback& progress) {
+  TaskStackFile file = read_task_stack_file(stack_path);
+  if (overrides.solver)
+    file.backend.value = *overrides.solver;
+  if (overrides.rho) {
+    if (!(std::isfinite(*overrides.rho) && *overrides.rho >= 0)) {
+      throw InvalidArgument("--rho must be a finite number >= 0");
+    }
+    file.rho.value = *overrides.rho;
+  }
+
+  KdlRobot robot = [&] {
+    try {
+      return load_robot(file.robot.value);
+    } catch (const InvalidArgument& e) {
+      throw FileError(file.robot.location, std::string("robot: ") + e.what());
+    }
+  }();
+  const std::vector<std::string_view> names = backend_names();
+  TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins(), names);
+  robot.set_limits(stack.limits);
+  const int n = robot.dof();
+
+  SimulationSpec sim_spec = read_simulation_section(stack_path, n);
+  if (overrides.duration) {
+    if (!(*overrides.duration > 0))
+      throw InvalidArgument("--duration must be > 0 s");
+    sim_spec.duration = *overrides.duration;
+  }
+
+  ResolverOptions options;
+  options.period = stack.period;
+  options.rho = stack.rho;
+  options.freeze_mode = freeze_mode_from(stack.freezing);
+  options.backend = stack.backend;
+  options.validate();
+
+  std::vector<Task*> task_ptrs;
+  for (const auto& task : stack.tasks)
+    task_ptrs.push_back(task.get());
+  Resolver resolver(robot, stack.stiffness, std::span<Task* const>(task_ptrs),
+                    make_backend(options.backend), options);
+
+  ImpedanceSimulator sim(robot, stack.stiffness, sim_spec.environment, sim_spec.simulator);
+  sim.reset(sim_spec.start_pose);
+
+  RunLog log;
+  log.stack_path = stack_path;
+  log.robot = file.robot.value;
+  log.solver = options.backend;
+  log.rho = options.rho;
+  log.period = options.period;
+  log.dof = n;
+  log.joint_names = robot.joint_names();
+  log.limits = stack.limits;
+  for (const auto& task : stack.tasks) {
+    log.levels.push_back({task->name(), std::string(task->type()), task->rows(), task->sigma_min(),
+                          task->sigma_max()});
+  }
+  log.columns = make_columns(n, log.levels);
+
+  const long cycles = std::lround(sim_spec.duration / options.period);
+  log.rows.reserve(static_cast<std::size_t>(cycles));
+  Eigen::VectorXd q_v = sim_spec.start_pose;
+  Eigen::VectorXd qd_prev = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd_v = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd tau(n);
+  Pose tool, tool_v;
+  std::vector<double> row(log.columns.size());
+
+  for (long k = 0; k < cycles; ++k) {
+    const Eigen::VectorXd q = sim.q();
+    const ResolverReport& report = resolver.resolve(q, q_v, qd_prev, qd_v);
+    joint_torque(stack.stiffness, q_v, q, tau);
+    robot.forward_kinematics(q, tool);
+    robot.forward_kinematics(q_v, tool_v);
+    const Eigen::Vector3d f_env = sim.external_force();
+
+    std::size_t c = 0;
+    row[c++] = sim.time();
+    for (const Eigen::VectorXd* v :
+         std::initializer_list<const Eigen::VectorXd*>{&q, &q_v, &qd_v, &tau}) {
+      for (int j = 0; j < n; ++j)
+        row[c++] = (*v)(j);
+    }
+    for (int j = 0; j < n; ++j) {
+      const double lo = stack.limits.position_min(j);
+      const double hi = stack.limits.position_max(j);
+      row[c++] = std::isfinite(hi - lo) ? 2.0 * (q(j) - lo) / (hi - lo) - 1.0 : std::nan("");
+    }
+    for (int a = 0; a < 3; ++a)
+      row[c++] = tool.position(a);
+    for (int a = 0; a < 3; ++a)
+      row[c++] = tool_v.position(a);
+    for (int a = 0; a < 6; ++a)
+      row[c++] = resolver.wrench_estimator().wrench()(a);
+    for (int a = 0; a < 3; ++a)
+      row[c++] = -f_env(a);  // what the robot exerts on the world
+    row[c++] = resolver.wrench_estimator().conditioning();
+    for (int l = 0; l < resolver.level_count(); ++l) {
+      const LevelReport& level = report.levels[static_cast<std::size_t>(l)];
+      row[c++] = level.slack_norm;
+      row[c++] = static_cast<double>(level.status);
+      const auto sigma = resolver.sigma(l);
+      const LevelInfo& info = log.levels[static_cast<std::size_t>(l)];
+      for (int i = 0; i < info.rows; ++i) {
+        row[c++] = i < sigma.size() ? sigma(i) : std::nan("");
+        row[c++] = info.sigma_min(i);
+        row[c++] = info.sigma_max(i);
+      }
+    }
+    row[c++] = static_cast<double>(report.outcome);
+    row[c++] = 1e-3 * static_cast<double>(report.qp_time_ns);
+    row[c++] = 1e-3 * static_cast<double>(report.total_time_ns);
+    log.rows.push_back(row);
+    log.cycle_ns.push_back(report.total_time_ns);
+    log.qp_ns.push_back(report.qp_time_ns);
+    if (report.outcome != ResolveOutcome::ok)
+      ++log.failed_cycles;
+
+    q_v += options.period * qd_v;
+    qd_prev = qd_v;
+    sim.set_virtual_setpoint(q_v);
+    sim.advance(options.period);
+    if (progress && k % 50 == 0)
+      progress(sim.time(), sim_spec.duration);
+  }
+  if (progress)
+    progress(sim_spec.duration, sim_spec.duration);
+  return log;
+}
+
+}  // namespace hitask::app

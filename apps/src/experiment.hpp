@@ -1,0 +1,62 @@
+// One simulated run of a task stack: the resolver drives the simulated impedance-controlled arm
+// at the control rate and every cycle is logged. Shared by `hitask run` and the scenario tests.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hitask/core/robot_model.hpp"
+
+namespace hitask::app {
+
+/// Command-line choices that replace what the file says.
+struct RunOverrides {
+  std::optional<std::string> solver;
+  std::optional<double> rho;
+  std::optional<double> duration;  ///< s
+};
+
+/// What a run's summary needs to know about one priority level (one task per level).
+struct LevelInfo {
+  std::string name;
+  std::string type;
+  int rows = 0;
+  Eigen::VectorXd sigma_min;
+  Eigen::VectorXd sigma_max;
+};
+
+/// Every cycle of a run, column-wise addressable. Columns are documented in docs/experiments.md.
+struct RunLog {
+  std::string stack_path;
+  std::string robot;
+  std::string solver;
+  double rho = 0.0;
+  double period = 0.0;
+  int dof = 0;
+  std::vector<std::string> joint_names;
+  JointLimits limits;
+  std::vector<LevelInfo> levels;
+
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;  ///< one per cycle, values in column order
+  std::vector<std::int64_t> cycle_ns;     ///< resolve() wall time per cycle
+  std::vector<std::int64_t> qp_ns;        ///< QP part of resolve() per cycle
+  int failed_cycles = 0;                  ///< cycles whose outcome was not ok
+
+  int column(const std::string& name) const;  ///< throws InvalidArgument if unknown
+  std::vector<double> series(const std::string& name) const;
+  double value(std::size_t row, const std::string& name) const;
+};
+
+using ProgressCallback = std::function<void(double simulated_seconds, double total_seconds)>;
+
+/// Loads the task-stack file (and its `simulation:` section), builds robot, tasks, backend and
+/// simulator, and runs. Throws InvalidArgument/FileError on bad input, naming file and field.
+RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrides = {},
+                      const ProgressCallback& progress = {});
+
+}  // namespace hitask::app

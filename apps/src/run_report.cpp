@@ -1,0 +1,239 @@
+#include "run_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "csv_table.hpp"
+#include "hitask/core/error.hpp"
+#include "plots.hpp"
+
+namespace hitask::app {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v)
+    m = std::max(m, std::abs(x));
+  return m;
+}
+
+std::string units_of(const std::string& type) {
+  if (type == "wrench")
+    return "N | Nm";
+  if (type == "cartesian_pose")
+    return "m | rad";
+  if (type == "joint_position")
+    return "rad";
+  if (type == "joint_torque")
+    return "Nm";
+  return "task units";
+}
+
+}  // namespace
+
+double percentile(std::vector<double> values, double p) {
+  if (values.empty())
+    return 0.0;
+  std::sort(values.begin(), values.end());
+  const auto rank =
+      static_cast<std::size_t>(std::clamp(std::ceil(p / 100.0 * static_cast<double>(values.size())),
+                                          1.0, static_cast<double>(values.size())));
+  return values[rank - 1];
+}
+
+double share_in_band(const RunLog& log, int level, std::size_t first_row) {
+  const LevelInfo& info = log.levels.at(static_cast<std::size_t>(level));
+  std::vector<int> columns;
+  for (int k = 1; k <= info.rows; ++k) {
+    columns.push_back(log.column("sigma_" + std::to_string(level + 1) + "_" + std::to_string(k)));
+  }
+  std::size_t inside = 0;
+  std::size_t total = 0;
+  for (std::size_t r = first_row; r < log.rows.size(); ++r) {
+    bool ok = true;
+    for (int k = 0; k < info.rows; ++k) {
+      const double lo = info.sigma_min(k);
+      const double hi = info.sigma_max(k);
+      const double width = std::isfinite(hi - lo) ? hi - lo : 0.0;
+      const double tol = 1e-3 + 0.01 * width;
+      const double v = log.rows[r][static_cast<std::size_t>(columns[static_cast<std::size_t>(k)])];
+      ok = ok && v >= lo - tol && v <= hi + tol;
+    }
+    inside += ok ? 1 : 0;
+    ++total;
+  }
+  return total > 0 ? static_cast<double>(inside) / static_cast<double>(total) : 0.0;
+}
+
+std::string summary_table(const RunLog& log) {
+  std::ostringstream out;
+  out << std::fixed;
+  const double duration = log.rows.empty() ? 0.0 : log.rows.back()[0] + log.period;
+  out << "run: " << log.stack_path << "  robot " << log.robot << "  solver " << log.solver
+      << "  rho " << std::setprecision(4) << log.rho << "  " << std::setprecision(2) << duration
+      << " s, " << log.rows.size() << " cycles\n\n";
+
+  out << "tasks (final sigma and bounds per row; in band: share of cycles within bounds + tol)\n";
+  out << std::left << std::setw(6) << "level" << std::setw(16) << "name" << std::setw(16) << "type"
+      << std::setw(30) << "final sigma" << std::setw(30) << "min .. max"
+      << "in band\n";
+  for (std::size_t l = 0; l < log.levels.size(); ++l) {
+    const LevelInfo& info = log.levels[l];
+    std::ostringstream sigma, bounds;
+    sigma << std::setprecision(3) << std::fixed;
+    bounds << std::setprecision(3) << std::fixed;
+    for (int k = 1; k <= info.rows; ++k) {
+      if (k > 1)
+        sigma << " ";
+      if (log.rows.empty())
+        break;
+      sigma << log.rows.back()[static_cast<std::size_t>(
+          log.column("sigma_" + std::to_string(l + 1) + "_" + std::to_string(k)))];
+      if (k > 1)
+        bounds << " ";
+      const double lo = info.sigma_min(k - 1);
+      const double hi = info.sigma_max(k - 1);
+      if (lo == hi) {
+        bounds << lo;
+      } else {
+        bounds << lo << ".." << hi;
+      }
+    }
+    std::string s = sigma.str();
+    std::string b = bounds.str();
+    if (s.size() > 28)
+      s = s.substr(0, 25) + "...";
+    if (b.size() > 28)
+      b = b.substr(0, 25) + "...";
+    out << std::setw(6) << (l + 1) << std::setw(16) << info.name << std::setw(16) << info.type
+        << std::setw(30) << s << std::setw(30) << b << std::setprecision(1)
+        << 100.0 * share_in_band(log, static_cast<int>(l)) << " %  [" << units_of(info.type)
+        << "]\n";
+  }
+
+  out << "\njoints (peaks over the run against the limits)\n";
+  out << std::setw(8) << "joint" << std::setw(24) << "max |q| [deg]" << std::setw(26)
+      << "max |qd_v| [deg/s]" << std::setw(24) << "max |tau| [Nm]"
+      << "at torque limit\n";
+  for (int j = 0; j < log.dof; ++j) {
+    const std::string idx = std::to_string(j + 1);
+    const double q_max = max_abs(log.series("q_" + idx));
+    const double qd_max = max_abs(log.series("qd_v_" + idx));
+    const std::vector<double> tau = log.series("tau_" + idx);
+    const double tau_max = max_abs(tau);
+    const double tau_limit = log.limits.torque_max(j);
+    const double q_limit =
+        std::max(std::abs(log.limits.position_min(j)), std::abs(log.limits.position_max(j)));
+    const auto at_limit = std::count_if(tau.begin(), tau.end(),
+                                        [&](double t) { return std::abs(t) >= 0.98 * tau_limit; });
+    std::ostringstream a, b, c;
+    a << std::setprecision(1) << std::fixed << q_max * kDeg << " / " << q_limit * kDeg;
+    b << std::setprecision(1) << std::fixed << qd_max * kDeg << " / "
+      << log.limits.velocity_max(j) * kDeg;
+    c << std::setprecision(2) << std::fixed << tau_max << " / " << tau_limit;
+    out << std::setw(8) << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[j] : idx)
+        << std::setw(24) << a.str() << std::setw(26) << b.str() << std::setw(24) << c.str()
+        << std::setprecision(1)
+        << (tau.empty() ? 0.0
+                        : 100.0 * static_cast<double>(at_limit) / static_cast<double>(tau.size()))
+        << " %\n";
+  }
+
+  std::vector<double> cycle_us, qp_us;
+  for (auto ns : log.cycle_ns)
+    cycle_us.push_back(1e-3 * static_cast<double>(ns));
+  for (auto ns : log.qp_ns)
+    qp_us.push_back(1e-3 * static_cast<double>(ns));
+  const auto over = std::count_if(cycle_us.begin(), cycle_us.end(),
+                                  [&](double us) { return us > 1e6 * log.period; });
+  out << "\nsolver latency per cycle (resolve(): kinematics, task rows, shaping, all levels)\n";
+  out << std::setprecision(1) << "  whole cycle: median " << percentile(cycle_us, 50) << " us, p99 "
+      << percentile(cycle_us, 99) << " us, max " << percentile(cycle_us, 100) << " us\n";
+  out << "  QP part:     median " << percentile(qp_us, 50) << " us, p99 " << percentile(qp_us, 99)
+      << " us, max " << percentile(qp_us, 100) << " us\n";
+  out << "  cycles over the " << 1e3 * log.period << " ms period: " << over << " of "
+      << cycle_us.size() << "; cycles with a failed level: " << log.failed_cycles << "\n";
+  return out.str();
+}
+
+void write_run_outputs(const RunLog& log, const std::string& directory) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec)
+    throw InvalidArgument("cannot create the output directory '" + directory +
+                          "': " + ec.message());
+  const std::string csv_path = directory + "/run.csv";
+  {
+    CsvTable table(csv_path, log.columns);
+    for (const auto& row : log.rows) {
+      for (std::size_t c = 0; c < row.size(); ++c)
+        table.set(static_cast<int>(c), row[c]);
+      table.end_row();
+    }
+  }
+
+  std::vector<PlotPanel> panels;
+  for (std::size_t l = 0; l < log.levels.size(); ++l) {
+    const LevelInfo& info = log.levels[l];
+    PlotPanel panel{"priority " + std::to_string(l + 1) + ": " + info.name + " (" + info.type + ")",
+                    units_of(info.type),
+                    {}};
+    for (int k = 1; k <= info.rows; ++k) {
+      const std::string suffix = std::to_string(l + 1) + "_" + std::to_string(k);
+      const int color = k - 1;
+      panel.series.push_back({"sigma_" + suffix, "row " + std::to_string(k), 0.0, false, color});
+      const double lo = info.sigma_min(k - 1);
+      const double hi = info.sigma_max(k - 1);
+      if (std::isfinite(lo))
+        panel.series.push_back({"", "", lo, true, color});
+      if (std::isfinite(hi) && hi != lo)
+        panel.series.push_back({"", "", hi, true, color});
+    }
+    panels.push_back(panel);
+  }
+  PlotPanel q_norm{"normalized joint positions q_norm in [-1, 1]", "-", {}};
+  PlotPanel qd{"joint velocity commands qd_v", "rad/s", {}};
+  PlotPanel tau{"joint torques tau = K (q_v - q)", "Nm", {}};
+  for (int j = 0; j < log.dof; ++j) {
+    const std::string idx = std::to_string(j + 1);
+    q_norm.series.push_back({"q_norm_" + idx, "q" + idx, 0.0, false, j});
+    qd.series.push_back({"qd_v_" + idx, "qd" + idx, 0.0, false, j});
+    tau.series.push_back({"tau_" + idx, "tau" + idx, 0.0, false, j});
+  }
+  q_norm.series.push_back({"", "", 1.0, true, 8});
+  q_norm.series.push_back({"", "", -1.0, true, 8});
+  // The limits of the first joint stand for all where they are equal (the paper's setting).
+  qd.series.push_back({"", "limit", log.limits.velocity_max(0), true, 8});
+  qd.series.push_back({"", "", -log.limits.velocity_max(0), true, 8});
+  tau.series.push_back({"", "limit", log.limits.torque_max(0), true, 8});
+  tau.series.push_back({"", "", -log.limits.torque_max(0), true, 8});
+  panels.push_back(q_norm);
+  panels.push_back(qd);
+  panels.push_back(tau);
+  plot_panels(csv_path, directory + "/fig4.png",
+              "hitask run " + log.stack_path + " (solver " + log.solver + ")", panels);
+
+  PlotPanel position{"tool position: physical p (solid) and virtual p_v (dotted)", "m", {}};
+  PlotPanel force{"wrench estimate h and simulated contact force (dotted)", "N", {}};
+  const char* axes[] = {"x", "y", "z"};
+  const char* forces[] = {"fx", "fy", "fz"};
+  for (int a = 0; a < 3; ++a) {
+    position.series.push_back(
+        {std::string("p_") + axes[a], std::string("p_") + axes[a], 0.0, false, a});
+    position.series.push_back({std::string("p_v_") + axes[a], "", 0.0, true, a});
+    force.series.push_back(
+        {std::string("h_") + forces[a], std::string("h_") + forces[a], 0.0, false, a});
+    force.series.push_back({std::string("h_true_") + forces[a], "", 0.0, true, a});
+  }
+  plot_panels(csv_path, directory + "/positions.png", "tool position and contact force",
+              {position, force});
+}
+
+}  // namespace hitask::app
