@@ -1,12 +1,11 @@
 #include "hitask/robots/kdl_robot.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/frames.hpp>
-#include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 #include <sstream>
@@ -25,7 +24,6 @@ struct KdlRobot::Impl {
   Eigen::Vector3d gravity_vector;
 
   KDL::ChainFkSolverPos_recursive fk_solver;
-  KDL::ChainJntToJacSolver jac_solver;
   KDL::ChainDynParam dyn_solver;
 
   // Workspaces, sized at construction.
@@ -33,21 +31,25 @@ struct KdlRobot::Impl {
   KDL::JntArray qd;
   KDL::JntArray torque;
   KDL::Frame frame;
-  KDL::Jacobian jac;
   KDL::JntSpaceInertiaMatrix mass;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> axes;     // joint axes in base axes
+  Eigen::Matrix<double, 3, Eigen::Dynamic> origins;  // points on the joint axes, base frame
+  std::vector<char> prismatic;
+  Pose scratch;
 
   Impl(detail::ChainData chain_data, const Pose& tool, const Eigen::Vector3d& gravity)
       : data(std::move(chain_data)),
         tool_offset(tool),
         gravity_vector(gravity),
         fk_solver(data.chain),
-        jac_solver(data.chain),
         dyn_solver(data.chain, KDL::Vector(gravity.x(), gravity.y(), gravity.z())),
         q(data.chain.getNrOfJoints()),
         qd(data.chain.getNrOfJoints()),
         torque(data.chain.getNrOfJoints()),
-        jac(data.chain.getNrOfJoints()),
-        mass(data.chain.getNrOfJoints()) {}
+        mass(data.chain.getNrOfJoints()),
+        axes(3, data.chain.getNrOfJoints()),
+        origins(3, data.chain.getNrOfJoints()),
+        prismatic(data.chain.getNrOfJoints(), 0) {}
 
   Impl(const Impl& other) : Impl(other.data, other.tool_offset, other.gravity_vector) {}
   Impl& operator=(const Impl&) = delete;
@@ -55,6 +57,41 @@ struct KdlRobot::Impl {
   void load(const Eigen::Ref<const Eigen::VectorXd>& values, KDL::JntArray& target) const {
     eigen_assert(values.size() == target.data.size());
     target.data = values;
+  }
+
+  // One pass over the chain: the tool frame and the Jacobian (base axes, reference point at the
+  // tool point). Column j is [a x (p_tool - o); a] for a revolute joint with axis a through o
+  // and [a; 0] for a prismatic one. Equivalent to KDL's ChainJntToJacSolver (which the tests
+  // cross-check through the DH reference) but without its per-column reference-point shifts.
+  void tool_and_jacobian(Pose& tool, Jacobian& J) {
+    frame = KDL::Frame::Identity();
+    unsigned int j = 0;
+    for (unsigned int s = 0; s < data.chain.getNrOfSegments(); ++s) {
+      const KDL::Segment& segment = data.chain.getSegment(s);
+      const KDL::Joint& joint = segment.getJoint();
+      if (joint.getType() == KDL::Joint::Fixed) {
+        frame = frame * segment.pose(0.0);
+        continue;
+      }
+      const KDL::Vector axis = frame.M * joint.JointAxis();
+      const KDL::Vector origin = frame * joint.JointOrigin();
+      for (int r = 0; r < 3; ++r) {
+        axes(r, j) = axis(r);
+        origins(r, j) = origin(r);
+      }
+      prismatic[j] = joint.getType() == KDL::Joint::TransAxis;
+      frame = frame * segment.pose(q(j));
+      ++j;
+    }
+    store(frame, tool);
+    for (unsigned int c = 0; c < j; ++c) {
+      const Eigen::Vector3d a = axes.col(c);
+      if (prismatic[c]) {
+        J.col(c) << a, Eigen::Vector3d::Zero();
+      } else {
+        J.col(c) << a.cross(tool.position - origins.col(c)), a;
+      }
+    }
   }
 
   static void store(const KDL::Frame& f, Pose& pose) {
@@ -151,22 +188,16 @@ void KdlRobot::forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, Po
 void KdlRobot::jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Jacobian& jacobian) const {
   Impl& w = *impl_;
   w.load(q, w.q);
-  // KDL's Jacobian: base axes, reference point at the chain end (the tool point), rows are the
-  // twist (linear velocity, then angular velocity) - the same layout as hitask::Jacobian.
-  w.jac_solver.JntToJac(w.q, w.jac);
-  eigen_assert(jacobian.cols() == w.jac.data.cols());
-  jacobian = w.jac.data;
+  eigen_assert(jacobian.cols() == dof());
+  w.tool_and_jacobian(w.scratch, jacobian);
 }
 
 void KdlRobot::pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Pose& tool,
                                  Jacobian& jacobian) const {
   Impl& w = *impl_;
   w.load(q, w.q);
-  w.fk_solver.JntToCart(w.q, w.frame);
-  Impl::store(w.frame, tool);
-  w.jac_solver.JntToJac(w.q, w.jac);
-  eigen_assert(jacobian.cols() == w.jac.data.cols());
-  jacobian = w.jac.data;
+  eigen_assert(jacobian.cols() == dof());
+  w.tool_and_jacobian(tool, jacobian);
 }
 
 void KdlRobot::body_pose(const Eigen::Ref<const Eigen::VectorXd>& q, int index, Pose& pose) const {
