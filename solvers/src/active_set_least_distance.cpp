@@ -1,6 +1,7 @@
 #include "active_set_least_distance.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 namespace hitask::detail {
@@ -34,20 +35,20 @@ void LeastDistanceForm::reserve(QpDims capacity) {
 bool LeastDistanceForm::same_matrices(const QpProblem& p) const {
   if (p.variables() != n_ || p.rows() != m_)
     return false;
+  // Bitwise: a -0.0 for a 0.0 only costs a refactor.
   const auto H = p.H();
   const auto C = p.C();
+  const std::size_t h_bytes = sizeof(double) * static_cast<std::size_t>(n_);
+  const std::size_t c_bytes = sizeof(double) * static_cast<std::size_t>(m_);
   for (int j = 0; j < n_; ++j) {
-    for (int i = 0; i < n_; ++i) {
-      if (H(i, j) != h_(i, j))
-        return false;
-    }
+    if (std::memcmp(&H.coeffRef(0, j), &h_.coeffRef(0, j), h_bytes) != 0)
+      return false;
   }
-  for (int i = 0; i < m_; ++i) {
-    const double* ci = c_.row(i).data();
-    for (int j = 0; j < n_; ++j) {
-      if (C(i, j) != ci[j])
-        return false;
-    }
+  if (m_ == 0)
+    return true;
+  for (int j = 0; j < n_; ++j) {
+    if (std::memcmp(&C.coeffRef(0, j), &c_.coeffRef(0, j), c_bytes) != 0)
+      return false;
   }
   return true;
 }
@@ -128,18 +129,18 @@ const double* LeastDistanceForm::m_row(int i) const {
     return mi;
   ready = 1;
   const int n = n_;
-  const double* ci = c_.row(i).data();
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      mi[j] = ci[j] * r_inv_d_[j];
+      mi[j] = c_(i, j) * r_inv_d_[j];
     return mi;
   }
   // Row i of C R^-1 = sum_j C_ij (row j of R^-1, which starts at column j).
   for (int c = 0; c < n; ++c)
     mi[c] = 0.0;
   for (int j = 0; j < n; ++j) {
-    if (ci[j] != 0.0)
-      axpy(ci[j], r_inv_.row(j).data() + j, mi + j, n - j);
+    const double cij = c_(i, j);
+    if (cij != 0.0)
+      axpy(cij, r_inv_.row(j).data() + j, mi + j, n - j);
   }
   return mi;
 }
@@ -193,8 +194,16 @@ void LeastDistanceForm::row_values(const double* u, double* out) const {
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
+  // Column by column: contiguous axpys in C's column-major storage.
   for (int i = 0; i < m_; ++i)
-    out[i] = dot(c_.row(i).data(), x, n_);
+    out[i] = 0.0;
+  for (int j = 0; j < n_; ++j)
+    axpy(x[j], c_.col(j).data(), out, m_);
+}
+
+void LeastDistanceForm::add_transpose_products(const double* y, double* out) const {
+  for (int j = 0; j < n_; ++j)
+    out[j] += dot(c_.col(j).data(), y, m_);
 }
 
 void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) const {

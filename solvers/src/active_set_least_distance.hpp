@@ -43,8 +43,8 @@ class LeastDistanceForm {
   void row_values(const double* u, double* out) const;
   /// C(i, :) . x for every row i.
   void row_products(const double* x, double* out) const;
-  /// Row i of the copy of C.
-  const double* c_row(int i) const { return c_.row(i).data(); }
+  /// out_j += C(:, j) . y for every variable j (y has rows() entries).
+  void add_transpose_products(const double* y, double* out) const;
   /// x = -(H + shift I)^-1 g (g has variables() entries).
   void unconstrained_minimum(const double* g, double* x) const;
 
@@ -54,8 +54,10 @@ class LeastDistanceForm {
   int n_ = 0;
   int m_ = 0;
   bool diagonal_ = false;
-  Eigen::MatrixXd h_;        // copy of H
-  RowMajor c_;               // copy of C, row-major for row products
+  // Copies of H and C in the problem's column-major layout, so that comparing them is a
+  // memcmp per column.
+  Eigen::MatrixXd h_;
+  Eigen::MatrixXd c_;
   RowMajor r_inv_;           // R^-1, upper triangular (dense H only)
   Eigen::VectorXd r_inv_d_;  // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
   mutable Eigen::VectorXd work_;

@@ -279,34 +279,29 @@ struct ActiveSetSolver::Impl {
         wrong_sign = std::max(wrong_sign, mult);
     }
     dual.export_to(s.active, m);
-    // Residuals from the original data: stationarity Hx + g + C'y + z, violations of Cx and x.
+    // Residuals from the original data: stationarity Hx + g + C'y + z and the objective
+    // through one product Hx.
     const auto H = p.H();
     const auto xs = s.x();
-    double* r = gradient.data();
+    double* hx = gradient.data();
     for (int j = 0; j < n; ++j)
-      r[j] = H.col(j).dot(xs) + p.g()(j) + z[j];
-    for (int q = 0; q < dual.size(); ++q) {
-      const int k = dual.constraint(q);
-      if (k >= m)
-        continue;
-      const double* ck = form.c_row(k);
-      for (int j = 0; j < n; ++j)
-        r[j] += ck[j] * y[k];
-    }
+      hx[j] = H.col(j).dot(xs);
+    s.objective = 0.0;
+    for (int j = 0; j < n; ++j)
+      s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));
+    for (int j = 0; j < n; ++j)
+      hx[j] += p.g()(j) + z[j];
+    form.add_transpose_products(y.data(), hx);
     double stationarity = 0.0;
     for (int j = 0; j < n; ++j)
-      stationarity = std::max(stationarity, std::abs(r[j]));
-    form.row_products(xs.data(), row_work.data());
+      stationarity = std::max(stationarity, std::abs(hx[j]));
+    // Violations: C x = C x_unc + C R^-1 u, both parts at hand (in lo/hi and the dual's values).
+    const double* v = dual.values();
     double primal = 0.0;
-    for (int i = 0; i < m; ++i) {
-      const double v = row_work[i];
-      primal = std::max({primal, p.lbC()(i) - v, v - p.ubC()(i)});
-    }
-    for (int j = 0; j < n; ++j)
-      primal = std::max({primal, p.lb()(j) - xs[j], xs[j] - p.ub()(j)});
+    for (int k = 0; k < m + n; ++k)
+      primal = std::max({primal, lo[k] - v[k], v[k] - hi[k]});
     s.primal_residual = primal;
     s.dual_residual = std::max(stationarity, wrong_sign);
-    s.objective = p.objective(xs);
   }
 
   void judge(const QpProblem& p, QpSolution& s, bool converged) const {

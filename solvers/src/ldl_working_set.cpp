@@ -2,6 +2,11 @@
 
 namespace hitask::detail {
 
+namespace {
+using Vec = Eigen::Map<Eigen::VectorXd>;
+using ConstVec = Eigen::Map<const Eigen::VectorXd>;
+}  // namespace
+
 void LdlWorkingSet::reserve(int capacity) {
   l_.setZero(capacity, capacity);
   d_.setZero(capacity);
@@ -17,10 +22,7 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   double* z = work_.data();
   double pivot = self;
   for (int i = 0; i < k; ++i) {
-    double zi = cross[i];
-    const double* li = l_.row(i).data();
-    for (int j = 0; j < i; ++j)
-      zi -= li[j] * z[j];
+    const double zi = cross[i] - ConstVec(l_.row(i).data(), i).dot(ConstVec(z, i));
     z[i] = zi;
     pivot -= zi * zi / d_[i];
   }
@@ -70,21 +72,13 @@ void LdlWorkingSet::remove(int position) {
 
 void LdlWorkingSet::solve(double* x) const {
   const int k = size_;
-  for (int i = 0; i < k; ++i) {
-    const double* li = l_.row(i).data();
-    double v = x[i];
-    for (int j = 0; j < i; ++j)
-      v -= li[j] * x[j];
-    x[i] = v;
-  }
+  // Forward with dot products of rows, backward with axpys of rows: both read L row by row.
+  for (int i = 1; i < k; ++i)
+    x[i] -= ConstVec(l_.row(i).data(), i).dot(ConstVec(x, i));
   for (int i = 0; i < k; ++i)
     x[i] /= d_[i];
-  for (int i = k - 1; i >= 0; --i) {
-    double v = x[i];
-    for (int r = i + 1; r < k; ++r)
-      v -= l_(r, i) * x[r];
-    x[i] = v;
-  }
+  for (int r = k - 1; r > 0; --r)
+    Vec(x, r) -= x[r] * ConstVec(l_.row(r).data(), r);
 }
 
 }  // namespace hitask::detail
