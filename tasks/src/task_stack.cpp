@@ -54,6 +54,15 @@ class Reader {
                           mark.column >= 0 ? mark.column + 1 : 0};
   }
 
+  // Where a value was written; an empty value (null) is reported at its key (`fallback`), since
+  // the parser places it at the next token.
+  SourceLocation at(const YAML::Node& node, const SourceLocation& fallback) const {
+    if (node.IsNull())
+      return fallback;
+    const SourceLocation where = at(node);
+    return where.line > 0 ? where : fallback;
+  }
+
   [[noreturn]] void fail(const SourceLocation& where, const std::string& field,
                          const std::string& message) const {
     throw FileError(where, field.empty() ? message : "field '" + field + "': " + message);
@@ -163,7 +172,7 @@ class Reader {
   double number(const YAML::Node& node, const std::string& field,
                 const SourceLocation& fallback) const {
     double v;
-    SourceLocation where = at(node).line > 0 ? at(node) : fallback;
+    const SourceLocation where = at(node, fallback);
     if (!as_number(node, v))
       fail(where, field, "expected a number, got " + kind_of(node));
     if (!std::isfinite(v))
@@ -173,7 +182,7 @@ class Reader {
 
   std::string word(const YAML::Node& node, const std::string& field,
                    const SourceLocation& fallback) const {
-    SourceLocation where = at(node).line > 0 ? at(node) : fallback;
+    const SourceLocation where = at(node, fallback);
     if (!node.IsScalar() || node.Scalar().empty()) {
       fail(where, field, "expected a word (a string), got " + kind_of(node));
     }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <initializer_list>
 #include <limits>
 #include <numbers>
@@ -67,7 +68,9 @@ TEST(TaskStackFile, TableTwoScenario) {
   const TaskStackFile file = read_task_stack_file(scenario("table2_point_to_point.yaml"));
   EXPECT_EQ(file.robot.value, "lbr4");
   EXPECT_GT(file.robot.location.line, 0);
-  EXPECT_FALSE(file.simulation.given());
+  if (file.simulation.given()) {  // the simulator's section, kept opaque here
+    EXPECT_TRUE(YAML::Load(file.simulation.value).IsMap());
+  }
   const TaskStack stack =
       build_task_stack(file, robot.limits(), TaskRegistry::with_builtins(), kBackends);
   EXPECT_EQ(stack.robot, "lbr4");
@@ -115,6 +118,23 @@ TEST(TaskStackFile, TableTwoScenario) {
   EXPECT_TRUE(joints.gain().isApproxToConstant(0.3));
   for (const auto& t : stack.tasks)
     EXPECT_EQ(t->dof(), 7);
+}
+
+// Every shipped scenario (whoever adds it) must load and build for the LBR IV.
+TEST(TaskStackFile, EveryShippedScenarioLoads) {
+  int count = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(HITASK_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW({
+      const TaskStack stack = load_file_for_test(entry.path().string());
+      EXPECT_FALSE(stack.tasks.empty());
+    });
+    ++count;
+  }
+  EXPECT_GE(count, 3);
 }
 
 TEST(TaskStackFile, TableTwoFiveNewtonMetreScenarioDiffersOnlyInTorque) {
@@ -409,6 +429,19 @@ TEST(TaskStackErrors, UnknownFields) {
                6, {"'reference_rpy'", "no orientation rows"});
   expect_error(kHead + "  - type: cartesian_pose\n    target_deg: 0\n    gain: 1\n", 5,
                {"'target_deg'", "joint_position"});
+}
+
+TEST(TaskStackErrors, EmptyFileAndDuplicateKeys) {
+  expect_error("", 1, {"must be a mapping"});
+  expect_error("# only a comment\n", 1, {"must be a mapping"});
+  expect_error(
+      "robot: lbr4\nstiffness: 200\nrobot: iiwa14\ntasks:\n  - type: joint_position\n"
+      "    target: 0\n    gain: 1\n",
+      3, {"'robot'", "given twice"});
+  expect_error(kHead + "  - type: joint_position\n    target: 0\n    gain: 1\n    gain: 2\n", 7,
+               {"'gain'", "given twice"});
+  expect_error(kHead + "  - type:\n    target: 0\n    gain: 1\n", 4, {"type", "expected a word"});
+  expect_error(kHead + "  - joint_position\n", 4, {"tasks[1]", "expected a mapping"});
 }
 
 TEST(TaskStackErrors, OtherFieldErrors) {
