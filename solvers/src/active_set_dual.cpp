@@ -68,6 +68,7 @@ void DualActiveSet::reserve(QpDims capacity) {
   y_.setZero(n);
   y_target_.setZero(n);
   cross_.setZero(n);
+  offset_.setZero(n);
   u_.setZero(n);
   values_.setZero(total);
 }
@@ -110,12 +111,13 @@ void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
       Side side;
       if (!side_from_guess(guess_of(warm, rows, k), k, b, side))
         continue;
-      append(form, k, side, 0.0);
+      append(form, k, side, 0.0, b);
     }
   }
 }
 
-bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y) {
+bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y,
+                           const DualBounds& b) {
   const int size = ldl_.size();
   if (size >= form.variables())
     return false;
@@ -126,6 +128,7 @@ bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, doub
   index_[size] = k;
   side_[size] = side;
   y_[size] = y;
+  offset_[size] = form.constraint_offset(k, b.x_unc);
   position_[k] = size;
   return true;
 }
@@ -138,13 +141,14 @@ void DualActiveSet::remove(int position) {
     index_[p - 1] = index_[p];
     side_[p - 1] = side_[p];
     y_[p - 1] = y_[p];
+    offset_[p - 1] = offset_[p];
     position_[index_[p - 1]] = p - 1;
   }
 }
 
 double DualActiveSet::target(int p, const DualBounds& b) const {
   const int k = index_[p];
-  return side_[p] == Side::upper ? b.hi[k] : b.lo[k];
+  return (side_[p] == Side::upper ? b.hi[k] : b.lo[k]) - offset_[p];
 }
 
 void DualActiveSet::solve_multipliers(const DualBounds& b) {
@@ -155,13 +159,13 @@ void DualActiveSet::solve_multipliers(const DualBounds& b) {
   ldl_.solve(y_target_.data());
 }
 
-void DualActiveSet::update_primal(const LeastDistanceForm& form) {
+void DualActiveSet::update_primal(const LeastDistanceForm& form, const DualBounds& b) {
   const int n = form.variables();
   for (int c = 0; c < n; ++c)
     u_[c] = 0.0;
   for (int p = 0; p < ldl_.size(); ++p)
     form.add_row(index_[p], -y_[p], u_.data());
-  form.row_values(u_.data(), values_.data());
+  form.primal_values(u_.data(), b.x_unc, values_.data());
 }
 
 DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
@@ -169,8 +173,11 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   const int total = form.constraints();
   bool bland = false;  // smallest-index choices once a degenerate step was seen
 
-  for (int p = 0; p < ldl_.size(); ++p)
+  // The bounds and x_unc are new: start from y = 0 with fresh shifts.
+  for (int p = 0; p < ldl_.size(); ++p) {
     y_[p] = 0.0;
+    offset_[p] = form.constraint_offset(index_[p], b.x_unc);
+  }
   // A warm start may hold constraints whose multipliers have the wrong sign. With y = 0 every
   // subset is dual feasible, so they can all go at once.
   for (;;) {
@@ -198,7 +205,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
 
   for (;;) {
     // y is optimal for the working set: look for the constraint to add.
-    update_primal(form);
+    update_primal(form, b);
     const double* v = values_.data();
     int add = -1;
     double worst = settings.primal_tolerance;
@@ -227,7 +234,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     // zero; that constraint leaves and the new one can enter. No such constraint means the
     // dual is unbounded: the problem is infeasible.
     double y_new = 0.0;
-    while (!append(form, add, side, y_new)) {
+    while (!append(form, add, side, y_new, b)) {
       const int size = ldl_.size();
       for (int p = 0; p < size; ++p)
         cross_[p] = form.gram(index_[p], add);

@@ -27,12 +27,15 @@ struct DualSettings {
   bool anti_cycling = true;
 };
 
-/// Constraint bounds in the u-space of LeastDistanceForm: lo_k <= m_k u <= hi_k, and whether
-/// constraint k is an equality (its original lower and upper bounds coincide).
+/// Constraint bounds lo_k <= c_k x <= hi_k (rows first, then the bounds on x), whether
+/// constraint k is an equality, and the unconstrained minimum x_unc. In the u-space of
+/// LeastDistanceForm constraint k reads lo_k - c_k x_unc <= m_k u <= hi_k - c_k x_unc; the
+/// shifts are only formed for working-set members.
 struct DualBounds {
   const double* lo;
   const double* hi;
   const std::uint8_t* equality;
+  const double* x_unc;
 };
 
 class DualActiveSet {
@@ -53,21 +56,22 @@ class DualActiveSet {
   DualOutcome run(const LeastDistanceForm& form, const DualBounds& bounds,
                   const DualSettings& settings, int& iterations);
 
-  /// Recomputes u = -M_W' y and the constraint values m_k u from the current multipliers.
-  void update_primal(const LeastDistanceForm& form);
+  /// Recomputes u = -M_W' y, x and the constraint values c_k x from the current multipliers.
+  void update_primal(const LeastDistanceForm& form, const DualBounds& bounds);
 
   int size() const { return ldl_.size(); }
   int constraint(int p) const { return index_[p]; }
   Side side(int p) const { return side_[p]; }
   double multiplier(int p) const { return y_[p]; }
-  /// m_k u for every constraint, as of the last update_primal() (or the end of run()).
+  /// c_k x for every constraint (the bounds' entries are x itself), as of the last
+  /// update_primal() (or the end of run()).
   const double* values() const { return values_.data(); }
 
   /// Writes the working set into `out` (already sized for the problem).
   void export_to(ActiveSet& out, int rows) const;
 
  private:
-  bool append(const LeastDistanceForm& form, int k, Side side, double y);
+  bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b);
   void remove(int position);
   void solve_multipliers(const DualBounds& bounds);
   double target(int p, const DualBounds& bounds) const;
@@ -78,6 +82,7 @@ class DualActiveSet {
   std::vector<int> position_;  // working-set position of each constraint, -1 if not in W
   Eigen::VectorXd y_;          // current multipliers (dual feasible)
   Eigen::VectorXd y_target_;   // multipliers optimal for the working set
+  Eigen::VectorXd offset_;     // c_k x_unc of each working-set member
   Eigen::VectorXd cross_;      // Gram entries of a candidate with W
   Eigen::VectorXd u_;
   Eigen::VectorXd values_;

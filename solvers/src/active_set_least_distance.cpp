@@ -179,18 +179,26 @@ void LeastDistanceForm::add_row(int k, double a, double* u) const {
   axpy(a, r_inv_.row(j).data() + j, u + j, n - j);
 }
 
-void LeastDistanceForm::row_values(const double* u, double* out) const {
-  // Bounds first: their values w = R^-1 u are what the rows need, m_k u = C_k w.
+void LeastDistanceForm::primal_values(const double* u, const double* x_unc, double* out) const {
   const int n = n_;
-  double* w = out + m_;
+  double* x = out + m_;
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      w[j] = r_inv_d_[j] * u[j];
+      x[j] = x_unc[j] + r_inv_d_[j] * u[j];
   } else {
     for (int j = 0; j < n; ++j)
-      w[j] = dot(r_inv_.row(j).data() + j, u + j, n - j);
+      x[j] = x_unc[j] + dot(r_inv_.row(j).data() + j, u + j, n - j);
   }
-  row_products(w, out);
+  row_products(x, out);
+}
+
+double LeastDistanceForm::constraint_offset(int k, const double* x) const {
+  if (k >= m_)
+    return x[k - m_];
+  double s = 0.0;
+  for (int j = 0; j < n_; ++j)
+    s += c_(k, j) * x[j];
+  return s;
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
@@ -201,9 +209,9 @@ void LeastDistanceForm::row_products(const double* x, double* out) const {
     axpy(x[j], c_.col(j).data(), out, m_);
 }
 
-void LeastDistanceForm::add_transpose_products(const double* y, double* out) const {
+void LeastDistanceForm::add_c_row(int i, double a, double* out) const {
   for (int j = 0; j < n_; ++j)
-    out[j] += dot(c_.col(j).data(), y, m_);
+    out[j] += a * c_(i, j);
 }
 
 void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) const {

@@ -39,12 +39,14 @@ class LeastDistanceForm {
   double gram(int k, int l) const;
   /// u += a * m_k
   void add_row(int k, double a, double* u) const;
-  /// out_k = m_k . u for every constraint k (rows first, then bounds).
-  void row_values(const double* u, double* out) const;
+  /// x = x_unc + R^-1 u into out[rows()...], then out_i = C(i, :) . x for every row i.
+  void primal_values(const double* u, const double* x_unc, double* out) const;
+  /// c_k . x: C(k, :) . x for a row, x_j for the bound on x_j.
+  double constraint_offset(int k, const double* x) const;
   /// C(i, :) . x for every row i.
   void row_products(const double* x, double* out) const;
-  /// out_j += C(:, j) . y for every variable j (y has rows() entries).
-  void add_transpose_products(const double* y, double* out) const;
+  /// out += a * C(i, :)
+  void add_c_row(int i, double a, double* out) const;
   /// x = -(H + shift I)^-1 g (g has variables() entries).
   void unconstrained_minimum(const double* g, double* x) const;
 

@@ -69,7 +69,6 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd x_unc;      // unconstrained minimum of the (shifted) problem
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
-  Eigen::VectorXd x, x_center, last_x, gradient, row_work;
   bool last_x_valid = false;
   QpDims last_x_dims;
 
@@ -92,7 +91,6 @@ struct ActiveSetSolver::Impl {
     x_center.setZero(cap.variables);
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
-    row_work.setZero(cap.rows);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -114,31 +112,32 @@ struct ActiveSetSolver::Impl {
     return factors_valid;
   }
 
-  // Shifted bounds for the current g_shifted.
+  // The unconstrained minimum for the current g_shifted, and the bounds in one array.
   void prepare_bounds(const QpProblem& p) {
     const int n = p.variables();
     const int m = p.rows();
     form.unconstrained_minimum(g_shifted.data(), x_unc.data());
-    form.row_products(x_unc.data(), row_work.data());
     for (int i = 0; i < m; ++i) {
-      lo[i] = p.lbC()(i) - row_work[i];
-      hi[i] = p.ubC()(i) - row_work[i];
-      equality[static_cast<std::size_t>(i)] = p.lbC()(i) == p.ubC()(i) ? 1 : 0;
+      lo[i] = p.lbC()(i);
+      hi[i] = p.ubC()(i);
+      equality[static_cast<std::size_t>(i)] = lo[i] == hi[i] ? 1 : 0;
     }
     for (int j = 0; j < n; ++j) {
-      lo[m + j] = p.lb()(j) - x_unc[j];
-      hi[m + j] = p.ub()(j) - x_unc[j];
-      equality[static_cast<std::size_t>(m + j)] = p.lb()(j) == p.ub()(j) ? 1 : 0;
+      lo[m + j] = p.lb()(j);
+      hi[m + j] = p.ub()(j);
+      equality[static_cast<std::size_t>(m + j)] = lo[m + j] == hi[m + j] ? 1 : 0;
     }
   }
 
-  detail::DualBounds bounds() const { return {lo.data(), hi.data(), equality.data()}; }
+  detail::DualBounds bounds() const {
+    return {lo.data(), hi.data(), equality.data(), x_unc.data()};
+  }
 
-  // x = x_unc + R^-1 u: the bound rows' values are exactly R^-1 u.
+  // The bounds' entries of the dual's values are x itself.
   void primal_from_dual(int m, int n) {
     const double* v = dual.values();
     for (int j = 0; j < n; ++j)
-      x[j] = x_unc[j] + v[m + j];
+      x[j] = v[m + j];
   }
 
   static void invalid(QpSolution& s, ProblemDefect defect) {
@@ -224,7 +223,7 @@ struct ActiveSetSolver::Impl {
       outcome = dual.run(form, bounds(), settings, iterations);
       info.outer_iterations = outer + 1;
       if (outcome != detail::DualOutcome::optimal)
-        dual.update_primal(form);
+        dual.update_primal(form, bounds());
       primal_from_dual(m, n);
       if (outcome != detail::DualOutcome::optimal || !semidefinite)
         break;
@@ -291,11 +290,15 @@ struct ActiveSetSolver::Impl {
       s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));
     for (int j = 0; j < n; ++j)
       hx[j] += p.g()(j) + z[j];
-    form.add_transpose_products(y.data(), hx);
+    for (int q = 0; q < dual.size(); ++q) {  // C'y: only working-set rows are nonzero
+      const int k = dual.constraint(q);
+      if (k < m)
+        form.add_c_row(k, y[k], hx);
+    }
     double stationarity = 0.0;
     for (int j = 0; j < n; ++j)
       stationarity = std::max(stationarity, std::abs(hx[j]));
-    // Violations: C x = C x_unc + C R^-1 u, both parts at hand (in lo/hi and the dual's values).
+    // Violations of C x and x, from the dual's values.
     const double* v = dual.values();
     double primal = 0.0;
     for (int k = 0; k < m + n; ++k)
