@@ -69,6 +69,7 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd x_unc;      // unconstrained minimum of the (shifted) problem
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
+  Eigen::VectorXd x, x_center, last_x, gradient;
   bool last_x_valid = false;
   QpDims last_x_dims;
 
