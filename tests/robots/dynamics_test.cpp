@@ -145,6 +145,17 @@ TEST(RobotDynamics, CustomGravityVector) {
   EXPECT_LE((gf + gu).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+TEST(RobotDynamics, UsableAsArmDynamics) {
+  const KdlRobot robot = KdlRobot::builtin("iiwa14");
+  const ArmDynamics& arm = robot;
+  EXPECT_EQ(arm.dof(), 7);
+  EXPECT_EQ(&arm.kinematics(), static_cast<const RobotModel*>(&robot));
+  Eigen::MatrixXd M;  // resized by the call
+  arm.mass_matrix(Eigen::VectorXd::Zero(7), M);
+  EXPECT_EQ(M.rows(), 7);
+  EXPECT_EQ(M.cols(), 7);
+}
+
 // The dynamics are for simulation, not the real-time path; this records whether KDL's
 // ChainDynParam allocates per call (docs/robots.md states the result).
 TEST(RobotDynamics, DynamicsCallsDoNotAllocate) {
