@@ -34,3 +34,11 @@ hitask_add_module(NAME robots
   PRIVATE_DEPS PkgConfig::HITASK_URDFDOM PkgConfig::HITASK_KDL)
 
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hitask/robots FILES_MATCHING PATTERN "*.urdf")
+
+if(NOT BUILD_SHARED_LIBS)
+  # A static hitask_robots carries urdfdom, console_bridge and KDL into consumers' link lines.
+  string(APPEND HITASK_CONFIG_DEPENDENCIES "\nfind_dependency(PkgConfig)\n"
+    "pkg_check_modules(HITASK_URDFDOM REQUIRED IMPORTED_TARGET urdfdom console_bridge)\n"
+    "pkg_check_modules(HITASK_KDL REQUIRED IMPORTED_TARGET orocos-kdl)")
+  set(HITASK_CONFIG_DEPENDENCIES "${HITASK_CONFIG_DEPENDENCIES}" PARENT_SCOPE)
+endif()
