@@ -18,3 +18,9 @@ target_include_directories(hitask_bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests/s
 hitask_add_bench(hitask_bench_robot
   SOURCES robot_bench.cpp
   LIBS hitask::robots)
+
+# Every compiled-in backend (active_set, ipopt, nlopt_*) on the same drifting QP sequences.
+hitask_add_bench(hitask_bench_backends
+  SOURCES backends_bench.cpp ${PROJECT_SOURCE_DIR}/tests/solvers/qp_catalogue.cpp
+  LIBS hitask::solvers)
+target_include_directories(hitask_bench_backends PRIVATE ${PROJECT_SOURCE_DIR}/tests/solvers)

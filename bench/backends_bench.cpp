@@ -1,0 +1,129 @@
+// The same robot-sized QP sequences through every compiled-in backend: which backend fits a
+// 500 Hz cycle?
+//
+// Each benchmark walks a precomputed sequence of drifting problems (consecutive control ticks,
+// all matrices changing), one solve per benchmark iteration, each warm-started from the
+// previous tick (the ActiveSet for active_set, the previous point for Ipopt and NLopt). Besides
+// Google Benchmark's mean time per iteration, every solve is timed on its own with
+// steady_clock and the counters report, over all solves of the run:
+//   median_us, p99_us, max_us   per-solve wall time
+//   failures                     solves whose status was not usable
+//   iterations                   the backend's iterations (NLopt: evaluations) per solve
+//
+//   hitask_bench_backends --benchmark_counters_tabular=true
+//
+// Problems:
+//   anchor        n = 15, 20 two-sided rows, 15 finite bounds, dense H (design brief section 7)
+//   paper_3       the paper's level shape: w = [qd; s], 7 joints, 3 task rows + 3 frozen rows,
+//                 H = diag(rho I, I), rho = 0.01, bounds on qd only (s unbounded)
+//   paper_6       as paper_3 with 6 task rows + 6 frozen rows
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "hitask/solvers/registry.hpp"
+#include "qp_catalogue.hpp"
+
+namespace hitask::test {
+namespace {
+
+constexpr int kTicks = 500;
+
+enum Shape { anchor = 0, paper_3 = 1, paper_6 = 2 };
+
+CatalogueProblem base_problem(int shape) {
+  switch (shape) {
+    case anchor:
+      return anchor_problem(7);
+    case paper_3:
+      return paper_level(7, 3, 3, 0.01, false, 203);
+    default:
+      return paper_level(7, 6, 6, 0.01, false, 206);
+  }
+}
+
+std::vector<QpProblem> sequence(int shape) {
+  const DriftingQp drift(base_problem(shape), 0.02, 500.0, 17);
+  std::vector<QpProblem> out;
+  out.reserve(kTicks);
+  for (int t = 0; t < kTicks; ++t) {
+    QpProblem& p = out.emplace_back(drift.base().dims());
+    drift.write(t, true, p);
+  }
+  return out;
+}
+
+double percentile(std::vector<double>& values, double q) {
+  if (values.empty())
+    return 0.0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+void BM_Backend(benchmark::State& state, const std::string& backend_name) {
+  const int shape = static_cast<int>(state.range(0));
+  const std::vector<QpProblem> problems = sequence(shape);
+  const QpDims dims = problems.front().dims();
+  const auto backend = make_backend(backend_name);
+  backend->setup(dims, QpOptions{});
+  QpSolution solution(dims);
+  std::vector<double> times_us;
+  times_us.reserve(static_cast<std::size_t>(state.max_iterations));
+  std::size_t tick = 0;
+  long iterations = 0;
+  long failures = 0;
+  for (auto _ : state) {
+    const QpProblem& p = problems[tick];
+    const auto start = std::chrono::steady_clock::now();
+    const QpStatus status = backend->solve(p, solution, &solution.active);
+    const auto stop = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(solution.x().data());
+    times_us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+    iterations += solution.iterations;
+    failures += is_usable(status) ? 0 : 1;
+    tick = tick + 1 == problems.size() ? 0 : tick + 1;
+  }
+  const auto solves = static_cast<double>(times_us.size());
+  state.counters["n"] = dims.variables;
+  state.counters["rows"] = dims.rows;
+  state.counters["iterations"] = static_cast<double>(iterations) / solves;
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["median_us"] = percentile(times_us, 0.5);
+  state.counters["p99_us"] = percentile(times_us, 0.99);
+  state.counters["max_us"] = *std::max_element(times_us.begin(), times_us.end());
+}
+
+// Solves per run: enough for a stable p99 without spending minutes in Ipopt.
+benchmark::IterationCount solves_for(std::string_view backend) {
+  if (backend == "active_set")
+    return 20000;
+  if (backend == "ipopt")
+    return 500;
+  return 2000;
+}
+
+const bool kRegistered = [] {
+  for (const BackendInfo& info : backends()) {
+    if (!info.available)
+      continue;
+    const std::string name(info.name);
+    benchmark::RegisterBenchmark(("backends/" + name).c_str(),
+                                 [name](benchmark::State& s) { BM_Backend(s, name); })
+        ->ArgName("shape")
+        ->Arg(anchor)
+        ->Arg(paper_3)
+        ->Arg(paper_6)
+        ->Iterations(solves_for(name))
+        ->Unit(benchmark::kMicrosecond);
+  }
+  return true;
+}();
+
+}  // namespace
+}  // namespace hitask::test
+
+BENCHMARK_MAIN();
