@@ -37,3 +37,12 @@ tasks:                     # priority order, highest first
     name: joint_centre
     target: 0              # rad
     gain: 0.3
+
+simulation:                # the run of `hitask run` (reference: docs/task-stack.md, simulation)
+  duration: 12             # s
+  start_pose_deg: [45, -50, 0, 60, 0, -70, 0]   # tool at (0.48, 0.48, 0.36) m, pointing down
+  planes:                  # the obstacle: a wall normal to x, met before x = 0.8
+    - point: [0.70, 0, 0]  # m
+      normal: [-1, 0, 0]   # points out of the wall, towards the robot
+      stiffness: 5000      # N/m
+      damping: 100         # Ns/m

@@ -37,3 +37,12 @@ tasks:                     # priority order, highest first
     name: joint_centre
     target: 0              # rad
     gain: 0.3
+
+simulation:                # as table2_point_to_point.yaml
+  duration: 12             # s
+  start_pose_deg: [45, -50, 0, 60, 0, -70, 0]
+  planes:
+    - point: [0.70, 0, 0]  # m
+      normal: [-1, 0, 0]
+      stiffness: 5000      # N/m
+      damping: 100         # Ns/m

@@ -31,3 +31,16 @@ tasks:
     name: zero_torque
     target: 0              # Nm
     gain: 100
+
+simulation:                # the run of `hitask run` (reference: docs/task-stack.md, simulation)
+  duration: 10             # s
+  start_pose_deg: [45, -10, 0, 90, 0, -80, 0]   # tool at (0.32, 0.32, 0.56) m, inside the box
+  pushes:                  # a person pushes the tool (N, base axes), ramped over `ramp` s
+    - start: 1.0           # s: push towards +x, beyond the box face x = 0.5
+      duration: 4.0
+      ramp: 0.3
+      force: [25, 0, 0]
+    - start: 6.0           # s: push down, beyond the box floor z = 0.4
+      duration: 3.0
+      ramp: 0.3
+      force: [0, 0, -15]

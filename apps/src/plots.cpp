@@ -28,7 +28,7 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
       throw InvalidArgument("cannot write the gnuplot script '" + script_path + "'");
     const int columns = 2;
     const int rows = static_cast<int>((panels.size() + 1) / 2);
-    gp << "set terminal pngcairo size 1400," << 300 * rows << " font \"Sans,9\"\n";
+    gp << "set terminal pngcairo noenhanced size 1400," << 300 * rows << " font \"Sans,9\"\n";
     gp << "set output " << quoted(png_path) << "\n";
     gp << "set datafile separator ','\n";
     gp << "set datafile missing ''\n";
