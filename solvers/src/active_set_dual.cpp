@@ -11,6 +11,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // A candidate whose LDL' pivot is below this fraction of |m_k|^2 counts as linearly dependent
 // on the working set (the sine of its angle to their span is below 1e-6).
 constexpr double kDependenceTolerance = 1e-12;
+// Before a violated, nearly dependent candidate is taken as proof of infeasibility it may still
+// enter if its pivot is above this (rounding level) fraction.
+constexpr double kLastResortTolerance = 1e-15;
 // Multipliers within this fraction of the largest one count as zero when judging their sign,
 // so that rounding noise on degenerate constraints does not trigger removals.
 constexpr double kSignTolerance = 1e-13;
@@ -111,19 +114,19 @@ void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
       Side side;
       if (!side_from_guess(guess_of(warm, rows, k), k, b, side))
         continue;
-      append(form, k, side, 0.0, b);
+      append(form, k, side, 0.0, b, kDependenceTolerance);
     }
   }
 }
 
 bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y,
-                           const DualBounds& b) {
+                           const DualBounds& b, double tolerance) {
   const int size = ldl_.size();
   if (size >= form.variables())
     return false;
   for (int p = 0; p < size; ++p)
     cross_[p] = form.gram(index_[p], k);
-  if (!ldl_.append(cross_.data(), form.gram(k, k), kDependenceTolerance))
+  if (!ldl_.append(cross_.data(), form.gram(k, k), tolerance))
     return false;
   index_[size] = k;
   side_[size] = side;
@@ -234,7 +237,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     // zero; that constraint leaves and the new one can enter. No such constraint means the
     // dual is unbounded: the problem is infeasible.
     double y_new = 0.0;
-    while (!append(form, add, side, y_new, b)) {
+    while (!append(form, add, side, y_new, b, kDependenceTolerance)) {
       const int size = ldl_.size();
       for (int p = 0; p < size; ++p)
         cross_[p] = form.gram(index_[p], add);
@@ -259,8 +262,13 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
           block = p;
         }
       }
-      if (block < 0)
+      if (block < 0) {
+        // No constraint blocks the dual ray: infeasible, unless the candidate was only nearly
+        // dependent, in which case it enters with its small pivot.
+        if (append(form, add, side, y_new, b, kLastResortTolerance))
+          break;
         return DualOutcome::infeasible;
+      }
       if (iterations >= settings.max_iterations)
         return DualOutcome::iteration_limit;
       for (int p = 0; p < size; ++p)

@@ -71,7 +71,8 @@ class DualActiveSet {
   void export_to(ActiveSet& out, int rows) const;
 
  private:
-  bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b);
+  bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b,
+              double tolerance);
   void remove(int position);
   void solve_multipliers(const DualBounds& bounds);
   double target(int p, const DualBounds& bounds) const;
