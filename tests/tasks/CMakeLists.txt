@@ -1,6 +1,6 @@
 hitask_add_test(hitask_tasks_tests
   SOURCES task_base_test.cpp task_jacobian_test.cpp wrench_task_test.cpp user_task_test.cpp
-          registry_test.cpp
+          registry_test.cpp pose_convergence_test.cpp
           task_stack_test.cpp
   LIBS hitask::tasks yaml-cpp)
 target_compile_definitions(hitask_tasks_tests PRIVATE HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
