@@ -53,16 +53,19 @@ std::vector<QpProblem> sequence(int shape, int size, bool matrices_change) {
   return out;
 }
 
-// Arguments: shape, size, matrices change (0/1), warm (0/1).
+// Arguments: shape, size, matrices change (0/1), warm (0/1), validate (QpOptions::
+// validate_problem, 0/1).
 void BM_QpSequence(benchmark::State& state, const std::string& backend_name) {
   const int shape = static_cast<int>(state.range(0));
   const int size = static_cast<int>(state.range(1));
   const bool matrices_change = state.range(2) != 0;
   const bool warm = state.range(3) != 0;
+  QpOptions options;
+  options.validate_problem = state.range(4) != 0;
   const std::vector<QpProblem> problems = sequence(shape, size, matrices_change);
   const QpDims dims = problems.front().dims();
   const auto backend = make_backend(backend_name);
-  backend->setup(dims, QpOptions{});
+  backend->setup(dims, options);
   QpSolution solution(dims);
   std::size_t tick = 0;
   long iterations = 0;
@@ -87,15 +90,16 @@ void BM_QpSequence(benchmark::State& state, const std::string& backend_name) {
 }
 
 void shapes(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"shape", "size", "matrices", "warm"});
+  b->ArgNames({"shape", "size", "matrices", "warm", "validate"});
   for (int matrices : {1, 0}) {
     for (int warm : {1, 0}) {
-      b->Args({anchor, 15, matrices, warm});
-      b->Args({random_small, 8, matrices, warm});
-      b->Args({random_large, 30, matrices, warm});
-      b->Args({paper, 6, matrices, warm});   // n = 13, 12 rows
-      b->Args({paper, 12, matrices, warm});  // n = 19, 24 rows
-      b->Args({paper_rho0, 6, matrices, warm});
+      b->Args({anchor, 15, matrices, warm, 1});
+      b->Args({anchor, 15, matrices, warm, 0});
+      b->Args({random_small, 8, matrices, warm, 1});
+      b->Args({random_large, 30, matrices, warm, 1});
+      b->Args({paper, 6, matrices, warm, 1});   // n = 13, 12 rows
+      b->Args({paper, 12, matrices, warm, 1});  // n = 19, 24 rows
+      b->Args({paper_rho0, 6, matrices, warm, 1});
     }
   }
   b->Unit(benchmark::kMicrosecond);

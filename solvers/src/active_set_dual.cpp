@@ -124,8 +124,7 @@ bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, doub
   const int size = ldl_.size();
   if (size >= form.variables())
     return false;
-  for (int p = 0; p < size; ++p)
-    cross_[p] = form.gram(index_[p], k);
+  form.gram_row(k, index_.data(), size, cross_.data());
   if (!ldl_.append(cross_.data(), form.gram(k, k), tolerance))
     return false;
   index_[size] = k;
@@ -239,8 +238,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     double y_new = 0.0;
     while (!append(form, add, side, y_new, b, kDependenceTolerance)) {
       const int size = ldl_.size();
-      for (int p = 0; p < size; ++p)
-        cross_[p] = form.gram(index_[p], add);
+      form.gram_row(add, index_.data(), size, cross_.data());
       ldl_.solve(cross_.data());  // m_add = M_W' alpha, alpha in cross_
       double alpha_max = 0.0;
       for (int p = 0; p < size; ++p)

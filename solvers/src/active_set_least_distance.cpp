@@ -165,6 +165,28 @@ double LeastDistanceForm::gram(int k, int l) const {
   return dot(r_inv_.row(jk).data() + jl, r_inv_.row(jl).data() + jl, n - jl);
 }
 
+void LeastDistanceForm::gram_row(int k, const int* others, int count, double* out) const {
+  if (k >= m_) {
+    for (int p = 0; p < count; ++p)
+      out[p] = gram(others[p], k);
+    return;
+  }
+  // A general row: form m_k once and take products with each member directly.
+  const int n = n_;
+  const double* mk = m_row(k);
+  for (int p = 0; p < count; ++p) {
+    const int l = others[p];
+    if (l < m_) {
+      out[p] = dot(mk, m_row(l), n);
+    } else if (diagonal_) {
+      out[p] = mk[l - m_] * r_inv_d_[l - m_];
+    } else {
+      const int j = l - m_;
+      out[p] = dot(mk + j, r_inv_.row(j).data() + j, n - j);
+    }
+  }
+}
+
 void LeastDistanceForm::add_row(int k, double a, double* u) const {
   const int n = n_;
   if (k < m_) {
