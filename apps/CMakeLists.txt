@@ -1,5 +1,6 @@
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 # Everything of the command-line tool but main(), so the scenario tests can run experiments.
 add_library(hitask_app STATIC
@@ -7,12 +8,13 @@ add_library(hitask_app STATIC
   src/experiment.cpp
   src/plots.cpp
   src/progress.cpp
+  src/qp_recorder.cpp
   src/run_report.cpp
   src/simulation_section.cpp)
 target_include_directories(hitask_app PUBLIC src)
 target_link_libraries(hitask_app
   PUBLIC hitask::core hitask::solvers hitask::robots hitask::tasks
-  PRIVATE yaml-cpp hitask_build_flags)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json hitask_build_flags)
 
 add_executable(hitask
   src/main.cpp

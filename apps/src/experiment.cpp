@@ -10,6 +10,7 @@
 #include "hitask/solvers/registry.hpp"
 #include "hitask/tasks/registry.hpp"
 #include "hitask/tasks/task_stack.hpp"
+#include "qp_recorder.hpp"
 #include "simulation_section.hpp"
 
 namespace hitask::app {
@@ -130,8 +131,18 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   std::vector<Task*> task_ptrs;
   for (const auto& task : stack.tasks)
     task_ptrs.push_back(task.get());
-  Resolver resolver(robot, stack.stiffness, std::span<Task* const>(task_ptrs),
-                    make_backend(options.backend), options);
+  std::unique_ptr<QpBackend> backend = make_backend(options.backend);
+  RecordingBackend* recorder = nullptr;
+  std::unique_ptr<QpJsonlWriter> writer;
+  if (overrides.record_qps) {
+    writer = std::make_unique<QpJsonlWriter>(*overrides.record_qps);
+    auto recording = std::make_unique<RecordingBackend>(
+        std::move(backend), [w = writer.get()](const RecordedQp& r) { w->write(r); });
+    recorder = recording.get();
+    backend = std::move(recording);
+  }
+  Resolver resolver(robot, stack.stiffness, std::span<Task* const>(task_ptrs), std::move(backend),
+                    options);
 
   ImpedanceSimulator sim(robot, stack.stiffness, sim_spec.environment, sim_spec.simulator);
   sim.reset(sim_spec.start_pose);
@@ -162,6 +173,8 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
 
   for (long k = 0; k < cycles; ++k) {
     const Eigen::VectorXd q = sim.q();
+    if (recorder != nullptr)
+      recorder->begin_cycle(k);
     const ResolverReport& report = resolver.resolve(q, q_v, qd_prev, qd_v);
     joint_torque(stack.stiffness, q_v, q, tau);
     robot.forward_kinematics(q, tool);

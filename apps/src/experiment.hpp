@@ -18,6 +18,8 @@ struct RunOverrides {
   std::optional<std::string> solver;
   std::optional<double> rho;
   std::optional<double> duration;  ///< s
+  /// Write every level QP of every cycle to this JSON Lines file (docs/qp-recording.md).
+  std::optional<std::string> record_qps;
 };
 
 /// What a run's summary needs to know about one priority level (one task per level).

@@ -18,6 +18,7 @@ void add_run_command(CLI::App& app) {
     double rho = -1;
     double duration = -1;
     std::string out = "out";
+    std::string record_qps;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("STACK", args->stack, "Task-stack YAML file with a simulation: section")
@@ -31,6 +32,9 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", args->out, "Output directory for run.csv, fig4.png, positions.png")
       ->capture_default_str();
+  cmd->add_option(
+      "--record-qps", args->record_qps,
+      "Write every level QP of every cycle to FILE as JSON Lines (docs/qp-recording.md)");
   cmd->callback([args] {
     RunOverrides overrides;
     if (!args->solver.empty())
@@ -39,6 +43,8 @@ void add_run_command(CLI::App& app) {
       overrides.rho = args->rho;
     if (args->duration > 0)
       overrides.duration = args->duration;
+    if (!args->record_qps.empty())
+      overrides.record_qps = args->record_qps;
     Progress bar(1.0);
     const RunLog log = run_experiment(args->stack, overrides, [&](double done, double total) {
       bar.update(total > 0 ? done / total : 1.0);

@@ -1,0 +1,84 @@
+#include "qp_recorder.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "hitask/core/error.hpp"
+
+namespace hitask::app {
+
+RecordingBackend::RecordingBackend(std::unique_ptr<QpBackend> inner, Sink sink)
+    : inner_(std::move(inner)), sink_(std::move(sink)) {}
+
+QpStatus RecordingBackend::solve(const QpProblem& problem, QpSolution& solution,
+                                 const ActiveSet* warm_start) noexcept {
+  const auto start = std::chrono::steady_clock::now();
+  const QpStatus status = inner_->solve(problem, solution, warm_start);
+  const auto ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start)
+          .count();
+  try {
+    sink_({cycle_, level_, &problem, &solution, inner_->name(), ns});
+  } catch (...) {
+    // A failing sink must not change the control result; the writer reports its own errors.
+  }
+  ++level_;
+  return status;
+}
+
+namespace {
+
+template <class Vector>
+nlohmann::json vector_json(const Vector& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (std::isfinite(v(i))) {
+      out.push_back(v(i));
+    } else {
+      out.push_back(nullptr);  // JSON has no infinity; null means unbounded
+    }
+  }
+  return out;
+}
+
+template <class Matrix>
+nlohmann::json matrix_json(const Matrix& m) {
+  nlohmann::json out = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      out.push_back(m(i, j));
+  }
+  return out;
+}
+
+}  // namespace
+
+QpJsonlWriter::QpJsonlWriter(const std::string& path) : path_(path), out_(path) {
+  if (!out_)
+    throw InvalidArgument("cannot write the QP recording file '" + path + "'");
+}
+
+void QpJsonlWriter::write(const RecordedQp& r) {
+  const QpProblem& p = *r.problem;
+  nlohmann::json line;
+  line["cycle"] = r.cycle;
+  line["level"] = r.level;
+  line["n"] = p.variables();
+  line["m"] = p.rows();
+  line["H"] = matrix_json(p.H());
+  line["g"] = vector_json(p.g());
+  line["C"] = matrix_json(p.C());
+  line["lbC"] = vector_json(p.lbC());
+  line["ubC"] = vector_json(p.ubC());
+  line["lb"] = vector_json(p.lb());
+  line["ub"] = vector_json(p.ub());
+  line["x"] = vector_json(r.solution->x());
+  line["status"] = std::string(to_string(r.solution->status));
+  line["solver"] = std::string(r.solver);
+  line["iterations"] = r.solution->iterations;
+  line["solve_ns"] = r.solve_ns;
+  out_ << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+}
+
+}  // namespace hitask::app

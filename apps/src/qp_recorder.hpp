@@ -1,0 +1,65 @@
+// QP recording: a backend decorator that hands every problem and its solution to a sink, and a
+// JSON Lines writer for the format of docs/qp-recording.md. Recording allocates and does I/O, so
+// it is for analysis runs only, never for a real-time loop.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "hitask/core/qp_backend.hpp"
+
+namespace hitask::app {
+
+/// One recorded solve.
+struct RecordedQp {
+  long cycle = 0;
+  int level = 0;
+  const QpProblem* problem = nullptr;
+  const QpSolution* solution = nullptr;
+  std::string_view solver;
+  std::int64_t solve_ns = 0;
+};
+
+/// Forwards to `inner` and reports each solve to `sink`, numbering levels within a cycle.
+class RecordingBackend final : public QpBackend {
+ public:
+  using Sink = std::function<void(const RecordedQp&)>;
+  RecordingBackend(std::unique_ptr<QpBackend> inner, Sink sink);
+
+  /// Starts a new control cycle: the next solve is level 0 of `cycle`.
+  void begin_cycle(long cycle) {
+    cycle_ = cycle;
+    level_ = 0;
+  }
+
+  std::string_view name() const noexcept override { return inner_->name(); }
+  void setup(QpDims capacity, const QpOptions& options) override {
+    inner_->setup(capacity, options);
+  }
+  QpStatus solve(const QpProblem& problem, QpSolution& solution,
+                 const ActiveSet* warm_start = nullptr) noexcept override;
+  QpDims capacity() const noexcept override { return inner_->capacity(); }
+
+ private:
+  std::unique_ptr<QpBackend> inner_;
+  Sink sink_;
+  long cycle_ = 0;
+  int level_ = 0;
+};
+
+/// Writes one JSON object per line: cycle, level, n, m, H, g, C (row-major), lbC, ubC, lb, ub
+/// (infinite bounds as null), x, status, solver, iterations, solve_ns.
+class QpJsonlWriter {
+ public:
+  explicit QpJsonlWriter(const std::string& path);  ///< throws InvalidArgument if not writable
+  void write(const RecordedQp& record);
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+}  // namespace hitask::app
