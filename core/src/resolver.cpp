@@ -219,6 +219,10 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   frozen_min_.setZero(stacked);
   frozen_max_.setZero(stacked);
   achieved_.setZero(stacked);
+  torque_min_.setZero(n_);
+  torque_max_.setZero(n_);
+  torque_product_.setZero(n_);
+  command_.setZero(n_);
 
   report_ = ResolverReport{};
   report_.levels.resize(level_count);
@@ -296,8 +300,8 @@ void Resolver::build_level(int level) noexcept {
   }
   if (torque_rows > 0) {
     C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
-    lbC.tail(torque_rows) = shaper_.torque_lower();
-    ubC.tail(torque_rows) = shaper_.torque_upper();
+    lbC.tail(torque_rows) = torque_min_;
+    ubC.tail(torque_rows) = torque_max_;
   }
 
   auto lb = problem_.lb();
@@ -352,8 +356,9 @@ void Resolver::freeze_level(int level) noexcept {
   const int m = level_rows_[i];
   const int offset = level_offset_[i];
   const auto x = solutions_[i].x();
-  auto achieved = achieved_.segment(offset, m);
-  achieved.noalias() = A_.middleRows(offset, m) * x.head(n_);
+  // The command candidate: the level's qd_v clamped into the shaped box (the backend meets the
+  // bounds only within its tolerance).
+  command_ = x.head(n_).cwiseMax(shaper_.lower()).cwiseMin(shaper_.upper());
   for (int r = 0; r < m; ++r) {
     const double s = x(n_ + r);
     double lo = sd_min_(offset + r);
@@ -365,10 +370,27 @@ void Resolver::freeze_level(int level) noexcept {
       lo += std::min(s, 0.0);
       hi += std::max(s, 0.0);
     }
-    // The level's own solution always satisfies its frozen rows (absorbs solver tolerance), so
-    // every lower level's QP is feasible.
-    frozen_min_(offset + r) = std::min(lo, achieved(r));
-    frozen_max_(offset + r) = std::max(hi, achieved(r));
+    frozen_min_(offset + r) = lo;
+    frozen_max_(offset + r) = hi;
+  }
+  // Every hard row of the levels below (frozen rows of this level and all above, torque rows)
+  // is widened just enough to contain the clamped command plus the primal tolerance, so that
+  // each lower level's QP is feasible and never degenerates to a single point. This relaxes a
+  // level's achieved error by at most the solver's tolerance.
+  const double margin = options_.qp.primal_tolerance;
+  const int used = level_offset_[0] + level_rows_[0];
+  auto achieved = achieved_.segment(offset, used - offset);
+  achieved.noalias() = A_.middleRows(offset, used - offset) * command_;
+  for (int r = 0; r < used - offset; ++r) {
+    frozen_min_(offset + r) = std::min(frozen_min_(offset + r), achieved(r) - margin);
+    frozen_max_(offset + r) = std::max(frozen_max_(offset + r), achieved(r) + margin);
+  }
+  if (shaper_.has_torque_rows()) {
+    torque_product_.noalias() = shaper_.torque_matrix() * command_;
+    for (int r = 0; r < n_; ++r) {
+      torque_min_(r) = std::min(torque_min_(r), torque_product_(r) - margin);
+      torque_max_(r) = std::max(torque_max_(r), torque_product_(r) + margin);
+    }
   }
 }
 
@@ -415,6 +437,10 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
   wrench_.update(jacobian_, stiffness_, q_v_, q_);
   shaper_.shape(q_, q_v_, qd_v_prev);
   report_.shaping_flags = shaper_.combined_flags();
+  if (shaper_.has_torque_rows()) {
+    torque_min_ = shaper_.torque_lower();
+    torque_max_ = shaper_.torque_upper();
+  }
 
   if (!fill_tasks()) {
     write_safe_command(qd_v);
@@ -453,10 +479,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
   }
 
   if (last_good >= 0) {
-    qd_v = solutions_[static_cast<std::size_t>(last_good)].x().head(n_);
-    // The backend meets the bounds within its tolerance; clamp so that the shaped box holds
-    // exactly.
-    qd_v = qd_v.cwiseMax(shaper_.lower()).cwiseMin(shaper_.upper());
+    qd_v = command_;  // the last good level's qd_v, clamped into the shaped box
     report_.command_level = last_good;
   } else {
     write_safe_command(qd_v);

@@ -1,6 +1,12 @@
 hitask_add_test(hitask_core_tests
   SOURCES qp_problem_test.cpp qp_check_test.cpp
   LIBS hitask::core)
+hitask_add_test(hitask_joint_limit_shaping_tests
+  SOURCES joint_limit_shaping_test.cpp
+  LIBS hitask::core)
 hitask_add_test(hitask_impedance_tests
   SOURCES impedance_test.cpp
   LIBS hitask::core)
+hitask_add_test(hitask_resolver_tests
+  SOURCES resolver_test.cpp resolver_properties_test.cpp
+  LIBS hitask::core hitask::solvers)

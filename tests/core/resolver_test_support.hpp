@@ -33,12 +33,19 @@ class LinearTask : public Task {
   Eigen::MatrixXd B_;
 };
 
+/// prefix followed by the number (append form: GCC 12 warns falsely on "literal" + string).
+inline std::string numbered(const char* prefix, int number) {
+  std::string name(prefix);
+  name += std::to_string(number);
+  return name;
+}
+
 /// A robot with the given limits whose tool sits at the origin (the linear tasks ignore it).
 class FreeModel : public RobotModel {
  public:
   explicit FreeModel(JointLimits limits) : limits_(std::move(limits)) {
     for (int i = 0; i < limits_.size(); ++i)
-      names_.push_back("j" + std::to_string(i + 1));
+      names_.push_back(numbered("j", i + 1));
   }
   int dof() const override { return limits_.size(); }
   const std::vector<std::string>& joint_names() const override { return names_; }
@@ -83,13 +90,23 @@ inline std::vector<std::string> usable_backends() {
   return names;
 }
 
-/// The default backend, or null if it cannot be created yet.
-inline std::unique_ptr<QpBackend> default_backend() {
-  try {
-    return make_backend(default_backend_name());
-  } catch (const std::exception&) {
-    return nullptr;
+/// The backend the tests run on: the default ("active_set") if it can be created, else the
+/// first other usable one; "" if none.
+inline std::string primary_backend_name() {
+  const std::vector<std::string> names = usable_backends();
+  for (const std::string& name : names) {
+    if (name == default_backend_name())
+      return name;
   }
+  return names.empty() ? std::string() : names.front();
+}
+
+/// A new instance of primary_backend_name(), or null if there is none.
+inline std::unique_ptr<QpBackend> default_backend() {
+  const std::string name = primary_backend_name();
+  if (name.empty())
+    return nullptr;
+  return make_backend(name);
 }
 
 inline Eigen::MatrixXd random_matrix(std::mt19937& rng, int rows, int cols) {

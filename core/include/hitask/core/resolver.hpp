@@ -186,6 +186,10 @@ class Resolver {
   Eigen::VectorXd frozen_min_;
   Eigen::VectorXd frozen_max_;
   Eigen::VectorXd achieved_;
+  Eigen::VectorXd torque_min_;  // torque rows' band of this cycle (widened like frozen rows)
+  Eigen::VectorXd torque_max_;
+  Eigen::VectorXd torque_product_;
+  Eigen::VectorXd command_;  // the last good level's qd_v, clamped into the shaped box
   QpProblem problem_;
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
