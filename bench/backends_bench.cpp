@@ -4,9 +4,12 @@
 // Each benchmark walks a precomputed sequence of drifting problems (consecutive control ticks,
 // all matrices changing), one solve per benchmark iteration, each warm-started from the
 // previous tick (the ActiveSet for active_set, the previous point for Ipopt and NLopt). Besides
-// Google Benchmark's mean time per iteration, every solve is timed on its own with
-// steady_clock and the counters report, over all solves of the run:
-//   median_us, p99_us, max_us   per-solve wall time
+// Google Benchmark's mean time per iteration, every solve is timed on its own, by the thread's
+// CPU clock (CLOCK_THREAD_CPUTIME_ID: what the solve itself used, robust against other
+// processes on a shared machine) and by the wall clock, and the counters report, over all
+// solves of the run:
+//   cpu_median_us, cpu_p99_us    per-solve thread CPU time
+//   wall_median_us, wall_p99_us  per-solve wall time (includes preemption)
 //   failures                     solves whose status was not usable
 //   iterations                   the backend's iterations (NLopt: evaluations) per solve
 //
@@ -21,6 +24,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -56,6 +60,12 @@ std::vector<QpProblem> sequence(int shape) {
   return out;
 }
 
+double thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+}
+
 double percentile(std::vector<double>& values, double q) {
   if (values.empty())
     return 0.0;
@@ -72,15 +82,19 @@ void BM_Backend(benchmark::State& state, const std::string& backend_name) {
   backend->setup(dims, QpOptions{});
   QpSolution solution(dims);
   std::vector<double> times_us;
+  std::vector<double> cpu_us;
   times_us.reserve(static_cast<std::size_t>(state.max_iterations));
+  cpu_us.reserve(static_cast<std::size_t>(state.max_iterations));
   std::size_t tick = 0;
   long iterations = 0;
   long failures = 0;
   for (auto _ : state) {
     const QpProblem& p = problems[tick];
+    const double cpu_start = thread_cpu_us();
     const auto start = std::chrono::steady_clock::now();
     const QpStatus status = backend->solve(p, solution, &solution.active);
     const auto stop = std::chrono::steady_clock::now();
+    cpu_us.push_back(thread_cpu_us() - cpu_start);
     benchmark::DoNotOptimize(solution.x().data());
     times_us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
     iterations += solution.iterations;
@@ -92,9 +106,10 @@ void BM_Backend(benchmark::State& state, const std::string& backend_name) {
   state.counters["rows"] = dims.rows;
   state.counters["iterations"] = static_cast<double>(iterations) / solves;
   state.counters["failures"] = static_cast<double>(failures);
-  state.counters["median_us"] = percentile(times_us, 0.5);
-  state.counters["p99_us"] = percentile(times_us, 0.99);
-  state.counters["max_us"] = *std::max_element(times_us.begin(), times_us.end());
+  state.counters["cpu_median_us"] = percentile(cpu_us, 0.5);
+  state.counters["cpu_p99_us"] = percentile(cpu_us, 0.99);
+  state.counters["wall_median_us"] = percentile(times_us, 0.5);
+  state.counters["wall_p99_us"] = percentile(times_us, 0.99);
 }
 
 // Solves per run: enough for a stable p99 without spending minutes in Ipopt.
