@@ -9,6 +9,7 @@ add_library(hitask_app STATIC
   src/plots.cpp
   src/progress.cpp
   src/qp_recorder.cpp
+  src/qp_replay.cpp
   src/run_report.cpp
   src/simulation_section.cpp)
 target_include_directories(hitask_app PUBLIC src)
@@ -18,6 +19,7 @@ target_link_libraries(hitask_app
 
 add_executable(hitask
   src/main.cpp
+  src/replay_command.cpp
   src/robot_command.cpp
   src/run_command.cpp
   src/solvers_command.cpp)

@@ -14,4 +14,7 @@ void add_run_command(CLI::App& app);
 /// `hitask robot info|fk`: joints and limits, and forward kinematics, of a built-in or URDF robot.
 void add_robot_command(CLI::App& app);
 
+/// `hitask replay FILE`: re-solves a QP recording with each backend and reports latency.
+void add_replay_command(CLI::App& app);
+
 }  // namespace hitask::app

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   hitask::app::add_solvers_command(app);
   hitask::app::add_run_command(app);
   hitask::app::add_robot_command(app);
+  hitask::app::add_replay_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

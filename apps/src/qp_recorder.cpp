@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "hitask/core/error.hpp"
@@ -79,6 +80,20 @@ void QpJsonlWriter::write(const RecordedQp& r) {
   line["iterations"] = r.solution->iterations;
   line["solve_ns"] = r.solve_ns;
   out_ << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  if (!out_) {
+    failed_ = true;
+    throw InvalidArgument("writing the QP recording '" + path_ + "' failed after " +
+                          std::to_string(records_) + " records");
+  }
+  ++records_;
+}
+
+QpJsonlWriter::~QpJsonlWriter() {
+  out_.flush();
+  if (failed_ || !out_) {
+    std::cerr << "hitask: warning: the QP recording '" << path_
+              << "' is incomplete: writing failed after " << records_ << " records\n";
+  }
 }
 
 }  // namespace hitask::app

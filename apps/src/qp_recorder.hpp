@@ -55,11 +55,22 @@ class RecordingBackend final : public QpBackend {
 class QpJsonlWriter {
  public:
   explicit QpJsonlWriter(const std::string& path);  ///< throws InvalidArgument if not writable
+  /// Writes one line; throws InvalidArgument if the stream has failed (e.g. disk full).
   void write(const RecordedQp& record);
+  /// Flushes; if any write failed, prints a warning naming the file to stderr, because the
+  /// recording backend must swallow write errors to keep the control result unchanged.
+  ~QpJsonlWriter();
+  QpJsonlWriter(const QpJsonlWriter&) = delete;
+  QpJsonlWriter& operator=(const QpJsonlWriter&) = delete;
+
+  long records() const { return records_; }  ///< lines written successfully
+  bool failed() const { return failed_; }
 
  private:
   std::string path_;
   std::ofstream out_;
+  long records_ = 0;
+  bool failed_ = false;
 };
 
 }  // namespace hitask::app

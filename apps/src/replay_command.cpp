@@ -1,0 +1,113 @@
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "hitask/core/error.hpp"
+#include "hitask/solvers/registry.hpp"
+#include "qp_replay.hpp"
+
+namespace hitask::app {
+
+void add_replay_command(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "replay",
+      "Re-solve every QP of a recording (hitask run --record-qps) with one or more backends; "
+      "report latency, iterations, statuses and agreement with the recorded solutions");
+  struct Args {
+    std::string file;
+    std::vector<std::string> solvers;
+    std::string write_solutions;
+    std::string cycle_times;
+    bool json = false;
+    std::string warm_start = "previous_cycle";
+    long max_cycles = -1;
+    double budget_us = 2000.0;
+    std::string clock = "wall";
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("FILE", args->file, "QP recording, JSON Lines (docs/qp-recording.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--solver", args->solvers,
+                  "Backend to replay with (repeatable); default: every available backend");
+  cmd->add_option("--write-solutions", args->write_solutions,
+                  "Write one JSON line per replayed QP: cycle, level, solver, x, status, "
+                  "iterations, solve_ns");
+  cmd->add_option("--cycle-times", args->cycle_times,
+                  "Write 'solver cycle ns' per replayed cycle (tab-separated) to FILE");
+  cmd->add_flag("--json", args->json, "Print the summary as JSON instead of tables");
+  cmd->add_option("--warm-start", args->warm_start,
+                  "previous_cycle: each level from its own active set of the previous cycle "
+                  "(the resolver's rule); none: cold starts")
+      ->check(CLI::IsMember({"previous_cycle", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--max-cycles", args->max_cycles,
+                  "Replay only the first N cycles of the file (default: all)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--budget-us", args->budget_us,
+                  "Time budget per cycle for the over-budget count, us")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--clock", args->clock,
+                  "wall: steady clock (what a control loop sees); thread_cpu: CPU time of the "
+                  "replaying thread (for shared machines)")
+      ->check(CLI::IsMember({"wall", "thread_cpu"}))
+      ->capture_default_str();
+  cmd->callback([args] {
+    const QpRecording recording = read_qp_recording(args->file);
+    std::vector<std::string> solvers = args->solvers;
+    if (solvers.empty()) {
+      for (const BackendInfo& info : backends()) {
+        if (info.available)
+          solvers.emplace_back(info.name);
+      }
+    }
+    ReplayOptions options;
+    options.warm_start =
+        args->warm_start == "none" ? ReplayWarmStart::none : ReplayWarmStart::previous_cycle;
+    options.max_cycles = args->max_cycles;
+    options.clock = args->clock == "thread_cpu" ? ReplayClock::thread_cpu : ReplayClock::wall;
+    options.budget_ns = static_cast<std::int64_t>(args->budget_us * 1000.0);
+
+    std::ofstream solutions;
+    if (!args->write_solutions.empty()) {
+      solutions.open(args->write_solutions);
+      if (!solutions)
+        throw InvalidArgument("cannot write '" + args->write_solutions + "'");
+    }
+    std::vector<BackendReplay> results;
+    for (const std::string& solver : solvers) {
+      if (!args->json)
+        std::cerr << "replaying with " << solver << " ...\n";
+      std::function<void(const ReplayedQp&)> observer;
+      if (solutions.is_open()) {
+        observer = [&](const ReplayedQp& q) { solutions << solution_json_line(q, solver) << "\n"; };
+      }
+      results.push_back(replay_backend(recording, solver, options, observer));
+    }
+    if (solutions.is_open()) {
+      solutions.close();
+      if (!solutions)
+        throw InvalidArgument("writing '" + args->write_solutions + "' failed");
+    }
+    if (!args->cycle_times.empty()) {
+      std::ofstream out(args->cycle_times);
+      out << "solver\tcycle\tns\n";
+      for (const BackendReplay& r : results) {
+        for (std::size_t k = 0; k < r.cycle_times.size(); ++k)
+          out << r.solver << "\t" << r.cycle_ids[k] << "\t" << r.cycle_times[k] << "\n";
+      }
+      out.close();
+      if (!out)
+        throw InvalidArgument("cannot write '" + args->cycle_times + "'");
+    }
+    if (args->json) {
+      std::cout << summary_json(recording, options, results) << "\n";
+    } else {
+      print_summary(std::cout, recording, options, results);
+    }
+  });
+}
+
+}  // namespace hitask::app
