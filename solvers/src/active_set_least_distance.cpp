@@ -4,20 +4,9 @@
 #include <cstring>
 #include <utility>
 
+#include "active_set_kernels.hpp"
+
 namespace hitask::detail {
-
-namespace {
-using Vec = Eigen::Map<Eigen::VectorXd>;
-using ConstVec = Eigen::Map<const Eigen::VectorXd>;
-
-// Eigen's reductions are vectorized; plain loops are not (no reassociation without fast-math).
-double dot(const double* a, const double* b, int n) {
-  return ConstVec(a, n).dot(ConstVec(b, n));
-}
-void axpy(double a, const double* x, double* y, int n) {
-  Vec(y, n) += a * ConstVec(x, n);
-}
-}  // namespace
 
 void LeastDistanceForm::reserve(QpDims capacity) {
   const int n = capacity.variables;

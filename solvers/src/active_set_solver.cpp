@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "active_set_dual.hpp"
+#include "active_set_kernels.hpp"
 #include "active_set_least_distance.hpp"
 #include "hitask/core/error.hpp"
 #include "hitask/core/qp_check.hpp"
@@ -285,7 +286,7 @@ struct ActiveSetSolver::Impl {
     const auto xs = s.x();
     double* hx = gradient.data();
     for (int j = 0; j < n; ++j)
-      hx[j] = H.col(j).dot(xs);
+      hx[j] = detail::dot(&H.coeffRef(0, j), xs.data(), n);
     s.objective = 0.0;
     for (int j = 0; j < n; ++j)
       s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));

@@ -1,11 +1,8 @@
 #include "ldl_working_set.hpp"
 
-namespace hitask::detail {
+#include "active_set_kernels.hpp"
 
-namespace {
-using Vec = Eigen::Map<Eigen::VectorXd>;
-using ConstVec = Eigen::Map<const Eigen::VectorXd>;
-}  // namespace
+namespace hitask::detail {
 
 void LdlWorkingSet::reserve(int capacity) {
   l_.setZero(capacity, capacity);
@@ -22,7 +19,7 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   double* z = work_.data();
   double pivot = self;
   for (int i = 0; i < k; ++i) {
-    const double zi = cross[i] - ConstVec(l_.row(i).data(), i).dot(ConstVec(z, i));
+    const double zi = cross[i] - dot(l_.row(i).data(), z, i);
     z[i] = zi;
     pivot -= zi * zi / d_[i];
   }
@@ -74,11 +71,11 @@ void LdlWorkingSet::solve(double* x) const {
   const int k = size_;
   // Forward with dot products of rows, backward with axpys of rows: both read L row by row.
   for (int i = 1; i < k; ++i)
-    x[i] -= ConstVec(l_.row(i).data(), i).dot(ConstVec(x, i));
+    x[i] -= dot(l_.row(i).data(), x, i);
   for (int i = 0; i < k; ++i)
     x[i] /= d_[i];
   for (int r = k - 1; r > 0; --r)
-    Vec(x, r) -= x[r] * ConstVec(l_.row(r).data(), r);
+    axpy(-x[r], l_.row(r).data(), x, r);
 }
 
 }  // namespace hitask::detail
