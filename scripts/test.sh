@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Everything CI checks, from a fresh Debian 12 machine: installs the packages, builds Release with
 # -Werror and runs the tests, then builds and runs the tests under ASan + UBSan and with
-# EIGEN_RUNTIME_NO_MALLOC, then the minimal build without optional backends.
+# EIGEN_RUNTIME_NO_MALLOC, then the minimal build without optional backends, and finally builds
+# the example consumer against the installed package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -20,3 +21,5 @@ run_suite ci
 run_suite sanitize
 run_suite eigen-no-malloc
 run_suite minimal
+# Install the ci tree (already built) and build the consumer example against it.
+HITASK_BUILD_DIR="$(pwd)/build/ci" bash scripts/check-install.sh
