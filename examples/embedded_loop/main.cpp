@@ -41,12 +41,12 @@ class PlanarArm : public hitask::RobotModel {
         0.0, 0.0, 1.0;
   }
 
-  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
-                hitask::Jacobian& J) const override {
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, hitask::Jacobian& J) const override {
     J.setZero();
     double angles[3];
     double angle = 0.0;
-    for (int i = 0; i < 3; ++i) angles[i] = (angle += q(i));
+    for (int i = 0; i < 3; ++i)
+      angles[i] = (angle += q(i));
     for (int i = 0; i < 3; ++i) {
       for (int k = i; k < 3; ++k) {
         J(0, i) -= kLength[k] * std::sin(angles[k]);
@@ -92,7 +92,8 @@ int main() {
   const int cycles = 1000;  // 2 s
   for (int cycle = 0; cycle < cycles; ++cycle) {
     const hitask::ResolverReport& report = resolver.resolve(q, q_v, qd_prev, qd_v);
-    if (report.outcome != hitask::ResolveOutcome::ok) ++failures;
+    if (report.outcome != hitask::ResolveOutcome::ok)
+      ++failures;
     q_v += options.period * qd_v;  // the set point sent to the joint impedance controller
     q += 0.3 * (q_v - q);          // a stiff arm following its set point
     qd_prev = qd_v;
@@ -101,9 +102,10 @@ int main() {
   hitask::Pose tool;
   arm.forward_kinematics(q_v, tool);
   const double error = (tool.position.head<2>() - goal).norm();
-  std::printf("embedded_loop: %d cycles at 500 Hz, backend %s, final position error %.3e m, "
-              "%d failed cycles\n",
-              cycles, std::string(resolver.backend().name()).c_str(), error, failures);
+  std::printf(
+      "embedded_loop: %d cycles at 500 Hz, backend %s, final position error %.3e m, "
+      "%d failed cycles\n",
+      cycles, std::string(resolver.backend().name()).c_str(), error, failures);
   std::printf("%s", resolver.report().summary().c_str());
   return error < 1e-2 && failures == 0 ? 0 : 1;
 }
