@@ -16,6 +16,7 @@ option(HITASK_EIGEN_NO_MALLOC "Define EIGEN_RUNTIME_NO_MALLOC so tests can forbi
 option(HITASK_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HITASK_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 option(HITASK_BUILD_APPS "Build the hitask command-line tool" ON)
+option(HITASK_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)
 include(${PROJECT_SOURCE_DIR}/cmake/hitaskModule.cmake)
@@ -35,6 +36,9 @@ endif()
 if(HITASK_EIGEN_NO_MALLOC)
   add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 endif()
+if(HITASK_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage instrumentation for libFuzzer
+endif()
 
 # Modules in dependency order; each defines hitask::<module>.
 foreach(module core solvers robots tasks)
@@ -47,6 +51,9 @@ if(HITASK_BUILD_APPS AND EXISTS "${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt")
 endif()
 if(HITASK_BUILD_BENCHMARKS AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")
   add_subdirectory(bench)
+endif()
+if(HITASK_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(HITASK_BUILD_TESTS)
   enable_testing()

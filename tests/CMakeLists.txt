@@ -19,7 +19,7 @@ function(hitask_add_test name)
     PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir core solvers robots tasks apps)
+foreach(dir core solvers robots tasks apps robustness)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,3 @@
+robot: lbr4
+stiffness: .nan
+tasks: []

@@ -1,0 +1,47 @@
+# The paper's Fig. 5, right: rho = 0 as in fig5_rho0.yaml, but the position task leaves x free
+# (S selects y and z), which decouples it from the force task and makes the solution steady.
+# Field reference: docs/task-stack.md.
+robot: lbr4
+control_rate: 500          # Hz (T = 2 ms)
+stiffness: 200             # Nm/rad: K = 200 I
+rho: 0                     # no regularization: the level QPs are only positive semi-definite
+freezing: shifted_band     # the paper's frozen rows
+backend: active_set
+
+limits:                    # the hard top level (all joints)
+  position_deg: 120        # |q_v| <= 120 deg
+  velocity_deg: 20         # |qd_v| <= 20 deg/s
+  acceleration_deg: 1000   # |qdd_v| <= 1000 deg/s^2
+  torque: 15               # |K (q_v - q)| <= 15 Nm
+
+tasks:                     # priority order, highest first
+  - type: wrench           # 1: force along base x in [5, 10] N
+    name: contact_force
+    axes: [x]
+    min: 5                 # N
+    max: 10                # N
+    gain: 100              # 1/s
+  - type: cartesian_pose   # 2: keep the orientation at start
+    name: orientation
+    axes: [rx, ry, rz]
+    reference_orientation: initial
+    target: 0              # rad (rotation vector of R R_ref^T)
+    gain: 3
+  - type: cartesian_pose   # 3: tool point to p_d
+    name: position
+    axes: [y, z]           # the x row is removed: no conflict with the force task
+    target: [0.0, 0.3]     # m, base axes
+    gain: 3
+  - type: joint_position   # 4: joints away from their limits (towards 0)
+    name: joint_centre
+    target: 0              # rad
+    gain: 0.3
+
+simulation:                # the run of `hitask run` (reference: docs/task-stack.md, simulation)
+  duration: 12             # s
+  start_pose_deg: [45, -50, 0, 60, 0, -70, 0]   # tool at (0.48, 0.48, 0.36) m, pointing down
+  planes:                  # the obstacle: a wall normal to x, met before x = 0.8
+    - point: [0.70, 0, 0]  # m
+      normal: [-1, 0, 0]   # points out of the wall, towards the robot
+      stiffness: 5000      # N/m
+      damping: 100         # Ns/m

@@ -1,0 +1,148 @@
+// Copyright (c) hitask contributors. BSD-3-Clause.
+#include "soak.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <sstream>
+
+#include "allocation_counter.hpp"
+
+namespace hitask::test {
+
+std::string SoakResult::report() const {
+  std::ostringstream out;
+  out << "cycles " << cycles << ", wall time " << wall_seconds << " s, resolve() mean "
+      << mean_resolve_us << " us, max " << max_resolve_us << " us\n";
+  out << "allocations in resolve(): " << allocations
+      << (counts_malloc ? " (operator new and malloc counted)" : " (operator new counted)") << "\n";
+  out << "outcomes:";
+  for (int i = 0; i < kOutcomeCount; ++i)
+    out << " " << to_string(static_cast<ResolveOutcome>(i)) << "="
+        << outcome[static_cast<std::size_t>(i)];
+  out << "\nlevel statuses:";
+  for (int i = 0; i < kQpStatusCount; ++i)
+    out << " " << to_string(static_cast<QpStatus>(i)) << "="
+        << level_status[static_cast<std::size_t>(i)];
+  out << "\ninjected: " << injected_nonfinite << " NaN measurements, " << injected_spikes
+      << " spikes; " << target_changes << " targets (" << far_targets << " 2 m away), " << walls
+      << " walls, " << contact_cycles << " cycles in contact, max contact force "
+      << max_contact_force << " N\n";
+  out << "limits: non-finite commands " << limits.nonfinite_commands
+      << ", nonzero invalid_input commands " << limits.invalid_input_nonzero
+      << ", worst box violation " << limits.worst_box_violation << " rad/s, worst |qd_v| - v_max "
+      << limits.worst_velocity_excess << " rad/s, worst q_v beyond limits "
+      << limits.worst_position_excess << " rad, worst |tau| - tau_max "
+      << limits.worst_torque_excess << " Nm, max |qd_v| " << limits.max_abs_command << " rad/s\n";
+  return out.str();
+}
+
+SoakResult run_soak(const SoakOptions& options) {
+  Controller c(table2_stack_path());
+  const int n = c.robot.dof();
+  const double T = c.resolver->options().period;
+  QuasiStaticPlant plant(c.robot, c.stack.stiffness);
+  const Eigen::VectorXd start = table2_start_pose();
+  plant.reset(start);
+  Task& position = c.task("position");
+  Task& force = c.task("contact_force");
+
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+
+  Eigen::VectorXd q_v = start;
+  Eigen::VectorXd qd_prev = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd_v = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd q(n);
+  Eigen::Vector3d target;
+  Eigen::Matrix<double, 1, 1> band_lo, band_hi;
+  Pose tool;
+
+  SoakResult res;
+  res.counts_malloc = counts_malloc();
+  long next_episode = 0;
+  double total_us = 0.0;
+  const auto wall_start = std::chrono::steady_clock::now();
+  for (long k = 0; k < options.cycles; ++k) {
+    if (k == next_episode) {
+      next_episode = k + static_cast<long>(uniform(500, 3000));
+      // A new position target: mostly in the workspace in front of the robot, sometimes 2 m away.
+      target = Eigen::Vector3d(uniform(0.3, 0.8), uniform(-0.5, 0.5), uniform(0.2, 0.8));
+      if (unit(rng) < 0.1) {
+        Eigen::Vector3d d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+        target += 2.0 * d.normalized();
+        ++res.far_targets;
+      }
+      position.set_target(target);
+      ++res.target_changes;
+      band_lo(0) = uniform(0.0, 10.0);
+      band_hi(0) = band_lo(0) + uniform(1.0, 10.0);
+      force.set_bounds(band_lo, band_hi);
+      // Contacts: a wall appears 1-30 cm ahead of the tool in a random direction, or none.
+      plant.planes.clear();
+      c.robot.forward_kinematics(plant.q(), tool);
+      if (unit(rng) < 0.6) {
+        Eigen::Vector3d d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+        d.normalize();
+        ContactPlane wall;
+        wall.normal = -d;
+        wall.point = tool.position + uniform(0.01, 0.3) * d;
+        wall.law.stiffness = uniform(1000.0, 20000.0);
+        plant.planes.push_back(wall);
+        ++res.walls;
+      }
+      plant.push = unit(rng) < 0.3
+                       ? Eigen::Vector3d(uniform(-20, 20), uniform(-20, 20), uniform(-20, 20))
+                       : Eigen::Vector3d::Zero();
+      plant.settle(q_v);
+    }
+
+    q = plant.q();
+    const double fault = unit(rng);
+    if (fault < 1e-4) {
+      q(static_cast<int>(uniform(0, n - 1e-9))) = std::numeric_limits<double>::quiet_NaN();
+      ++res.injected_nonfinite;
+    } else if (fault < 2e-4) {
+      q(static_cast<int>(uniform(0, n - 1e-9))) += 0.2;
+      ++res.injected_spikes;
+    }
+
+    std::size_t allocations = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const ResolverReport* report = nullptr;
+    {
+      AllocationScope scope;
+      report = &c.resolver->resolve(q, q_v, qd_prev, qd_v);
+      allocations = scope.count();
+    }
+    const double us =
+        1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::steady_clock::now() - t0)
+                                       .count());
+    total_us += us;
+    res.max_resolve_us = std::max(res.max_resolve_us, us);
+    res.allocations += allocations;
+    ++res.outcome[static_cast<std::size_t>(report->outcome)];
+    for (const LevelReport& level : report->levels)
+      ++res.level_status[static_cast<std::size_t>(level.status)];
+    c.check(q, q_v, qd_v, *report, res.limits);
+
+    q_v += T * qd_v;
+    qd_prev = qd_v;
+    plant.settle(q_v);
+    const double f = plant.contact_force().norm();
+    if (f > 0.0)
+      ++res.contact_cycles;
+    res.max_contact_force = std::max(res.max_contact_force, f);
+    if (options.progress_every > 0 && (k + 1) % options.progress_every == 0)
+      std::fprintf(stderr, "soak: %ld cycles\n", k + 1);
+  }
+  res.cycles = options.cycles;
+  res.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  res.mean_resolve_us = options.cycles > 0 ? total_us / static_cast<double>(options.cycles) : 0.0;
+  return res;
+}
+
+}  // namespace hitask::test

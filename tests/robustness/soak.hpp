@@ -1,0 +1,71 @@
+// Copyright (c) hitask contributors. BSD-3-Clause.
+// The soak run: the Table II controller (resolver + active_set) against the quasi-static plant
+// of control_loop.hpp for many cycles, with randomized position targets (some 2 m away), force
+// bands, walls appearing ahead of the tool, pushes, and rare corrupted measurements. Every
+// resolve() runs inside an AllocationScope; every command is checked against the hard limits.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "control_loop.hpp"
+#include "hitask/core/qp_status.hpp"
+#include "hitask/core/resolver_report.hpp"
+
+namespace hitask::test {
+
+struct SoakOptions {
+  long cycles = 20000;
+  std::uint64_t seed = 1;
+  /// Print a line every this many cycles to stderr (0: never).
+  long progress_every = 0;
+};
+
+inline constexpr int kQpStatusCount = static_cast<int>(QpStatus::invalid_problem) + 1;
+inline constexpr int kOutcomeCount = static_cast<int>(ResolveOutcome::invalid_input) + 1;
+
+struct SoakResult {
+  long cycles = 0;
+  double wall_seconds = 0.0;
+  double max_resolve_us = 0.0;
+  double mean_resolve_us = 0.0;
+  std::size_t allocations = 0;  ///< inside resolve() (AllocationScope)
+  bool counts_malloc = false;   ///< whether malloc-level (Eigen) allocations were counted too
+  std::array<long, kQpStatusCount> level_status{};  ///< over all levels and cycles
+  std::array<long, kOutcomeCount> outcome{};
+  long injected_nonfinite = 0;  ///< cycles whose q was corrupted with NaN (expect invalid_input)
+  long injected_spikes = 0;
+  long target_changes = 0;
+  long far_targets = 0;
+  long walls = 0;
+  long contact_cycles = 0;
+  double max_contact_force = 0.0;  ///< N
+  LimitRecord limits;
+
+  /// Human-readable report (several lines).
+  std::string report() const;
+};
+
+SoakResult run_soak(const SoakOptions& options);
+
+/// The statuses docs/robustness.md documents for the soak: every level solved or
+/// solved_inaccurate, not_run only in the cycles with a corrupted (NaN) measurement, whose
+/// outcome is invalid_input; every other cycle ok.
+inline bool soak_statuses_documented(const SoakResult& r) {
+  const auto status = [&](QpStatus s) { return r.level_status[static_cast<std::size_t>(s)]; };
+  const auto outcome = [&](ResolveOutcome o) { return r.outcome[static_cast<std::size_t>(o)]; };
+  const long levels =
+      status(QpStatus::solved) + status(QpStatus::solved_inaccurate) + status(QpStatus::not_run);
+  const long all_levels = [&] {
+    long sum = 0;
+    for (long v : r.level_status)
+      sum += v;
+    return sum;
+  }();
+  return levels == all_levels && outcome(ResolveOutcome::invalid_input) == r.injected_nonfinite &&
+         outcome(ResolveOutcome::ok) + outcome(ResolveOutcome::invalid_input) == r.cycles &&
+         status(QpStatus::not_run) == 4 * r.injected_nonfinite;
+}
+
+}  // namespace hitask::test
