@@ -24,3 +24,10 @@ hitask_add_bench(hitask_bench_backends
   SOURCES backends_bench.cpp ${PROJECT_SOURCE_DIR}/tests/solvers/qp_catalogue.cpp
   LIBS hitask::solvers)
 target_include_directories(hitask_bench_backends PRIVATE ${PROJECT_SOURCE_DIR}/tests/solvers)
+
+# One full control cycle (Resolver::resolve) per backend on scaled stacks (2/4/8 levels x
+# 7/14/28 joints, DH chains). Used by scripts/latency-report.sh.
+hitask_add_bench(hitask_bench_cycle
+  SOURCES cycle_bench.cpp
+  LIBS hitask::core hitask::solvers hitask::tasks)
+target_include_directories(hitask_bench_cycle PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
