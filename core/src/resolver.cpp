@@ -457,7 +457,11 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     solution.resize(problem_.dims());
     const ActiveSet* warm = report.warm_start_source != 0 ? &warm_ : nullptr;
     const auto solve_start = std::chrono::steady_clock::now();
-    const QpStatus status = backend_->solve(problem_, solution, warm);
+    QpStatus status = backend_->solve(problem_, solution, warm);
+    // Backends promise a finite x; a usable status with a non-finite x (a broken backend) must
+    // never become the command.
+    if (is_usable(status) && !solution.x().allFinite())
+      status = QpStatus::numerical_error;
     report.solve_time_ns = elapsed_ns(solve_start);
     report_.qp_time_ns += report.solve_time_ns;
     report.status = status;
