@@ -76,8 +76,8 @@ std::vector<std::uint8_t> pseudo_random_qp_input(int k) {
 
 // Inputs of the sweep below that violate a property today. Each is also kept under
 // tests/robustness/data/open/qp_solver/ and reported in docs/robustness.md (open findings).
-const std::vector<int> kOpenSweepFindings = { 535,  709,  719,  779,  1648,
-                                             1718, 2142, 2253, 2466, 2485, 2944};
+const std::vector<int> kOpenSweepFindings = {535,  709,  719,  779,  1648, 1718,
+                                             2142, 2253, 2466, 2485, 2944};
 
 TEST_F(FuzzCorpus, QpSolverPseudoRandomInputs) {
   // A deterministic sweep so every CI build exercises the solver target beyond the seeds.

@@ -3,12 +3,73 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <random>
 #include <sstream>
 
 #include "allocation_counter.hpp"
 
 namespace hitask::test {
+
+namespace {
+
+/// active_set, keeping a copy of the last problem each level solved (for HITASK_SOAK_DEBUG).
+class KeepingBackend final : public QpBackend {
+ public:
+  KeepingBackend() : inner_(make_backend("active_set")) {}
+  std::string_view name() const noexcept override { return inner_->name(); }
+  void setup(QpDims capacity, const QpOptions& options) override {
+    inner_->setup(capacity, options);
+    for (auto& p : last)
+      p.reserve(capacity);
+  }
+  QpDims capacity() const noexcept override { return inner_->capacity(); }
+  QpStatus solve(const QpProblem& problem, QpSolution& solution,
+                 const ActiveSet* warm_start) noexcept override {
+    if (keep && level_ < 8) {
+      QpProblem& p = last[static_cast<std::size_t>(level_)];
+      p.resize(problem.dims());
+      p.H() = problem.H();
+      p.g() = problem.g();
+      p.C() = problem.C();
+      p.lbC() = problem.lbC();
+      p.ubC() = problem.ubC();
+      p.lb() = problem.lb();
+      p.ub() = problem.ub();
+    }
+    ++level_;
+    return inner_->solve(problem, solution, warm_start);
+  }
+  void begin_cycle() { level_ = 0; }
+  bool keep = false;
+  std::array<QpProblem, 8> last;
+
+ private:
+  std::unique_ptr<QpBackend> inner_;
+  int level_ = 0;
+};
+
+void print_problem(const QpProblem& p) {
+  const Eigen::IOFormat f(Eigen::FullPrecision, Eigen::DontAlignCols, ", ", ", ", "", "", "[", "]");
+  std::fprintf(stderr, "{\"n\":%d,\"m\":%d", p.variables(), p.rows());
+  const auto field = [&](const char* name, const auto& v) {
+    std::ostringstream o;
+    o << v.format(f);
+    std::fprintf(stderr, ",\"%s\":[%s]", name, o.str().c_str());
+  };
+  Eigen::MatrixXd Ht = p.H().transpose(), Ct = p.C().transpose();
+  field("H", Eigen::Map<const Eigen::VectorXd>(Ht.data(), Ht.size()).transpose());
+  field("g", p.g().transpose());
+  field("C", Eigen::Map<const Eigen::VectorXd>(Ct.data(), Ct.size()).transpose());
+  field("lbC", p.lbC().transpose());
+  field("ubC", p.ubC().transpose());
+  field("lb", p.lb().transpose());
+  field("ub", p.ub().transpose());
+  std::fprintf(stderr, "}\n");
+}
+
+}  // namespace
 
 std::string SoakResult::report() const {
   std::ostringstream out;
@@ -38,7 +99,12 @@ std::string SoakResult::report() const {
 }
 
 SoakResult run_soak(const SoakOptions& options) {
-  Controller c(table2_stack_path());
+  auto owned = std::make_unique<KeepingBackend>();
+  KeepingBackend* keeping = owned.get();
+  const bool debug = std::getenv("HITASK_SOAK_DEBUG") != nullptr;
+  keeping->keep = debug;
+  int printed = 0;
+  Controller c(table2_stack_path(), std::move(owned));
   const int n = c.robot.dof();
   const double T = c.resolver->options().period;
   QuasiStaticPlant plant(c.robot, c.stack.stiffness);
@@ -111,6 +177,7 @@ SoakResult run_soak(const SoakOptions& options) {
     std::size_t allocations = 0;
     const auto t0 = std::chrono::steady_clock::now();
     const ResolverReport* report = nullptr;
+    keeping->begin_cycle();
     {
       AllocationScope scope;
       report = &c.resolver->resolve(q, q_v, qd_prev, qd_v);
@@ -127,6 +194,15 @@ SoakResult run_soak(const SoakOptions& options) {
     for (const LevelReport& level : report->levels)
       ++res.level_status[static_cast<std::size_t>(level.status)];
     c.check(q, q_v, qd_v, *report, res.limits);
+    if (debug && report->failed_level >= 0 && printed < 3) {
+      ++printed;
+      const int l = report->failed_level;
+      std::fprintf(
+          stderr, "cycle %ld: level %d %s, shaping flags %d, walls %zu\n", k, l,
+          std::string(to_string(report->levels[static_cast<std::size_t>(l)].status)).c_str(),
+          report->shaping_flags, plant.planes.size());
+      print_problem(keeping->last[static_cast<std::size_t>(l)]);
+    }
 
     q_v += T * qd_v;
     qd_prev = qd_v;
