@@ -1,0 +1,176 @@
+// One full control cycle of the resolver (kinematics, task rows, joint-limit shaping, every
+// level's QP) for the paper's Table II and Table III stacks on the LBR IV, per backend.
+//
+// The states replayed are a recorded closed-loop run: the stack's resolver drives q_v from the
+// scenario's start pose for 2000 cycles (4 s) while the physical arm follows with a first-order
+// lag (q += 0.3 (q_v - q) per cycle), so the QPs drift like control ticks and the warm starts
+// are those of a real loop. Each benchmark iteration is one cycle of that replay.
+// Counters (from the resolver's own steady_clock timing): median and p99 of the full cycle and
+// of its QP part, and the rest (cycle - QP), in ns.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hitask/core/resolver.hpp"
+#include "hitask/robots/kdl_robot.hpp"
+#include "hitask/solvers/registry.hpp"
+#include "hitask/tasks/registry.hpp"
+#include "hitask/tasks/task_stack.hpp"
+
+#ifndef HITASK_SCENARIO_DIR
+#error "HITASK_SCENARIO_DIR must name the scenarios/ folder"
+#endif
+
+namespace {
+
+struct Recorded {
+  std::vector<Eigen::VectorXd> q, q_v, qd_prev;
+  std::map<std::string, int> failures;  // outcome of the recording run, for the log
+};
+
+struct Setup {
+  std::unique_ptr<hitask::KdlRobot> robot;
+  hitask::TaskStack stack;
+  std::vector<hitask::Task*> tasks;
+  hitask::ResolverOptions options;
+};
+
+Setup load(const std::string& file) {
+  Setup setup;
+  const hitask::TaskStackFile parsed =
+      hitask::read_task_stack_file(std::string(HITASK_SCENARIO_DIR) + "/" + file);
+  setup.robot = std::make_unique<hitask::KdlRobot>(hitask::KdlRobot::builtin(parsed.robot.value));
+  setup.stack = hitask::build_task_stack(parsed, setup.robot->limits(),
+                                         hitask::TaskRegistry::with_builtins());
+  setup.robot->set_limits(setup.stack.limits);
+  for (const auto& task : setup.stack.tasks)
+    setup.tasks.push_back(task.get());
+  setup.options.period = setup.stack.period;
+  setup.options.rho = setup.stack.rho;
+  setup.options.freeze_mode = setup.stack.freezing == "shifted_band"
+                                  ? hitask::FreezeMode::shifted_band
+                                  : hitask::FreezeMode::relax_violated_side;
+  return setup;
+}
+
+// Start pose of the paper's runs (the Table II file's simulation section): tool pointing down.
+Eigen::VectorXd start_pose() {
+  const double d = std::acos(-1.0) / 180.0;
+  Eigen::VectorXd q(7);
+  q << 45 * d, -50 * d, 0, 60 * d, 0, -70 * d, 0;
+  return q;
+}
+
+Recorded record(const std::string& file, int cycles) {
+  Setup setup = load(file);
+  std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend("active_set");
+  hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.tasks, *backend,
+                            setup.options);
+  Recorded rec;
+  Eigen::VectorXd q = start_pose();
+  Eigen::VectorXd q_v = q;
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(7);
+  Eigen::VectorXd qd(7);
+  for (int k = 0; k < cycles; ++k) {
+    rec.q.push_back(q);
+    rec.q_v.push_back(q_v);
+    rec.qd_prev.push_back(prev);
+    const hitask::ResolverReport& report = resolver.resolve(q, q_v, prev, qd);
+    if (report.outcome != hitask::ResolveOutcome::ok) {
+      const auto level = static_cast<std::size_t>(std::max(report.failed_level, 0));
+      ++rec.failures[std::string(hitask::to_string(report.outcome)) + " at level " +
+                     std::to_string(level + 1) + ": " +
+                     std::string(hitask::to_string(report.levels[level].status))];
+    }
+    q_v += setup.options.period * qd;
+    q += 0.3 * (q_v - q);
+    prev = qd;
+  }
+  return rec;
+}
+
+double percentile(std::vector<double>& values, double p) {
+  if (values.empty())
+    return 0.0;
+  const auto k = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
+                const Recorded* rec) {
+  Setup setup = load(file);
+  std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
+  hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.tasks, *backend,
+                            setup.options);
+  Eigen::VectorXd qd(7);
+  const std::size_t count = rec->q.size();
+  std::vector<double> total, qp, rest;
+  total.reserve(1 << 20);
+  qp.reserve(1 << 20);
+  rest.reserve(1 << 20);
+  std::size_t k = 0;
+  int failures = 0;
+  for (auto _ : state) {
+    const hitask::ResolverReport& report =
+        resolver.resolve(rec->q[k], rec->q_v[k], rec->qd_prev[k], qd);
+    benchmark::DoNotOptimize(qd.data());
+    if (report.outcome != hitask::ResolveOutcome::ok) {
+      ++failures;
+      if (failures == 1) {
+        std::fprintf(stderr, "%s/%s first failed cycle (replay state %zu):\n%s", file.c_str(),
+                     backend_name.c_str(), k, report.summary().c_str());
+      }
+    }
+    if (total.size() < total.capacity()) {
+      total.push_back(static_cast<double>(report.total_time_ns));
+      qp.push_back(static_cast<double>(report.qp_time_ns));
+      rest.push_back(static_cast<double>(report.total_time_ns - report.qp_time_ns));
+    }
+    if (++k == count)
+      k = 0;  // the replay restarts: warm starts from the last state (a jump)
+  }
+  state.counters["cycle_median_ns"] = percentile(total, 0.5);
+  state.counters["cycle_p99_ns"] = percentile(total, 0.99);
+  state.counters["qp_median_ns"] = percentile(qp, 0.5);
+  state.counters["qp_p99_ns"] = percentile(qp, 0.99);
+  state.counters["rest_median_ns"] = percentile(rest, 0.5);
+  state.counters["rest_p99_ns"] = percentile(rest, 0.99);
+  state.counters["failed_cycles"] = failures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::pair<std::string, std::string>> stacks{
+      {"table2", "table2_point_to_point.yaml"}, {"table3", "table3_cup_holding.yaml"}};
+  static std::vector<Recorded> recordings;
+  recordings.reserve(stacks.size());
+  for (const auto& [label, file] : stacks)
+    recordings.push_back(record(file, 2000));
+  for (std::size_t s = 0; s < stacks.size(); ++s) {
+    for (const hitask::BackendInfo& info : hitask::backends()) {
+      if (!info.available)
+        continue;
+      const std::string name = "full_cycle/" + stacks[s].first + "/" + std::string(info.name);
+      const bool slow = info.name != "active_set";
+      auto* bench = benchmark::RegisterBenchmark(
+          name.c_str(),
+          [file = stacks[s].second, backend = std::string(info.name),
+           rec = &recordings[s]](benchmark::State& st) { full_cycle(st, file, backend, rec); });
+      bench->Unit(benchmark::kMicrosecond);
+      if (slow)
+        bench->Iterations(400);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
