@@ -31,3 +31,10 @@ hitask_add_bench(hitask_bench_cycle
   SOURCES cycle_bench.cpp
   LIBS hitask::core hitask::solvers hitask::tasks)
 target_include_directories(hitask_bench_cycle PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# One full resolver cycle of the Table II / III stacks on the LBR IV, per backend.
+hitask_add_bench(hitask_bench_resolver
+  SOURCES resolver_bench.cpp
+  LIBS hitask::core hitask::solvers hitask::robots hitask::tasks)
+target_compile_definitions(hitask_bench_resolver PRIVATE
+  HITASK_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
