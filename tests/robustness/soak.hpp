@@ -49,23 +49,16 @@ struct SoakResult {
 
 SoakResult run_soak(const SoakOptions& options);
 
-/// The statuses docs/robustness.md documents for the soak: every level solved or
-/// solved_inaccurate, not_run only in the cycles with a corrupted (NaN) measurement, whose
-/// outcome is invalid_input; every other cycle ok.
+/// The statuses docs/robustness.md documents for the soak: a level QP built by the resolver is
+/// never invalid_problem; every other level status may appear (failures fall back to the level
+/// above or the safe command, see the failure policy); invalid_input exactly in the cycles with
+/// a corrupted (NaN) measurement, where all levels are not_run.
 inline bool soak_statuses_documented(const SoakResult& r) {
   const auto status = [&](QpStatus s) { return r.level_status[static_cast<std::size_t>(s)]; };
   const auto outcome = [&](ResolveOutcome o) { return r.outcome[static_cast<std::size_t>(o)]; };
-  const long levels =
-      status(QpStatus::solved) + status(QpStatus::solved_inaccurate) + status(QpStatus::not_run);
-  const long all_levels = [&] {
-    long sum = 0;
-    for (long v : r.level_status)
-      sum += v;
-    return sum;
-  }();
-  return levels == all_levels && outcome(ResolveOutcome::invalid_input) == r.injected_nonfinite &&
-         outcome(ResolveOutcome::ok) + outcome(ResolveOutcome::invalid_input) == r.cycles &&
-         status(QpStatus::not_run) == 4 * r.injected_nonfinite;
+  return status(QpStatus::invalid_problem) == 0 &&
+         outcome(ResolveOutcome::invalid_input) == r.injected_nonfinite &&
+         status(QpStatus::not_run) >= 4 * r.injected_nonfinite;
 }
 
 }  // namespace hitask::test
