@@ -161,6 +161,8 @@ QpRecord parse_qp_record(std::string_view text, int line, std::string_view sourc
     obj = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     err.fail(std::string("not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {  // e.g. out_of_range for a number beyond double (1e400)
+    err.fail(std::string("not valid JSON (a number out of the range of double?): ") + e.what());
   }
   if (!obj.is_object())
     err.fail("expected a JSON object, got " + type_name(obj));

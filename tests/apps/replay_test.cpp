@@ -254,6 +254,7 @@ TEST(QpReplay, MalformedLinesNameTheLineAndTheField) {
                {"src:3:", "'status'", "unknown status"});
   expect_error(at3("{\"cycle\": 2,"), {"src:3:", "not valid JSON"});
   expect_error(at3("[1,2]"), {"src:3:", "JSON object"});
+  expect_error(at3(cycle(2, with("g", "[-1e400,0]"))), {"src:3:", "out of the range", "1e400"});
   // Order: cycle 1 again, level 0, after (1, 0).
   expect_error(at3(cycle(1)), {"src:3:", "increasing (cycle, level) order"});
 }
