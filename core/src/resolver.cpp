@@ -458,6 +458,11 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     const ActiveSet* warm = report.warm_start_source != 0 ? &warm_ : nullptr;
     const auto solve_start = std::chrono::steady_clock::now();
     QpStatus status = backend_->solve(problem_, solution, warm);
+    if (!is_usable(status) && warm != nullptr) {
+      // A warm start never decides the outcome: a failed warm-started solve is repeated cold.
+      status = backend_->solve(problem_, solution, nullptr);
+      report.warm_start_source = 0;
+    }
     // Backends promise a finite x; a usable status with a non-finite x (a broken backend) must
     // never become the command.
     if (is_usable(status) && !solution.x().allFinite())

@@ -26,7 +26,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
   if (!var)                                                 \
   GTEST_SKIP() << "the default backend cannot be created in this build"
 
-// Wraps a backend and makes the solve with index `fail_at` (0-based, counted since arm()) fail.
+// Wraps a backend and makes the level solve with index `fail_at` (0-based, counted since arm())
+// fail, including the resolver's cold retry of a failed warm-started solve.
 class FailingBackend : public QpBackend {
  public:
   explicit FailingBackend(std::unique_ptr<QpBackend> inner) : inner_(std::move(inner)) {}
@@ -37,9 +38,18 @@ class FailingBackend : public QpBackend {
   QpDims capacity() const noexcept override { return inner_->capacity(); }
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start) noexcept override {
-    const int index = calls_++;
     const QpStatus status = inner_->solve(problem, solution, warm_start);
-    if (index == fail_at_) {
+    bool fail = false;
+    if (retry_pending_) {
+      retry_pending_ = false;
+      fail = true;
+    } else {
+      fail = calls_ == fail_at_;
+      retry_pending_ = fail && warm_start != nullptr;
+      ++calls_;
+    }
+    if (fail) {
+      ++failures_;
       solution.x().setConstant(123.0);  // garbage the resolver must not use
       solution.status = QpStatus::numerical_error;
       return solution.status;
@@ -49,12 +59,16 @@ class FailingBackend : public QpBackend {
   void arm(int fail_at) {
     fail_at_ = fail_at;
     calls_ = 0;
+    retry_pending_ = false;
   }
+  int failures() const { return failures_; }
 
  private:
   std::unique_ptr<QpBackend> inner_;
   int fail_at_ = -1;
   int calls_ = 0;
+  int failures_ = 0;
+  bool retry_pending_ = false;
 };
 
 ResolverOptions test_options() {
