@@ -12,7 +12,7 @@ if(TARGET hitask_app AND EXISTS ${PROJECT_SOURCE_DIR}/apps/src/qp_replay.hpp)
   list(APPEND fuzz_defs HITASK_HAVE_QP_REPLAY=1)
 endif()
 hitask_add_test(hitask_fuzz_corpus_tests
-  SOURCES fuzz_corpus_test.cpp ${fuzz_sources}
+  SOURCES fuzz_corpus_test.cpp solver_regression_test.cpp ${fuzz_sources}
   LIBS ${fuzz_libs})
 target_include_directories(hitask_fuzz_corpus_tests PRIVATE ${HITASK_FUZZ_DIR})
 target_compile_definitions(hitask_fuzz_corpus_tests PRIVATE ${fuzz_defs})

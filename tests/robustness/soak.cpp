@@ -51,7 +51,7 @@ class KeepingBackend final : public QpBackend {
 };
 
 void print_problem(const QpProblem& p) {
-  const Eigen::IOFormat f(Eigen::FullPrecision, Eigen::DontAlignCols, ", ", ", ", "", "", "[", "]");
+  const Eigen::IOFormat f(17, Eigen::DontAlignCols, ", ", ", ", "", "", "[", "]");
   std::fprintf(stderr, "{\"n\":%d,\"m\":%d", p.variables(), p.rows());
   const auto field = [&](const char* name, const auto& v) {
     std::ostringstream o;
