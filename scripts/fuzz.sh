@@ -24,9 +24,10 @@ status=0
 for t in "${targets[@]}"; do
   mkdir -p "${build}/corpus/${t}" "${build}/artifacts/${t}"
   echo "=== ${t}: ${seconds} s ==="
-  # Inputs above 64 KiB are ignored by the targets; libFuzzer's default limits otherwise.
+  # Inputs above 64 KiB are ignored by the targets. Fork mode keeps fuzzing after a finding
+  # (every one is written to the artifacts directory) until the time is up.
   if ! "${build}/fuzz/hitask_fuzz_${t}" -max_total_time="${seconds}" -max_len=65536 \
-      -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -fork=1 -ignore_crashes=1 \
       -artifact_prefix="${build}/artifacts/${t}/" \
       "${build}/corpus/${t}" "fuzz/corpus/${t}"; then
     echo "!!! ${t}: crash or property violation, inputs in ${build}/artifacts/${t}/"
