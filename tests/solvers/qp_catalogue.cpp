@@ -137,6 +137,7 @@ CatalogueProblem random_known_optimum(const RandomQpSpec& spec) {
            " cond=" + std::to_string(static_cast<long long>(spec.condition)) +
            (spec.diagonal_H ? " diagonal" : "") + " seed=" + std::to_string(spec.seed);
   c.problem.reserve({n, m});
+  c.condition = spec.condition;
   QpProblem& p = c.problem;
   p.H() = random_spd(n, spec.condition, spec.diagonal_H, rnd);
   p.C() = rnd.normal_matrix(m, n);

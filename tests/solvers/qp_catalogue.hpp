@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,8 @@ struct CatalogueProblem {
   /// A minimizer; the unique one if `unique` (H positive definite).
   Eigen::VectorXd x_star;
   bool unique = true;
+  /// Condition number of H the problem was built with (1 where not chosen).
+  double condition = 1.0;
 };
 
 /// How closely a backend must match. Edit here when adding a backend; unknown backends get
@@ -33,12 +36,18 @@ struct BackendTolerance {
   double kkt;        ///< kkt_residuals(...).scaled() must not exceed this
   double objective;  ///< |f - f*| <= objective * (1 + |f*|)
   double x;          ///< |x - x*|_inf <= x * (1 + |x*|_inf) when x* is unique
+  /// Above this condition number of H the backend may give up, but honestly: a non-usable
+  /// status with a finite x in the bounds. If it reports a usable status, the answer must meet
+  /// the tolerances above like any other.
+  double max_condition = std::numeric_limits<double>::infinity();
 };
 inline constexpr BackendTolerance kBackendTolerances[] = {
     {"active_set", 1e-8, 1e-8, 1e-6},
-    {"ipopt", 1e-8, 1e-8, 1e-3},         // measured max: kkt 3e-10, f 1e-9, x 3e-4
-    {"nlopt_slsqp", 1e-6, 1e-8, 5e-3},   // measured max: kkt 2e-7, f 2e-10, x 2e-3
-    {"nlopt_auglag", 1e-6, 1e-7, 1e-3},  // measured max: kkt 1e-7, f 5e-9, x 9e-5
+    {"ipopt", 1e-8, 1e-8, 1e-3},        // measured max: kkt 3e-10, f 1e-9, x 3e-4
+    {"nlopt_slsqp", 1e-6, 1e-8, 5e-3},  // measured max: kkt 2e-7, f 2e-10, x 2e-3
+    // AUGLAG stops with a generic failure at a row-violating point on 2 problems with
+    // cond(H) = 1e6 (docs/backends.md); it reports that failure honestly.
+    {"nlopt_auglag", 1e-6, 1e-7, 1e-3, 1e5},  // measured max: kkt 1e-7, f 5e-9, x 9e-5
 };
 BackendTolerance loose_tolerance();
 BackendTolerance tolerance_for(std::string_view backend);

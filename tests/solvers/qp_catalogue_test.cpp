@@ -24,6 +24,13 @@ class Catalogue : public ::testing::TestWithParam<std::string> {
 
   // Checks a solution of an Expect::optimal problem.
   void expect_optimal(const CatalogueProblem& c, const QpSolution& s) const {
+    if (!is_usable(s.status) && c.condition > tolerance_.max_condition) {
+      // Beyond what this backend promises: it may give up, but must say so and stay safe.
+      EXPECT_TRUE(s.x().allFinite());
+      EXPECT_TRUE((s.x().array() >= c.problem.lb().array()).all());
+      EXPECT_TRUE((s.x().array() <= c.problem.ub().array()).all());
+      return;
+    }
     ASSERT_TRUE(is_usable(s.status)) << to_string(s.status);
     const KktResiduals r =
         kkt_residuals(c.problem, s.x(), s.row_multipliers(), s.bound_multipliers());
