@@ -327,11 +327,17 @@ class FaultyBackend final : public QpBackend {
     inner_->setup(capacity, options);
   }
   QpDims capacity() const noexcept override { return inner_->capacity(); }
-  void begin_cycle() { level_ = 0; }
+  void begin_cycle() {
+    level_ = 0;
+    retry_possible_ = false;
+  }
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start) noexcept override {
-    const int level = level_++;
+    // The resolver retries a failed warm-started solve cold: that call is the same level.
+    const bool retry = retry_possible_ && warm_start == nullptr;
+    const int level = retry ? level_ - 1 : level_++;
     const QpStatus s = inner_->solve(problem, solution, warm_start);
+    retry_possible_ = warm_start != nullptr && (level == fail_level || !is_usable(s));
     if (level != fail_level)
       return s;
     solution.x().setConstant(kNaN);
@@ -344,6 +350,7 @@ class FaultyBackend final : public QpBackend {
  private:
   std::unique_ptr<QpBackend> inner_;
   int level_ = 0;
+  bool retry_possible_ = false;
 };
 
 TEST(FaultInjection, FailingBackendFallsBackToTheLastGoodLevelOrTheSafeCommand) {
