@@ -72,7 +72,8 @@ TEST(QpOptions, ValidateNamesTheField) {
 
 TEST(AllocationCounter, SeesAllocations) {
   test::AllocationScope scope;
-  auto* p = new int(3);
+  // Stored through a volatile pointer so the compiler cannot elide the new/delete pair.
+  int* volatile p = new int(3);
   delete p;
   EXPECT_GE(scope.count(), 1u);
   if (test::counts_malloc()) {
