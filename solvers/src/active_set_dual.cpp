@@ -20,6 +20,15 @@ constexpr double kSignTolerance = 1e-13;
 // Steps shorter than this are degenerate: they change the working set but not the dual
 // objective, which is where cycling can happen.
 constexpr double kDegenerateStep = 1e-12;
+// At the optimum the working-set members are refined (one step of iterative refinement of the
+// multipliers, at most kMaxRefinements per run) while they are off their bounds by more than
+// this fraction of the primal tolerance.
+constexpr double kRefineFraction = 0.01;
+constexpr int kMaxRefinements = 3;
+// A violated candidate that depends on the working set with no blocking multiplier proves
+// infeasibility only if its violation exceeds this many primal tolerances; below that it is
+// left out of the run (see run()).
+constexpr double kUnresolvableFactor = 1e3;
 
 double sign_of(Side s) {
   return static_cast<double>(static_cast<int>(s));
@@ -74,6 +83,7 @@ void DualActiveSet::reserve(QpDims capacity) {
   offset_.setZero(n);
   u_.setZero(n);
   values_.setZero(total);
+  skipped_.assign(static_cast<std::size_t>(total), 0);
 }
 
 void DualActiveSet::clear() {
@@ -174,6 +184,9 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
                                const DualSettings& settings, int& iterations) {
   const int total = form.constraints();
   bool bland = false;  // smallest-index choices once a degenerate step was seen
+  int refinements = 0;
+  for (int k = 0; k < total; ++k)
+    skipped_[static_cast<std::size_t>(k)] = 0;
 
   // The bounds and x_unc are new: start from y = 0 with fresh shifts.
   for (int p = 0; p < ldl_.size(); ++p) {
@@ -213,7 +226,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     double worst = settings.primal_tolerance;
     Side add_side = Side::upper;
     for (int k = 0; k < total; ++k) {
-      if (position_[k] >= 0)
+      if (position_[k] >= 0 || skipped_[static_cast<std::size_t>(k)] != 0)
         continue;
       const double above = v[k] - b.hi[k];
       const double below = b.lo[k] - v[k];
@@ -226,8 +239,26 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
           break;  // Bland's rule: the first violated constraint
       }
     }
-    if (add < 0)
-      return DualOutcome::optimal;
+    if (add < 0) {
+      // Optimal in exact arithmetic. A working set that is nearly dependent (the frozen rows of
+      // the levels above plus active bounds) can leave its own members off their bounds by
+      // more than the tolerance: refine y with the residual of M_W u = t, G dy = -(t - M_W u).
+      double off = 0.0;
+      const int size = ldl_.size();
+      for (int p = 0; p < size; ++p) {
+        const int k = index_[p];
+        const double r = (side_[p] == Side::upper ? b.hi[k] : b.lo[k]) - v[k];
+        cross_[p] = -r;
+        off = std::max(off, std::abs(r));
+      }
+      if (off <= kRefineFraction * settings.primal_tolerance || refinements >= kMaxRefinements)
+        return DualOutcome::optimal;
+      ++refinements;
+      ldl_.solve(cross_.data());
+      for (int p = 0; p < size; ++p)
+        y_[p] += cross_[p];
+      continue;
+    }
     const Side side = b.equality[add] != 0 ? Side::equality : add_side;
     const double sigma = sign_of(add_side);
 
@@ -236,6 +267,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     // zero; that constraint leaves and the new one can enter. No such constraint means the
     // dual is unbounded: the problem is infeasible.
     double y_new = 0.0;
+    bool left_out = false;
     while (!append(form, add, side, y_new, b, kDependenceTolerance)) {
       const int size = ldl_.size();
       form.gram_row(add, index_.data(), size, cross_.data());
@@ -265,7 +297,14 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
         // dependent, in which case it enters with its small pivot.
         if (append(form, add, side, y_new, b, kLastResortTolerance))
           break;
-        return DualOutcome::infeasible;
+        // A violation this small on a candidate that the working set already determines is
+        // rounding in a nearly dependent working set (frozen rows of the levels above), not
+        // infeasibility: leave the candidate out for this run; the residual check judges it.
+        if (worst > kUnresolvableFactor * settings.primal_tolerance)
+          return DualOutcome::infeasible;
+        skipped_[static_cast<std::size_t>(add)] = 1;
+        left_out = true;
+        break;
       }
       if (iterations >= settings.max_iterations)
         return DualOutcome::iteration_limit;
@@ -277,9 +316,11 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       if (step <= kDegenerateStep)
         bland = settings.anti_cycling;
     }
-    if (iterations >= settings.max_iterations)
-      return DualOutcome::iteration_limit;
-    ++iterations;
+    if (!left_out) {
+      if (iterations >= settings.max_iterations)
+        return DualOutcome::iteration_limit;
+      ++iterations;
+    }
 
     // Move y towards the multipliers optimal for the new working set; drop the first
     // constraint whose multiplier would change sign on the way.

@@ -87,6 +87,9 @@ class DualActiveSet {
   Eigen::VectorXd cross_;      // Gram entries of a candidate with W
   Eigen::VectorXd u_;
   Eigen::VectorXd values_;
+  // Candidates left out of the current run: dependent on the working set, unblocked, and
+  // violated by less than the resolvable limit.
+  std::vector<std::uint8_t> skipped_;
 };
 
 }  // namespace hitask::detail

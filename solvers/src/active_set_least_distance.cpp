@@ -1,5 +1,6 @@
 #include "active_set_least_distance.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -14,6 +15,7 @@ void LeastDistanceForm::reserve(QpDims capacity) {
   c_.setZero(capacity.rows, n);
   r_inv_.setZero(n, n);
   r_inv_d_.setZero(n);
+  row_scale_.setOnes(capacity.rows);
   work_.setZero(n);
   m_rows_.setZero(capacity.rows, n);
   m_ready_.assign(static_cast<std::size_t>(capacity.rows), 0);
@@ -47,6 +49,14 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
   m_ = p.rows();
   h_.topLeftCorner(n_, n_) = p.H();
   c_.topLeftCorner(m_, n_) = p.C();
+  for (int i = 0; i < m_; ++i)
+    row_scale_[i] = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    for (int i = 0; i < m_; ++i)
+      row_scale_[i] += c_(i, j) * c_(i, j);
+  }
+  for (int i = 0; i < m_; ++i)
+    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));
   diagonal_ = true;
   for (int j = 0; j < n_ && diagonal_; ++j) {
     for (int i = 0; i < n_; ++i) {
@@ -118,16 +128,17 @@ const double* LeastDistanceForm::m_row(int i) const {
     return mi;
   ready = 1;
   const int n = n_;
+  const double scale = row_scale_[i];
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      mi[j] = c_(i, j) * r_inv_d_[j];
+      mi[j] = scale * c_(i, j) * r_inv_d_[j];
     return mi;
   }
   // Row i of C R^-1 = sum_j C_ij (row j of R^-1, which starts at column j).
   for (int c = 0; c < n; ++c)
     mi[c] = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double cij = c_(i, j);
+    const double cij = scale * c_(i, j);
     if (cij != 0.0)
       axpy(cij, r_inv_.row(j).data() + j, mi + j, n - j);
   }
@@ -209,7 +220,7 @@ double LeastDistanceForm::constraint_offset(int k, const double* x) const {
   double s = 0.0;
   for (int j = 0; j < n_; ++j)
     s += c_(k, j) * x[j];
-  return s;
+  return row_scale_[k] * s;
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
@@ -218,6 +229,8 @@ void LeastDistanceForm::row_products(const double* x, double* out) const {
     out[i] = 0.0;
   for (int j = 0; j < n_; ++j)
     axpy(x[j], c_.col(j).data(), out, m_);
+  for (int i = 0; i < m_; ++i)
+    out[i] *= row_scale_[i];
 }
 
 void LeastDistanceForm::add_c_row(int i, double a, double* out) const {

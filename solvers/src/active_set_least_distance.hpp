@@ -5,6 +5,12 @@
 // is diagonal those are scaled unit vectors, so every product with them is one multiplication.
 // Rows of M are formed only when the working set needs them (typically a third of them); the
 // primal check uses C (R^-1 u) instead.
+//
+// General rows are scaled internally: row i of C stands for C(i, :) / max(1, |C(i, :)|), so the
+// rows of a wrench task (entries ~1e3) and of a joint task (~1) reach the working set's Gram
+// matrix with comparable norms and a violation is measured relative to the row's norm. Every
+// row quantity of this class (c_k x, m_k, offsets) is in those scaled units; the caller scales
+// the row bounds by row_scale(i) and unscales the multipliers.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,8 +53,10 @@ class LeastDistanceForm {
   double constraint_offset(int k, const double* x) const;
   /// C(i, :) . x for every row i.
   void row_products(const double* x, double* out) const;
-  /// out += a * C(i, :)
+  /// out += a * C(i, :) (the original, unscaled row)
   void add_c_row(int i, double a, double* out) const;
+  /// 1 / max(1, |C(i, :)|): the factor by which row i and its bounds are scaled.
+  double row_scale(int i) const { return row_scale_[i]; }
   /// x = -(H + shift I)^-1 g (g has variables() entries).
   void unconstrained_minimum(const double* g, double* x) const;
 
@@ -62,8 +70,9 @@ class LeastDistanceForm {
   // memcmp per column.
   Eigen::MatrixXd h_;
   Eigen::MatrixXd c_;
-  RowMajor r_inv_;           // R^-1, upper triangular (dense H only)
-  Eigen::VectorXd r_inv_d_;  // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
+  RowMajor r_inv_;             // R^-1, upper triangular (dense H only)
+  Eigen::VectorXd r_inv_d_;    // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
+  Eigen::VectorXd row_scale_;  // 1 / max(1, |C(i, :)|)
   mutable Eigen::VectorXd work_;
   // M = C R^-1, row-major; row i is formed on first use after each factor().
   mutable RowMajor m_rows_;

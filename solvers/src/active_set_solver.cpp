@@ -22,6 +22,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSemidefinitePivot = 1e-10;
 // Residuals above tolerance but within this factor of it give solved_inaccurate.
 constexpr double kInaccurateFactor = 1e3;
+// A row or bound whose band lbC..ubC is narrower than this many primal tolerances (in the
+// scaled units of the row) is solved as an equality at the band's midpoint.
+constexpr double kNarrowBand = 10.0;
 
 // find_defect's checks of g and the bounds, in its order, for H and C already validated.
 ProblemDefect find_vector_defect(const QpProblem& p) {
@@ -73,6 +76,8 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd x, x_center, last_x, gradient;
   bool last_x_valid = false;
   QpDims last_x_dims;
+  // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
+  double scaled_primal_residual = 0.0;
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -114,21 +119,30 @@ struct ActiveSetSolver::Impl {
     return factors_valid;
   }
 
-  // The unconstrained minimum for the current g_shifted, and the bounds in one array.
+  // The unconstrained minimum for the current g_shifted, and the bounds in one array (row
+  // bounds in the form's scaled units). A band narrower than kNarrowBand primal tolerances (the
+  // frozen rows of the levels above: lbC and ubC a few 1e-9 apart) is an equality at its
+  // midpoint, which lies inside the band; as an equality the row can never flip sides inside a
+  // band the working-set solve cannot resolve.
+  void set_bound(int k, double l, double h) {
+    const bool narrow = h - l <= kNarrowBand * options.primal_tolerance;
+    if (narrow && l != h)
+      l = h = l + 0.5 * (h - l);
+    lo[k] = l;
+    hi[k] = h;
+    equality[static_cast<std::size_t>(k)] = narrow ? 1 : 0;
+  }
+
   void prepare_bounds(const QpProblem& p) {
     const int n = p.variables();
     const int m = p.rows();
     form.unconstrained_minimum(g_shifted.data(), x_unc.data());
     for (int i = 0; i < m; ++i) {
-      lo[i] = p.lbC()(i);
-      hi[i] = p.ubC()(i);
-      equality[static_cast<std::size_t>(i)] = lo[i] == hi[i] ? 1 : 0;
+      const double scale = form.row_scale(i);
+      set_bound(i, scale * p.lbC()(i), scale * p.ubC()(i));
     }
-    for (int j = 0; j < n; ++j) {
-      lo[m + j] = p.lb()(j);
-      hi[m + j] = p.ub()(j);
-      equality[static_cast<std::size_t>(m + j)] = lo[m + j] == hi[m + j] ? 1 : 0;
-    }
+    for (int j = 0; j < n; ++j)
+      set_bound(m + j, p.lb()(j), p.ub()(j));
   }
 
   detail::DualBounds bounds() const {
@@ -270,7 +284,7 @@ struct ActiveSetSolver::Impl {
       const int k = dual.constraint(q);
       const double mult = dual.multiplier(q);
       if (k < m) {
-        y[k] = mult;
+        y[k] = mult * form.row_scale(k);  // the dual works on the scaled row
       } else {
         z[k - m] = mult;
       }
@@ -300,12 +314,25 @@ struct ActiveSetSolver::Impl {
     double stationarity = 0.0;
     for (int j = 0; j < n; ++j)
       stationarity = std::max(stationarity, std::abs(hx[j]));
-    // Violations of C x and x, from the dual's values.
+    // Violations of C x and x against the problem's own bounds, from the dual's values:
+    // absolute (reported) and relative to max(1, |C(i, :)|) (judged).
     const double* v = dual.values();
     double primal = 0.0;
-    for (int k = 0; k < m + n; ++k)
-      primal = std::max({primal, lo[k] - v[k], v[k] - hi[k]});
+    double primal_scaled = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double scale = form.row_scale(i);
+      const double cx = v[i] / scale;
+      const double violation = std::max({0.0, p.lbC()(i) - cx, cx - p.ubC()(i)});
+      primal = std::max(primal, violation);
+      primal_scaled = std::max(primal_scaled, violation * scale);
+    }
+    for (int j = 0; j < n; ++j) {
+      const double violation = std::max({0.0, p.lb()(j) - v[m + j], v[m + j] - p.ub()(j)});
+      primal = std::max(primal, violation);
+      primal_scaled = std::max(primal_scaled, violation);
+    }
     s.primal_residual = primal;
+    scaled_primal_residual = primal_scaled;
     s.dual_residual = std::max(stationarity, wrong_sign);
   }
 
@@ -318,10 +345,10 @@ struct ActiveSetSolver::Impl {
     }
     const double pt = options.primal_tolerance;
     const double dt = options.dual_tolerance;
-    if (s.primal_residual <= pt && s.dual_residual <= dt) {
+    const double primal = scaled_primal_residual;
+    if (primal <= pt && s.dual_residual <= dt) {
       s.status = QpStatus::solved;
-    } else if (s.primal_residual <= kInaccurateFactor * pt &&
-               s.dual_residual <= kInaccurateFactor * dt) {
+    } else if (primal <= kInaccurateFactor * pt && s.dual_residual <= kInaccurateFactor * dt) {
       s.status = QpStatus::solved_inaccurate;
     } else {
       fail(p, s, converged ? QpStatus::numerical_error : QpStatus::iteration_limit);

@@ -12,3 +12,7 @@ hitask_add_test(hitask_active_set_tests
   SOURCES active_set_solver_test.cpp active_set_allocation_test.cpp active_set_cycling_test.cpp
   LIBS hitask_qp_catalogue hitask::solvers)
 include(${CMAKE_CURRENT_SOURCE_DIR}/optional_backends.cmake)
+find_package(nlohmann_json REQUIRED)
+hitask_add_test(hitask_active_set_cascade_tests SOURCES active_set_cascade_test.cpp
+  LIBS hitask::solvers nlohmann_json::nlohmann_json)
+target_compile_definitions(hitask_active_set_cascade_tests PRIVATE HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
