@@ -119,6 +119,8 @@ struct LimitRecord {
   double worst_position_excess = 0.0;  ///< max excess of q_v beyond [q_min, q_max]
   double worst_torque_excess = 0.0;    ///< max |K (q_v + T qd_v - q)_j| - tau_max_j (inside)
   double max_abs_command = 0.0;
+  /// Joint-cycles flagged joint_range_conflict (position limit yields to the torque limit).
+  long range_conflict_joint_cycles = 0;
 
   bool limits_held(double tol = 1e-9) const {
     return nonfinite_commands == 0 && invalid_input_nonzero == 0 && worst_box_violation <= tol &&
@@ -177,16 +179,30 @@ struct Controller {
     const JointLimits& lim = stack.limits;
     const double T = resolver->options().period;
     const Eigen::VectorXd next = q_v + T * qd_v;
-    for (int j = 0; j < qd_v.size(); ++j)
-      rec.worst_position_excess =
-          std::max({rec.worst_position_excess, next(j) - lim.position_max(j),
-                    lim.position_min(j) - next(j)});
+    const JointLimitShaper& shaper = resolver->shaper();
+    const bool shaped = report.outcome != ResolveOutcome::invalid_input;
+    for (int j = 0; j < qd_v.size(); ++j) {
+      const double excess =
+          std::max({0.0, next(j) - lim.position_max(j), lim.position_min(j) - next(j)});
+      const std::uint8_t flags = shaped ? shaper.flags()[static_cast<std::size_t>(j)] : 0;
+      if (flags & joint_range_conflict) {
+        // Documented: the environment holds the arm more than K^-1 tau_max beyond a position
+        // limit; the torque limit wins and q_v follows the torque range.
+        ++rec.range_conflict_joint_cycles;
+      } else if (flags & joint_outside_range) {
+        // q_v outside its range is steered back: the excess must not grow.
+        const double before =
+            std::max({0.0, q_v(j) - lim.position_max(j), lim.position_min(j) - q_v(j)});
+        rec.worst_position_excess = std::max(rec.worst_position_excess, excess - before);
+      } else {
+        rec.worst_position_excess = std::max(rec.worst_position_excess, excess);
+      }
+    }
     if (report.outcome == ResolveOutcome::invalid_input) {
       if (!qd_v.isZero(0.0))
         ++rec.invalid_input_nonzero;
       return;
     }
-    const JointLimitShaper& shaper = resolver->shaper();
     const Eigen::VectorXd torque = stack.stiffness * (next - q);
     for (int j = 0; j < qd_v.size(); ++j) {
       rec.worst_box_violation = std::max(

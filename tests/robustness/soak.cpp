@@ -94,7 +94,9 @@ std::string SoakResult::report() const {
       << ", worst box violation " << limits.worst_box_violation << " rad/s, worst |qd_v| - v_max "
       << limits.worst_velocity_excess << " rad/s, worst q_v beyond limits "
       << limits.worst_position_excess << " rad, worst |tau| - tau_max "
-      << limits.worst_torque_excess << " Nm, max |qd_v| " << limits.max_abs_command << " rad/s\n";
+      << limits.worst_torque_excess << " Nm, max |qd_v| " << limits.max_abs_command
+      << " rad/s, joint-cycles with the torque range beyond a position limit "
+      << limits.range_conflict_joint_cycles << "\n";
   return out.str();
 }
 
