@@ -14,6 +14,13 @@ namespace {
 TEST(Soak, RandomizedTargetsAndContactsHoldEveryLimitWithoutAllocating) {
   SoakOptions options;
   options.cycles = 20000;
+#if defined(__SANITIZE_ADDRESS__)
+  options.cycles = 10000;  // keep the ASan/UBSan suite fast (about 3x slower per cycle)
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  options.cycles = 10000;
+#endif
+#endif
   if (const char* env = std::getenv("HITASK_SOAK_CYCLES"))
     options.cycles = std::atol(env);
   options.seed = 7;
