@@ -19,13 +19,36 @@ QpStatus RecordingBackend::solve(const QpProblem& problem, QpSolution& solution,
   const auto ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start)
           .count();
+  const bool retry = pending_ && warm_start == nullptr && pending_problem_.dims() == problem.dims();
+  if (pending_ && !retry)
+    flush_pending();
+  pending_ = false;
+  if (warm_start != nullptr && !is_usable(status)) {
+    pending_problem_ = problem;
+    pending_solution_ = solution;
+    pending_ns_ = ns;
+    pending_ = true;
+    return status;
+  }
+  emit({cycle_, level_, &problem, &solution, inner_->name(), ns, retry});
+  ++level_;
+  return status;
+}
+
+void RecordingBackend::emit(const RecordedQp& record) noexcept {
   try {
-    sink_({cycle_, level_, &problem, &solution, inner_->name(), ns});
+    sink_(record);
   } catch (...) {
     // A failing sink must not change the control result; the writer reports its own errors.
   }
+}
+
+void RecordingBackend::flush_pending() noexcept {
+  if (!pending_)
+    return;
+  pending_ = false;
+  emit({cycle_, level_, &pending_problem_, &pending_solution_, inner_->name(), pending_ns_, false});
   ++level_;
-  return status;
 }
 
 namespace {
@@ -79,6 +102,8 @@ void QpJsonlWriter::write(const RecordedQp& r) {
   line["solver"] = std::string(r.solver);
   line["iterations"] = r.solution->iterations;
   line["solve_ns"] = r.solve_ns;
+  if (r.warm_retry)
+    line["warm_retry"] = true;
   out_ << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   if (!out_) {
     failed_ = true;

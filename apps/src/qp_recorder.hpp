@@ -21,16 +21,25 @@ struct RecordedQp {
   const QpSolution* solution = nullptr;
   std::string_view solver;
   std::int64_t solve_ns = 0;
+  /// The resolver repeated this level cold after its warm-started solve failed; this is the
+  /// repeat (the failed attempt is not recorded).
+  bool warm_retry = false;
 };
 
-/// Forwards to `inner` and reports each solve to `sink`, numbering levels within a cycle.
+/// Forwards to `inner` and reports each solve to `sink`, numbering levels within a cycle. A
+/// failed warm-started solve followed by a cold one of the same size is the resolver's retry of
+/// the same level: only the retry is reported, marked warm_retry.
 class RecordingBackend final : public QpBackend {
  public:
   using Sink = std::function<void(const RecordedQp&)>;
   RecordingBackend(std::unique_ptr<QpBackend> inner, Sink sink);
+  ~RecordingBackend() override { flush_pending(); }
+  RecordingBackend(const RecordingBackend&) = delete;
+  RecordingBackend& operator=(const RecordingBackend&) = delete;
 
   /// Starts a new control cycle: the next solve is level 0 of `cycle`.
   void begin_cycle(long cycle) {
+    flush_pending();
     cycle_ = cycle;
     level_ = 0;
   }
@@ -44,10 +53,18 @@ class RecordingBackend final : public QpBackend {
   QpDims capacity() const noexcept override { return inner_->capacity(); }
 
  private:
+  void emit(const RecordedQp& record) noexcept;
+  void flush_pending() noexcept;
+
   std::unique_ptr<QpBackend> inner_;
   Sink sink_;
   long cycle_ = 0;
   int level_ = 0;
+  // A failed warm-started solve, kept until we know whether a retry follows.
+  bool pending_ = false;
+  QpProblem pending_problem_;
+  QpSolution pending_solution_;
+  std::int64_t pending_ns_ = 0;
 };
 
 /// Writes one JSON object per line: cycle, level, n, m, H, g, C (row-major), lbC, ubC, lb, ub
