@@ -7,7 +7,9 @@ struct QpOptions {
   /// Cap on iterations per solve (active-set changes for the in-house solver, the library's own
   /// iterations for Ipopt and NLopt). Range >= 1.
   int max_iterations = 1000;
-  /// Largest accepted violation of a row or bound, absolute, in the units of the row. > 0.
+  /// Largest accepted violation of a row or bound. > 0. Bounds on x: absolute. Rows: relative
+  /// to the row's norm when that exceeds 1 (the in-house solver scales each row of C by
+  /// max(1, |C_i|)), so a row with entries of 1e3 may miss by up to 1e3 times this.
   double primal_tolerance = 1e-9;
   /// Largest accepted stationarity residual and wrong-sign multiplier, absolute. > 0.
   double dual_tolerance = 1e-9;
