@@ -110,16 +110,8 @@ QpStatus IpoptBackend::solve(const QpProblem& problem, QpSolution& solution,
     return solve_unguarded(problem, solution);
   } catch (...) {
     // Ipopt catches its own exceptions; this is for std::bad_alloc and the like.
-    try {
-      if (solution.capacity().holds(problem.dims())) {
-        solution.resize(problem.dims());
-        sanitize_failed_point(problem, solution);
-      }
-    } catch (...) {
-    }
-    solution.status = QpStatus::numerical_error;
     last_dims_ = QpDims{-1, -1};
-    return solution.status;
+    return fail_after_exception(problem, solution);
   }
 }
 

@@ -79,6 +79,20 @@ inline void sanitize_failed_point(const QpProblem& problem, QpSolution& solution
   }
 }
 
+/// What solve() does when the library threw (std::bad_alloc and the like): a finite point in
+/// the bounds, status numerical_error. Never throws.
+inline QpStatus fail_after_exception(const QpProblem& problem, QpSolution& solution) noexcept {
+  try {
+    if (solution.capacity().holds(problem.dims())) {
+      solution.resize(problem.dims());
+      sanitize_failed_point(problem, solution);
+    }
+  } catch (...) {
+  }
+  solution.status = QpStatus::numerical_error;
+  return solution.status;
+}
+
 /// The checks every solve starts with: the problem must fit the backend's and the solution's
 /// capacity and (if options.validate_problem) be well formed. On failure the solution is reset
 /// (x = 0), its status set to invalid_problem with the defect, and false returned. No allocation.

@@ -116,16 +116,8 @@ QpStatus NloptBackend::solve(const QpProblem& problem, QpSolution& solution,
   try {
     return solve_unguarded(problem, solution);
   } catch (...) {
-    try {
-      if (solution.capacity().holds(problem.dims())) {
-        solution.resize(problem.dims());
-        sanitize_failed_point(problem, solution);
-      }
-    } catch (...) {
-    }
-    solution.status = QpStatus::numerical_error;
     last_dims_ = QpDims{-1, -1};
-    return solution.status;
+    return fail_after_exception(problem, solution);
   }
 }
 
