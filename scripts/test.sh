@@ -18,7 +18,8 @@ run_suite() {
 }
 
 run_suite ci
-run_suite sanitize
+# Third-party leaks only (see the file); hitask's own code is never suppressed.
+LSAN_OPTIONS="suppressions=$(pwd)/tests/sanitizer/lsan.supp:print_suppressions=0" run_suite sanitize
 run_suite eigen-no-malloc
 run_suite minimal
 # Install the ci tree (already built) and build the consumer example against it.
