@@ -21,7 +21,11 @@ void SimulatorOptions::validate() const {
 
 ImpedanceSimulator::ImpedanceSimulator(const ArmDynamics& arm, const Eigen::MatrixXd& stiffness,
                                        Environment environment, SimulatorOptions options)
-    : arm_(arm), K_(stiffness), environment_(std::move(environment)), options_(options) {
+    : arm_(arm),
+      K_(stiffness),
+      environment_(std::move(environment)),
+      options_(options),
+      M_factor_(arm.dof()) {
   const int n = arm.dof();
   validate_stiffness(K_, n, "simulator stiffness K");
   environment_.validate();
@@ -31,7 +35,6 @@ ImpedanceSimulator::ImpedanceSimulator(const ArmDynamics& arm, const Eigen::Matr
     v->setZero(n);
   }
   M_.setZero(n, n);
-  M_factor_ = Eigen::LDLT<Eigen::MatrixXd>(n);
   J_.setZero(6, n);
 }
 
