@@ -10,23 +10,14 @@
 
 #include "allocation_counter.hpp"
 #include "hitask/robots/kdl_robot.hpp"
+#include "robot_test_helpers.hpp"
 
 namespace hitask {
 namespace {
 
-Eigen::VectorXd random_q(const JointLimits& limits, std::mt19937& rng) {
-  Eigen::VectorXd q(limits.size());
-  for (int j = 0; j < q.size(); ++j) {
-    std::uniform_real_distribution<double> u(limits.position_min(j), limits.position_max(j));
-    q(j) = u(rng);
-  }
-  return q;
-}
+using test::random_q;
 
-Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.axis() * aa.angle();
-}
+using test::rotation_vector;
 
 // V(q) = -sum_i m_i g . p_com_i, from the model's body poses and the URDF's mass properties.
 double potential_energy(const KdlRobot& robot, const Eigen::VectorXd& q) {

@@ -11,24 +11,14 @@
 #include "allocation_counter.hpp"
 #include "dh_robot.hpp"
 #include "hitask/core/error.hpp"
+#include "robot_test_helpers.hpp"
 
 namespace hitask {
 namespace {
 
-Eigen::VectorXd random_q(const JointLimits& limits, std::mt19937& rng) {
-  Eigen::VectorXd q(limits.size());
-  for (int j = 0; j < q.size(); ++j) {
-    std::uniform_real_distribution<double> u(limits.position_min(j), limits.position_max(j));
-    q(j) = u(rng);
-  }
-  return q;
-}
+using test::random_q;
 
-// Rotation vector (axis * angle) of a rotation matrix.
-Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.axis() * aa.angle();
-}
+using test::rotation_vector;
 
 struct RobotCase {
   const char* name;
