@@ -76,30 +76,69 @@ WrenchEstimator::WrenchEstimator(int dof, double damping)
   torque_.setZero();
 }
 
+namespace {
+
+// Largest bound on cond(J J^T + lambda^2 I) (its trace times the Frobenius norm of its inverse,
+// an upper bound of the 2-norm condition number) for which the Cholesky path is taken. Below it
+// every eigenvalue of the factor is far above the eigen path's cutoff (16 eps times the largest),
+// so both paths compute the same inverse up to rounding.
+constexpr double kCholeskyConditionLimit = 1e10;
+
+}  // namespace
+
+void WrenchEstimator::set_singular_values(const Vector6d& ev) const {
+  // ev ascending: sigma_k^2 of J, 6 - n zeros if n < 6.
+  const int rank = std::min(6, dof_);
+  const double largest = std::sqrt(std::max(ev(5), 0.0));
+  smallest_singular_value_ = std::sqrt(std::max(ev(6 - rank), 0.0));
+  conditioning_ = largest > 0.0 ? smallest_singular_value_ / largest : 0.0;
+  singular_values_current_ = true;
+}
+
+void WrenchEstimator::ensure_singular_values() const {
+  if (singular_values_current_)
+    return;
+  eigen_.compute(jjt_, Eigen::EigenvaluesOnly);
+  set_singular_values(eigen_.eigenvalues());
+}
+
 void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
                              const Eigen::Ref<const Eigen::VectorXd>& q_v,
                              const Eigen::Ref<const Eigen::VectorXd>& q) {
   eigen_assert(jacobian_at_q.cols() == dof_ && K.rows() == dof_ && K.cols() == dof_);
   eigen_assert(q_v.size() == dof_ && q.size() == dof_);
   jjt_.noalias() = jacobian_at_q.lazyProduct(jacobian_at_q.transpose());
-  eigen_.compute(jjt_);
-  const Vector6d& ev = eigen_.eigenvalues();  // ascending; sigma_k^2 of J, 6 - n zeros if n < 6
-  const Eigen::Matrix<double, 6, 6>& U = eigen_.eigenvectors();
-  const int rank = std::min(6, dof_);
-  const double largest = std::sqrt(std::max(ev(5), 0.0));
-  smallest_singular_value_ = std::sqrt(std::max(ev(6 - rank), 0.0));
-  conditioning_ = largest > 0.0 ? smallest_singular_value_ / largest : 0.0;
-
-  // (J J^T + lambda^2 I)^-1; without damping, directions with sigma^2 at rounding level are
-  // dropped (the pseudo-inverse of a rank-deficient J).
   const double lambda2 = damping_ * damping_;
-  const double cutoff = 16.0 * std::numeric_limits<double>::epsilon() * std::max(ev(5), 0.0);
-  Vector6d gain;
-  for (int k = 0; k < 6; ++k) {
-    const double d = std::max(ev(k), 0.0) + lambda2;
-    gain(k) = d > cutoff && d > 0.0 ? 1.0 / d : 0.0;
+
+  // (J J^T + lambda^2 I)^-1 from its Cholesky factor when it is safely positive definite.
+  Eigen::Matrix<double, 6, 6> damped = jjt_;
+  damped.diagonal().array() += lambda2;
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(damped);  // fixed size: on the stack
+  bool cholesky = false;
+  if (llt.info() == Eigen::Success) {
+    inverse_.setIdentity();
+    llt.solveInPlace(inverse_);
+    const double bound = damped.trace() * inverse_.norm();
+    cholesky = bound <= kCholeskyConditionLimit;  // false for NaN as well
   }
-  inverse_.noalias() = U.lazyProduct(gain.asDiagonal() * U.transpose());
+  used_eigen_path_ = !cholesky;
+  if (cholesky) {
+    singular_values_current_ = false;
+  } else {
+    eigen_.compute(jjt_);
+    const Vector6d& ev = eigen_.eigenvalues();  // ascending
+    const Eigen::Matrix<double, 6, 6>& U = eigen_.eigenvectors();
+    set_singular_values(ev);
+    // Without damping, directions with sigma^2 at rounding level are dropped (the
+    // pseudo-inverse of a rank-deficient J).
+    const double cutoff = 16.0 * std::numeric_limits<double>::epsilon() * std::max(ev(5), 0.0);
+    Vector6d gain;
+    for (int k = 0; k < 6; ++k) {
+      const double d = std::max(ev(k), 0.0) + lambda2;
+      gain(k) = d > cutoff && d > 0.0 ? 1.0 / d : 0.0;
+    }
+    inverse_.noalias() = U.lazyProduct(gain.asDiagonal() * U.transpose());
+  }
   pinv_transpose_.noalias() = inverse_.lazyProduct(jacobian_at_q);
   map_.noalias() = pinv_transpose_.lazyProduct(K);
   deflection_ = q_v - q;

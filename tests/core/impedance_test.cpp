@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <random>
 
 #include "allocation_counter.hpp"
@@ -165,6 +167,97 @@ TEST(WrenchEstimator, FewerJointsThanSix) {
   // The estimate reproduces the torque: J' h = tau (tau lies in the range of J').
   const Eigen::Vector3d tau = K * Eigen::Vector3d(0.01, 0.0, -0.01);
   EXPECT_LE((J.transpose() * estimator.wrench() - tau).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The eigendecomposition formula of the map, computed here independently of the estimator:
+// (J J^T + lambda^2 I)^-1 J K with J J^T = U diag(sigma^2) U^T.
+Eigen::Matrix<double, 6, Eigen::Dynamic> eigen_formula_map(const Jacobian& J,
+                                                           const Eigen::MatrixXd& K,
+                                                           double lambda) {
+  const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(JJt);
+  Vector6d gain;
+  for (int k = 0; k < 6; ++k)
+    gain(k) = 1.0 / (std::max(eig.eigenvalues()(k), 0.0) + lambda * lambda);
+  const Eigen::Matrix<double, 6, 6> inverse =
+      eig.eigenvectors() * gain.asDiagonal() * eig.eigenvectors().transpose();
+  return inverse * J * K;
+}
+
+TEST(WrenchEstimator, CholeskyPathAgreesWithTheEigendecomposition) {
+  const test::DhRobot robot = test::lbr4_dh();
+  const Eigen::MatrixXd K = coupled_stiffness(7);
+  Jacobian J(6, 7);
+  // From well conditioned to the exact singularity at q = 0, damped and (away from the
+  // singularity) undamped.
+  for (double lambda : {1e-3, 1e-2, 0.0}) {
+    for (double t : {1.0, 0.3, 0.1, 0.03, 0.01, 0.0}) {
+      if (lambda == 0.0 && t < 0.1)
+        continue;
+      const Eigen::VectorXd q = t * bent_pose();
+      robot.jacobian(q, J);
+      const Eigen::VectorXd q_v = q + Eigen::VectorXd::LinSpaced(7, 0.01, -0.02);
+      WrenchEstimator estimator(7, lambda);
+      estimator.update(J, K, q_v, q);
+      EXPECT_FALSE(estimator.used_eigen_path()) << "lambda = " << lambda << ", t = " << t;
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> expected = eigen_formula_map(J, K, lambda);
+      // Both paths round like cond(J J^T + lambda^2 I) * eps.
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+      const double s_max = svd.singularValues()(0), s_min = svd.singularValues()(5);
+      const double cond = (s_max * s_max + lambda * lambda) / (s_min * s_min + lambda * lambda);
+      const double tolerance = 1e-14 * cond * expected.cwiseAbs().maxCoeff();
+      EXPECT_LE((estimator.map() - expected).cwiseAbs().maxCoeff(), tolerance)
+          << "lambda = " << lambda << ", t = " << t << ", cond = " << cond;
+      const Vector6d wrench = expected * (q_v - q);
+      EXPECT_LE((estimator.wrench() - wrench).cwiseAbs().maxCoeff(),
+                1e-14 * cond * (expected.cwiseAbs() * (q_v - q).cwiseAbs()).maxCoeff());
+      // The lazily computed singular values match an SVD.
+      EXPECT_NEAR(estimator.smallest_singular_value(), s_min, 1e-12);
+      EXPECT_NEAR(estimator.conditioning(), s_min / s_max, 1e-12);
+    }
+  }
+}
+
+TEST(WrenchEstimator, RankDeficientWithoutDampingFallsBackToTheEigendecomposition) {
+  // q = 0 is exactly singular for the LBR IV: J J^T has no Cholesky factor worth using, and
+  // without damping the pseudo-inverse drops the lost directions.
+  const test::DhRobot robot = test::lbr4_dh();
+  const Eigen::MatrixXd K = coupled_stiffness(7);
+  Jacobian J(6, 7);
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  robot.jacobian(q, J);
+  const Eigen::VectorXd q_v = q + Eigen::VectorXd::LinSpaced(7, 0.01, -0.02);
+  WrenchEstimator estimator(7, 0.0);
+  estimator.update(J, K, q_v, q);
+  EXPECT_TRUE(estimator.used_eigen_path());
+  EXPECT_TRUE(estimator.map().allFinite());
+  EXPECT_TRUE(estimator.wrench().allFinite());
+  EXPECT_LT(estimator.conditioning(), 1e-6);
+  // h is the minimum-norm least-squares solution of J^T h = tau: the part of tau in the range
+  // of J^T is reproduced, and h has no component in the null space of J^T.
+  const Eigen::VectorXd tau = K * (q_v - q);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J.transpose(),
+                                              Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd h = svd.solve(tau);
+  EXPECT_LE((estimator.wrench() - h).cwiseAbs().maxCoeff(), 1e-8 * h.cwiseAbs().maxCoeff());
+
+  // The same estimator switches back to the Cholesky path at a regular pose, and the cached
+  // singular values follow the update.
+  robot.jacobian(bent_pose(), J);
+  estimator.update(J, K, bent_pose() + (q_v - q), bent_pose());
+  EXPECT_FALSE(estimator.used_eigen_path());
+  const Eigen::JacobiSVD<Eigen::MatrixXd> regular(J);
+  EXPECT_NEAR(estimator.conditioning(), regular.singularValues()(5) / regular.singularValues()(0),
+              1e-12);
+
+  // Fewer joints than six: J J^T always has rank n < 6.
+  test::DhRobot arm({{0.3, 0, 0, 0}, {0.25, 0, 0, 0}, {0.1, 0, 0, 0}}, JointLimits::unlimited(3));
+  Jacobian J3(6, 3);
+  arm.jacobian(Eigen::Vector3d(0.2, 0.5, -0.4), J3);
+  WrenchEstimator small(3, 0.0);
+  small.update(J3, 100.0 * Eigen::MatrixXd::Identity(3, 3), Eigen::Vector3d(0.21, 0.5, -0.41),
+               Eigen::Vector3d(0.2, 0.5, -0.4));
+  EXPECT_TRUE(small.used_eigen_path());
 }
 
 TEST(WrenchEstimator, ConstructorChecks) {

@@ -41,28 +41,47 @@ class WrenchEstimator {
   /// h = (J^T)^+ K (q_v - q).
   const Vector6d& wrench() const { return wrench_; }
   /// Smallest over largest singular value of J, in [0, 1]; 0 means singular. The singular values
-  /// come from the eigenvalues of J J^T, so values below about 1e-8 are not resolved.
-  double conditioning() const { return conditioning_; }
-  /// Smallest singular value of J (the min(6, n)-th).
-  double smallest_singular_value() const { return smallest_singular_value_; }
+  /// come from the eigenvalues of J J^T, so values below about 1e-8 are not resolved. Computed on
+  /// the first call after `update()` (fixed size: no allocation, no throw), so a cycle that does
+  /// not ask for it does not pay for the eigenvalues. Not safe to call from two threads at once.
+  double conditioning() const {
+    ensure_singular_values();
+    return conditioning_;
+  }
+  /// Smallest singular value of J (the min(6, n)-th). Computed lazily like `conditioning()`.
+  double smallest_singular_value() const {
+    ensure_singular_values();
+    return smallest_singular_value_;
+  }
   int dof() const { return dof_; }
   double damping() const { return damping_; }
+  /// True if the last `update()` took the eigendecomposition path (J J^T + lambda^2 I too close
+  /// to singular for its Cholesky factor, e.g. a rank-deficient J without damping); false if it
+  /// used the Cholesky factor. For tests and diagnostics.
+  bool used_eigen_path() const { return used_eigen_path_; }
 
  private:
+  void ensure_singular_values() const;
+  void set_singular_values(const Vector6d& ascending_eigenvalues) const;
+
   int dof_;
   double damping_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> map_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> pinv_transpose_;  // (J^T)^+, 6 x n
   Eigen::VectorXd deflection_;
   Eigen::VectorXd torque_;
-  // J J^T = U diag(sigma^2) U^T (fixed 6 x 6, so no allocation);
-  // (J^T)^+ = U diag(1 / (sigma^2 + lambda^2)) U^T J.
+  // (J^T)^+ = (J J^T + lambda^2 I)^-1 J. The inverse comes from the Cholesky factor of
+  // J J^T + lambda^2 I when that is safely positive definite; otherwise from
+  // J J^T = U diag(sigma^2) U^T as U diag(1 / (sigma^2 + lambda^2)) U^T, dropping directions
+  // with sigma^2 at rounding level. Everything is fixed 6 x 6, so no allocation.
   Eigen::Matrix<double, 6, 6> jjt_ = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 6> inverse_ = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen_;
+  mutable Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen_;
   Vector6d wrench_ = Vector6d::Zero();
-  double conditioning_ = 0.0;
-  double smallest_singular_value_ = 0.0;
+  bool used_eigen_path_ = true;
+  mutable bool singular_values_current_ = true;  // true for the all-zero initial state
+  mutable double conditioning_ = 0.0;
+  mutable double smallest_singular_value_ = 0.0;
 };
 
 }  // namespace hitask
