@@ -7,7 +7,8 @@ namespace hitask::detail {
 const bool kIpoptAvailable = false;
 
 std::unique_ptr<QpBackend> make_ipopt_backend() {
-  throw NotAvailable("the ipopt backend is not compiled in; reconfigure with -DHITASK_WITH_IPOPT=ON");
+  throw NotAvailable(
+      "the ipopt backend is not compiled in; reconfigure with -DHITASK_WITH_IPOPT=ON");
 }
 
 }  // namespace hitask::detail

@@ -7,7 +7,8 @@ namespace hitask::detail {
 const bool kNloptAvailable = false;
 
 std::unique_ptr<QpBackend> make_nlopt_backend(NloptAlgorithm) {
-  throw NotAvailable("the NLopt backends are not compiled in; reconfigure with -DHITASK_WITH_NLOPT=ON");
+  throw NotAvailable(
+      "the NLopt backends are not compiled in; reconfigure with -DHITASK_WITH_NLOPT=ON");
 }
 
 }  // namespace hitask::detail

@@ -26,7 +26,8 @@ const std::array<BackendInfo, 4>& table() {
 std::string known_names() {
   std::string names;
   for (const BackendInfo& info : table()) {
-    if (!names.empty()) names += ", ";
+    if (!names.empty())
+      names += ", ";
     names += info.name;
   }
   return names;
@@ -34,23 +35,29 @@ std::string known_names() {
 
 }  // namespace
 
-std::span<const BackendInfo> backends() { return table(); }
+std::span<const BackendInfo> backends() {
+  return table();
+}
 
 std::unique_ptr<QpBackend> make_backend(std::string_view name) {
   for (const BackendInfo& info : table()) {
-    if (info.name != name) continue;
+    if (info.name != name)
+      continue;
     if (!info.available) {
       throw NotAvailable("QP backend '" + std::string(name) +
                          "' is not compiled into this build; reconfigure with -D" +
                          std::string(info.cmake_option) + "=ON");
     }
-    if (name == "active_set") return detail::make_active_set_backend();
-    if (name == "ipopt") return detail::make_ipopt_backend();
-    if (name == "nlopt_slsqp") return detail::make_nlopt_backend(detail::NloptAlgorithm::slsqp);
+    if (name == "active_set")
+      return detail::make_active_set_backend();
+    if (name == "ipopt")
+      return detail::make_ipopt_backend();
+    if (name == "nlopt_slsqp")
+      return detail::make_nlopt_backend(detail::NloptAlgorithm::slsqp);
     return detail::make_nlopt_backend(detail::NloptAlgorithm::auglag_lbfgs);
   }
-  throw InvalidArgument("unknown QP backend '" + std::string(name) + "'; known backends: " +
-                        known_names());
+  throw InvalidArgument("unknown QP backend '" + std::string(name) +
+                        "'; known backends: " + known_names());
 }
 
 }  // namespace hitask
