@@ -319,19 +319,33 @@ double max_violation(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>
 BackendReplay replay_backend(const QpRecording& recording, std::string_view name,
                              const ReplayOptions& options,
                              const std::function<void(const ReplayedQp&)>& observer) {
-  std::unique_ptr<QpBackend> backend = make_backend(name);
   const QpDims capacity{std::max(recording.max_dims.variables, 1), recording.max_dims.rows};
-  backend->setup(capacity, options.qp);
+  const auto levels = static_cast<std::size_t>(recording.max_level + 1);
+  // As in the resolver: one backend instance and one problem workspace per level when the
+  // backend can be duplicated, else one of each for every level.
+  std::vector<std::unique_ptr<QpBackend>> backends;
+  backends.push_back(make_backend(name));
+  for (std::size_t level = 1; level < levels; ++level) {
+    std::unique_ptr<QpBackend> fresh = backends.front()->fresh_instance();
+    if (!fresh) {
+      backends.resize(1);
+      break;
+    }
+    backends.push_back(std::move(fresh));
+  }
+  for (const auto& backend : backends)
+    backend->setup(capacity, options.qp);
+  std::vector<QpProblem> workspaces(backends.size());
+  for (QpProblem& work : workspaces)
+    work.reserve(capacity);
 
   BackendReplay out;
   out.solver = std::string(name);
   out.budget_ns = options.budget_ns;
-  const auto levels = static_cast<std::size_t>(recording.max_level + 1);
   std::vector<ActiveSet> previous(levels);
   std::vector<std::uint8_t> has_previous(levels, 0);
   for (ActiveSet& a : previous)
     a.reserve(capacity);
-  QpProblem work(capacity);
   QpSolution solution(capacity);
   std::vector<double> qp_ns;
   std::vector<double> iterations;
@@ -357,7 +371,9 @@ BackendReplay replay_backend(const QpRecording& recording, std::string_view name
       current_cycle = r.cycle;
       ++out.cycles;
     }
-    // Copy into one workspace, as the resolver builds every level in the same storage.
+    const auto level = static_cast<std::size_t>(r.level);
+    QpBackend& backend = *backends[backends.size() == 1 ? 0 : level];
+    QpProblem& work = workspaces[backends.size() == 1 ? 0 : level];
     const QpDims dims = r.problem.dims();
     work.resize(dims);
     work.H() = r.problem.H();
@@ -369,14 +385,13 @@ BackendReplay replay_backend(const QpRecording& recording, std::string_view name
     work.ub() = r.problem.ub();
     solution.resize(dims);
 
-    const auto level = static_cast<std::size_t>(r.level);
     const ActiveSet* warm = nullptr;
     if (options.warm_start == ReplayWarmStart::previous_cycle && has_previous[level] != 0 &&
         previous[level].dims() == dims) {
       warm = &previous[level];
     }
     const std::int64_t start = now_ns(options.clock);
-    const QpStatus status = backend->solve(work, solution, warm);
+    const QpStatus status = backend.solve(work, solution, warm);
     const std::int64_t ns = now_ns(options.clock) - start;
 
     if (is_usable(status)) {

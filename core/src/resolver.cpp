@@ -191,17 +191,45 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   shaper_.setup(model_.limits(), stiffness_, options_.shaping());
   const int torque_rows = shaper_.torque_row_count();
   const QpDims capacity{n_ + max_level_rows, total_rows_ + torque_rows};
-  backend_->setup(capacity, options_.qp);
-  problem_.reserve(capacity);
   warm_.reserve(capacity);
 
-  solutions_.clear();
-  solutions_.resize(level_count);
+  std::vector<QpDims> level_dims(level_count);
   int above_rows = 0;
   for (std::size_t i = 0; i < level_count; ++i) {
-    solutions_[i].reserve(
-        QpDims{n_ + level_capacity_[i], level_capacity_[i] + above_rows + torque_rows});
+    level_dims[i] = QpDims{n_ + level_capacity_[i], level_capacity_[i] + above_rows + torque_rows};
     above_rows += level_capacity_[i];
+  }
+
+  // One backend per level if the given one can be duplicated, else it solves every level.
+  owned_level_backends_.clear();
+  for (std::size_t i = 1; i < level_count; ++i) {
+    std::unique_ptr<QpBackend> fresh = backend_->fresh_instance();
+    if (!fresh) {
+      owned_level_backends_.clear();
+      break;
+    }
+    owned_level_backends_.push_back(std::move(fresh));
+  }
+  const bool per_level = owned_level_backends_.size() + 1 == level_count;
+  level_backend_.assign(level_count, backend_);
+  if (per_level) {
+    for (std::size_t i = 0; i < level_count; ++i) {
+      if (i > 0)
+        level_backend_[i] = owned_level_backends_[i - 1].get();
+      level_backend_[i]->setup(level_dims[i], options_.qp);
+    }
+  } else {
+    backend_->setup(capacity, options_.qp);
+  }
+
+  problems_.clear();
+  problems_.resize(level_count);
+  structure_rows_.assign(level_count, -1);
+  solutions_.clear();
+  solutions_.resize(level_count);
+  for (std::size_t i = 0; i < level_count; ++i) {
+    problems_[i].reserve(level_dims[i]);
+    solutions_[i].reserve(level_dims[i]);
   }
   has_previous_.assign(level_count, 0);
   level_rows_.assign(level_count, 0);
@@ -277,20 +305,38 @@ void Resolver::build_level(int level) noexcept {
   const int frozen = used - offset - m;
   const int torque_rows = shaper_.torque_row_count();
   const int variables = n_ + m;
-  problem_.resize(QpDims{variables, m + frozen + torque_rows});
+  QpProblem& problem = problems_[i];
+  const QpDims dims{variables, m + frozen + torque_rows};
 
-  auto H = problem_.H();
-  H.setZero();
-  H.diagonal().head(n_).setConstant(options_.rho);
-  H.diagonal().tail(m).setOnes();
-  problem_.g().setZero();
+  auto H = problem.H();
+  auto C = problem.C();
+  auto lb = problem.lb();
+  auto ub = problem.ub();
+  if (structure_rows_[i] != m || problem.dims() != dims) {
+    // The parts that depend only on the row counts: H = diag(rho I, I), g = 0, the slacks'
+    // -I, the zero slack columns of the frozen and torque rows, the torque matrix, unbounded
+    // slacks. Written once, kept while the level's row counts stay the same.
+    problem.resize(dims);
+    H = problem.H();
+    C = problem.C();
+    lb = problem.lb();
+    ub = problem.ub();
+    H.setZero();
+    H.diagonal().head(n_).setConstant(options_.rho);
+    H.diagonal().tail(m).setOnes();
+    problem.g().setZero();
+    C.setZero();
+    C.block(0, n_, m, m).diagonal().setConstant(-1.0);
+    if (torque_rows > 0)
+      C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
+    lb.tail(m).setConstant(-kInf);
+    ub.tail(m).setConstant(kInf);
+    structure_rows_[i] = m;
+  }
 
-  auto C = problem_.C();
-  C.setZero();
   C.topLeftCorner(m, n_) = A_.middleRows(offset, m);
-  C.block(0, n_, m, m).diagonal().setConstant(-1.0);
-  auto lbC = problem_.lbC();
-  auto ubC = problem_.ubC();
+  auto lbC = problem.lbC();
+  auto ubC = problem.ubC();
   lbC.head(m) = sd_min_.segment(offset, m);
   ubC.head(m) = sd_max_.segment(offset, m);
   if (frozen > 0) {
@@ -299,17 +345,11 @@ void Resolver::build_level(int level) noexcept {
     ubC.segment(m, frozen) = frozen_max_.segment(offset + m, frozen);
   }
   if (torque_rows > 0) {
-    C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
     lbC.tail(torque_rows) = torque_min_;
     ubC.tail(torque_rows) = torque_max_;
   }
-
-  auto lb = problem_.lb();
-  auto ub = problem_.ub();
   lb.head(n_) = shaper_.lower();
   ub.head(n_) = shaper_.upper();
-  lb.tail(m).setConstant(-kInf);
-  ub.tail(m).setConstant(kInf);
 }
 
 void Resolver::prepare_warm_start(int level) noexcept {
@@ -319,7 +359,7 @@ void Resolver::prepare_warm_start(int level) noexcept {
   if (options_.warm_start == WarmStartMode::none)
     return;
 
-  const QpDims dims = problem_.dims();
+  const QpDims dims = problems_[i].dims();
   const bool previous = has_previous_[i] != 0 && solutions_[i].active.dims() == dims;
   const bool above = level > 0;
   const bool use_above =
@@ -454,13 +494,15 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     build_level(level);
     prepare_warm_start(level);
     QpSolution& solution = solutions_[i];
-    solution.resize(problem_.dims());
+    const QpProblem& problem = problems_[i];
+    QpBackend& backend = *level_backend_[i];
+    solution.resize(problem.dims());
     const ActiveSet* warm = report.warm_start_source != 0 ? &warm_ : nullptr;
     const auto solve_start = std::chrono::steady_clock::now();
-    QpStatus status = backend_->solve(problem_, solution, warm);
+    QpStatus status = backend.solve(problem, solution, warm);
     if (!is_usable(status) && warm != nullptr) {
       // A warm start never decides the outcome: a failed warm-started solve is repeated cold.
-      status = backend_->solve(problem_, solution, nullptr);
+      status = backend.solve(problem, solution, nullptr);
       report.warm_start_source = 0;
     }
     // Backends promise a finite x; a usable status with a non-finite x (a broken backend) must
@@ -471,7 +513,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     report_.qp_time_ns += report.solve_time_ns;
     report.status = status;
     report.rows = level_rows_[i];
-    report.qp_rows = problem_.rows();
+    report.qp_rows = problem.rows();
     report.iterations = solution.iterations;
     if (!is_usable(status)) {
       has_previous_[i] = 0;

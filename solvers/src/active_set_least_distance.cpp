@@ -23,22 +23,28 @@ void LeastDistanceForm::reserve(QpDims capacity) {
   m_ = 0;
 }
 
-bool LeastDistanceForm::same_matrices(const QpProblem& p) const {
-  if (p.variables() != n_ || p.rows() != m_)
+bool LeastDistanceForm::same_hessian(const QpProblem& p) const {
+  if (p.variables() != n_)
     return false;
   // Bitwise: a -0.0 for a 0.0 only costs a refactor.
   const auto H = p.H();
-  const auto C = p.C();
-  const std::size_t h_bytes = sizeof(double) * static_cast<std::size_t>(n_);
-  const std::size_t c_bytes = sizeof(double) * static_cast<std::size_t>(m_);
+  const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(n_);
   for (int j = 0; j < n_; ++j) {
-    if (std::memcmp(&H.coeffRef(0, j), &h_.coeffRef(0, j), h_bytes) != 0)
+    if (std::memcmp(&H.coeffRef(0, j), &h_.coeffRef(0, j), bytes) != 0)
       return false;
   }
+  return true;
+}
+
+bool LeastDistanceForm::same_constraints(const QpProblem& p) const {
+  if (p.variables() != n_ || p.rows() != m_)
+    return false;
   if (m_ == 0)
     return true;
+  const auto C = p.C();
+  const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(m_);
   for (int j = 0; j < n_; ++j) {
-    if (std::memcmp(&C.coeffRef(0, j), &c_.coeffRef(0, j), c_bytes) != 0)
+    if (std::memcmp(&C.coeffRef(0, j), &c_.coeffRef(0, j), bytes) != 0)
       return false;
   }
   return true;
@@ -46,27 +52,24 @@ bool LeastDistanceForm::same_matrices(const QpProblem& p) const {
 
 bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_floor) {
   n_ = p.variables();
-  m_ = p.rows();
+  const auto h = h_.topLeftCorner(n_, n_);
   h_.topLeftCorner(n_, n_) = p.H();
-  c_.topLeftCorner(m_, n_) = p.C();
-  for (int i = 0; i < m_; ++i)
-    row_scale_[i] = 0.0;
-  for (int j = 0; j < n_; ++j) {
-    for (int i = 0; i < m_; ++i)
-      row_scale_[i] += c_(i, j) * c_(i, j);
-  }
-  for (int i = 0; i < m_; ++i)
-    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));
-  diagonal_ = true;
-  for (int j = 0; j < n_ && diagonal_; ++j) {
-    for (int i = 0; i < n_; ++i) {
-      if (i != j && h_(i, j) != 0.0) {
-        diagonal_ = false;
-        break;
-      }
-    }
-  }
+  // Diagonal if every nonzero entry is on the diagonal.
+  const auto nonzero = (h.array() != 0.0).count();
+  const auto nonzero_diagonal = (h.diagonal().array() != 0.0).count();
+  diagonal_ = nonzero == nonzero_diagonal;
+  set_constraints(p);
   return refactor(shift, pivot_floor);
+}
+
+void LeastDistanceForm::set_constraints(const QpProblem& p) {
+  m_ = p.rows();
+  c_.topLeftCorner(m_, n_) = p.C();
+  if (m_ > 0) {
+    row_scale_.head(m_) = c_.topLeftCorner(m_, n_).rowwise().norm().cwiseMax(1.0).cwiseInverse();
+  }
+  for (int i = 0; i < m_; ++i)
+    m_ready_[static_cast<std::size_t>(i)] = 0;
 }
 
 bool LeastDistanceForm::refactor(double shift, double pivot_floor) {

@@ -27,12 +27,16 @@ class LeastDistanceForm {
 
   void reserve(QpDims capacity);
 
-  /// True if the problem's H and C equal, entry by entry, those of the last factor() call.
-  bool same_matrices(const QpProblem& problem) const;
+  /// True if the problem's H equals, entry by entry, that of the last factor() call.
+  bool same_hessian(const QpProblem& problem) const;
+  /// True if the problem's C equals, entry by entry, the last one copied (same dims too).
+  bool same_constraints(const QpProblem& problem) const;
 
   /// Copies H and C, factors H + shift I. Returns false if a Cholesky pivot falls below
   /// pivot_floor (H + shift I is not safely positive definite); the form is then unusable.
   bool factor(const QpProblem& problem, double shift, double pivot_floor);
+  /// Copies a new C (and its row count) for the H already factored: only M is formed anew.
+  void set_constraints(const QpProblem& problem);
   /// Factors again with another shift, keeping the copies of H and C.
   bool refactor(double shift, double pivot_floor);
 

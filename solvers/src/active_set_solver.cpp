@@ -52,6 +52,20 @@ ProblemDefect find_vector_defect(const QpProblem& p) {
   }
   return {};
 }
+
+// find_defect's checks of g, C and the bounds, in its order, for an H already validated.
+ProblemDefect find_constraint_defect(const QpProblem& p) {
+  const auto C = p.C();
+  if (p.g().allFinite() && !C.allFinite()) {
+    for (int j = 0; j < p.variables(); ++j) {
+      for (int i = 0; i < p.rows(); ++i) {
+        if (!std::isfinite(C(i, j)))
+          return {DefectKind::nonfinite_C, i, j};
+      }
+    }
+  }
+  return find_vector_defect(p);
+}
 }  // namespace
 
 struct ActiveSetSolver::Impl {
@@ -189,11 +203,21 @@ struct ActiveSetSolver::Impl {
       invalid(s, ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1});
       return s.status;
     }
-    // Compare H and C with the factored copies rather than trusting any flag.
-    info.reused_matrices = factors_valid && form.same_matrices(p);
+    // Compare H and C with the factored copies rather than trusting any flag. An unchanged H
+    // keeps its factor (and its validation) even when C changed, as in a control loop where
+    // only the constraint rows move.
+    const bool same_hessian = factors_valid && form.same_hessian(p);
+    info.reused_hessian = same_hessian;
+    info.reused_matrices = same_hessian && form.same_constraints(p);
     if (options.validate_problem) {
-      const ProblemDefect defect =
-          info.reused_matrices && validated ? find_vector_defect(p) : find_defect(p, capacity);
+      ProblemDefect defect;
+      if (info.reused_matrices && validated) {
+        defect = find_vector_defect(p);
+      } else if (same_hessian && validated) {
+        defect = find_constraint_defect(p);
+      } else {
+        defect = find_defect(p, capacity);
+      }
       if (defect) {
         invalid(s, defect);
         return s.status;
@@ -201,10 +225,15 @@ struct ActiveSetSolver::Impl {
     }
     const int n = p.variables();
     const int m = p.rows();
-    if (!info.reused_matrices && !refactor(p)) {
-      invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
-      fail(p, s, QpStatus::numerical_error);
-      return s.status;
+    if (!same_hessian) {
+      if (!refactor(p)) {
+        invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
+        fail(p, s, QpStatus::numerical_error);
+        return s.status;
+      }
+    } else if (!info.reused_matrices) {
+      dual.clear();  // the working set's factor belongs to the old C
+      form.set_constraints(p);
     }
     info.proximal = semidefinite;
     const double eps = semidefinite ? options.proximal_weight : 0.0;
@@ -299,8 +328,13 @@ struct ActiveSetSolver::Impl {
     const auto H = p.H();
     const auto xs = s.x();
     double* hx = gradient.data();
-    for (int j = 0; j < n; ++j)
-      hx[j] = detail::dot(&H.coeffRef(0, j), xs.data(), n);
+    if (form.diagonal()) {
+      for (int j = 0; j < n; ++j)
+        hx[j] = H(j, j) * xs[j];
+    } else {
+      for (int j = 0; j < n; ++j)
+        hx[j] = detail::dot(&H.coeffRef(0, j), xs.data(), n);
+    }
     s.objective = 0.0;
     for (int j = 0; j < n; ++j)
       s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));

@@ -383,6 +383,68 @@ TEST(Resolver, EmptyStackCommandsTheSafePoint) {
 }
 
 // >= 10,000 cycles along a trajectory on the LBR IV model: no allocation at all.
+// Forwards to a backend but cannot be duplicated, so the resolver shares it between levels.
+class SharedOnlyBackend final : public QpBackend {
+ public:
+  explicit SharedOnlyBackend(std::unique_ptr<QpBackend> inner) : inner_(std::move(inner)) {}
+  std::string_view name() const noexcept override { return inner_->name(); }
+  void setup(QpDims capacity, const QpOptions& options) override {
+    inner_->setup(capacity, options);
+  }
+  QpDims capacity() const noexcept override { return inner_->capacity(); }
+  QpStatus solve(const QpProblem& problem, QpSolution& solution,
+                 const ActiveSet* warm_start) noexcept override {
+    return inner_->solve(problem, solution, warm_start);
+  }
+
+ private:
+  std::unique_ptr<QpBackend> inner_;
+};
+
+TEST(Resolver, OneBackendPerLevelGivesTheCommandOfOneSharedBackend) {
+  REQUIRE_DEFAULT_BACKEND(backend);
+  REQUIRE_DEFAULT_BACKEND(inner);
+  if (!backend->fresh_instance())
+    GTEST_SKIP() << "the default backend cannot be duplicated";
+  SharedOnlyBackend shared(std::move(inner));
+  const int n = 7;
+  hitask::test::DhRobot robot = hitask::test::lbr4_dh();
+  std::mt19937 rng(5);
+  LinearTask a("a", test::random_matrix(rng, 1, n));
+  a.set_bounds(Eigen::VectorXd::Constant(1, -0.05), Eigen::VectorXd::Constant(1, 0.05));
+  LinearTask b("b", test::random_matrix(rng, 3, n));
+  b.set_target(Eigen::VectorXd::Constant(3, 0.3));
+  LinearTask c("c", test::random_matrix(rng, 3, n));
+  c.set_target(Eigen::VectorXd::Constant(3, -0.2));
+  LinearTask d("d", Eigen::MatrixXd::Identity(n, n));
+  std::vector<Task*> stack{&a, &b, &c, &d};
+  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
+  Resolver per_level(robot, K, stack, *backend, test_options());
+  Resolver one(robot, K, stack, shared, test_options());
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_NE(&per_level.level_backend(i), &per_level.level_backend(0));
+    EXPECT_EQ(per_level.level_backend(i).capacity().variables, n + (i == 3 ? n : (i == 0 ? 1 : 3)));
+    EXPECT_EQ(&one.level_backend(i), &one.backend());
+  }
+  EXPECT_EQ(&per_level.level_backend(0), &per_level.backend());
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(n, 0.2);
+  Eigen::VectorXd q_v = q;
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd(n), qd_shared(n);
+  for (int cycle = 0; cycle < 300; ++cycle) {
+    ASSERT_EQ(per_level.resolve(q, q_v, prev, qd).outcome, ResolveOutcome::ok);
+    ASSERT_EQ(one.resolve(q, q_v, prev, qd_shared).outcome, ResolveOutcome::ok);
+    ASSERT_LE((qd - qd_shared).lpNorm<Eigen::Infinity>(), 1e-9) << "cycle " << cycle;
+    for (int i = 0; i < 4; ++i) {
+      ASSERT_EQ(per_level.report().levels[static_cast<std::size_t>(i)].status,
+                one.report().levels[static_cast<std::size_t>(i)].status);
+    }
+    q_v += 0.002 * qd;
+    q += 0.5 * (q_v - q);
+    prev = qd;
+  }
+}
+
 TEST(Resolver, CyclesDoNotAllocate) {
   REQUIRE_DEFAULT_BACKEND(backend);
   const int n = 7;

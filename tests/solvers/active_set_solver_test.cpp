@@ -221,12 +221,23 @@ TEST(ActiveSetSolver, DetectsChangedMatricesWithoutFlags) {
   c.problem.C()(3, 4) += 0.25;
   ASSERT_EQ(solver.solve(c.problem, s, &s.active), QpStatus::solved);
   EXPECT_FALSE(solver.last_solve().reused_matrices);
+  EXPECT_TRUE(solver.last_solve().reused_hessian);  // H's factor survives a new C
   EXPECT_LE(kkt_scaled(c.problem, s), 1e-8);
+  // A C entry becomes NaN with H unchanged: still rejected, naming the entry.
+  const double kept = c.problem.C()(6, 2);
+  c.problem.C()(6, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver.solve(c.problem, s, &s.active), QpStatus::invalid_problem);
+  EXPECT_EQ(s.defect.kind, DefectKind::nonfinite_C);
+  EXPECT_EQ(s.defect.row, 6);
+  EXPECT_EQ(s.defect.col, 2);
+  c.problem.C()(6, 2) = kept;
+  ASSERT_EQ(solver.solve(c.problem, s), QpStatus::solved);
   // One off-diagonal pair of H changes: likewise.
   c.problem.H()(2, 5) += 0.01;
   c.problem.H()(5, 2) += 0.01;
   ASSERT_EQ(solver.solve(c.problem, s, &s.active), QpStatus::solved);
   EXPECT_FALSE(solver.last_solve().reused_matrices);
+  EXPECT_FALSE(solver.last_solve().reused_hessian);
   EXPECT_LE(kkt_scaled(c.problem, s), 1e-8);
   // Nothing changes: reused.
   ASSERT_EQ(solver.solve(c.problem, s, &s.active), QpStatus::solved);
@@ -239,6 +250,7 @@ TEST(ActiveSetSolver, DetectsChangedMatricesWithoutFlags) {
   guess.resize(c.problem.dims());
   ASSERT_EQ(solver.solve(c.problem, s, &guess), QpStatus::solved);
   EXPECT_FALSE(solver.last_solve().reused_matrices);
+  EXPECT_TRUE(solver.last_solve().reused_hessian);
   EXPECT_LE(kkt_scaled(c.problem, s), 1e-8);
 }
 

@@ -1,6 +1,7 @@
 // The interface every QP backend implements.
 #pragma once
 
+#include <memory>
 #include <string_view>
 
 #include "hitask/core/active_set.hpp"
@@ -32,6 +33,12 @@ class QpBackend {
 
   /// The capacity given to setup().
   virtual QpDims capacity() const noexcept = 0;
+
+  /// A new backend of the same kind and configuration, not yet set up, or null (the default)
+  /// if this backend cannot be duplicated. The resolver gives each priority level its own
+  /// instance when it can, so that what a backend caches between solves (the active-set
+  /// solver's factor of H) belongs to one level and survives from one cycle to the next.
+  virtual std::unique_ptr<QpBackend> fresh_instance() const { return nullptr; }
 };
 
 }  // namespace hitask

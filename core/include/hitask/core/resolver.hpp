@@ -130,7 +130,11 @@ class Resolver {
   /// The joint-limit shaping of the last cycle (bounds, torque rows, flags).
   const JointLimitShaper& shaper() const { return shaper_; }
   const WrenchEstimator& wrench_estimator() const { return wrench_; }
+  /// The backend given at construction. It solves level 1; levels 2.. use fresh instances of
+  /// it (QpBackend::fresh_instance) when it provides them, else it solves every level.
   QpBackend& backend() { return *backend_; }
+  /// The backend that solves level i.
+  QpBackend& level_backend(int level) { return *level_backend_[static_cast<std::size_t>(level)]; }
 
   /// This cycle's stacked task quantities of level i (views, rows() of the level): A, the rate
   /// bounds, sigma and the frozen band the level imposed on the levels below.
@@ -190,7 +194,12 @@ class Resolver {
   Eigen::VectorXd torque_max_;
   Eigen::VectorXd torque_product_;
   Eigen::VectorXd command_;  // the last good level's qd_v, clamped into the shaped box
-  QpProblem problem_;
+  // One backend and one problem per level: a level's matrices keep their structure (H, the -I
+  // of the slacks) from cycle to cycle, and a backend's caches belong to one level.
+  std::vector<std::unique_ptr<QpBackend>> owned_level_backends_;
+  std::vector<QpBackend*> level_backend_;
+  std::vector<QpProblem> problems_;
+  std::vector<int> structure_rows_;  // the m each level's fixed structure was written for
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
   std::vector<std::uint8_t> has_previous_;

@@ -14,6 +14,8 @@ class ActiveSetSolver final : public QpBackend {
  public:
   /// What the last solve did, for tests and benchmarks.
   struct SolveInfo {
+    /// H equaled that of the previous solve, so its Cholesky factor was reused (C may differ).
+    bool reused_hessian = false;
     /// H and C equaled those of the previous solve, so the Cholesky factor and M were reused.
     bool reused_matrices = false;
     /// ...and the warm start was the previous working set, so its LDL' factor was kept too.
@@ -34,6 +36,9 @@ class ActiveSetSolver final : public QpBackend {
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
   QpDims capacity() const noexcept override;
+  std::unique_ptr<QpBackend> fresh_instance() const override {
+    return std::make_unique<ActiveSetSolver>();
+  }
 
   const QpOptions& options() const noexcept;
   const SolveInfo& last_solve() const noexcept;
