@@ -28,6 +28,28 @@ Task::Task(std::string name, int full_dimension)
   sigma_min_ = Eigen::VectorXd::Zero(full_dimension);
   sigma_max_ = Eigen::VectorXd::Zero(full_dimension);
   gain_ = Eigen::VectorXd::Ones(full_dimension);
+  update_selection();
+}
+
+void Task::update_selection() {
+  selected_.resize(subspace_.rows());
+  is_selection_ = true;
+  for (Eigen::Index i = 0; i < subspace_.rows() && is_selection_; ++i) {
+    int one = -1;
+    for (Eigen::Index k = 0; k < subspace_.cols(); ++k) {
+      const double v = subspace_(i, k);
+      if (v == 1.0 && one < 0) {
+        one = static_cast<int>(k);
+      } else if (v != 0.0) {
+        one = -1;
+        break;
+      }
+    }
+    if (one < 0)
+      is_selection_ = false;
+    else
+      selected_(i) = one;
+  }
 }
 
 void Task::prepare(int dof) {
@@ -64,6 +86,7 @@ void Task::set_subspace(const Eigen::MatrixXd& S) {
   }
   const bool resized = S.rows() != subspace_.rows();
   subspace_ = S;
+  update_selection();
   if (resized) {
     sigma_min_ = Eigen::VectorXd::Zero(S.rows());
     sigma_max_ = Eigen::VectorXd::Zero(S.rows());
@@ -131,8 +154,16 @@ void Task::fill_rows(const TaskContext& context, Eigen::Ref<Eigen::MatrixXd> A,
   if (needs_reference())
     capture_reference(context);
   evaluate(context, full_sigma_, full_jacobian_);
-  A.noalias() = subspace_ * full_jacobian_;
-  sigma.noalias() = subspace_ * full_sigma_;
+  if (is_selection_) {
+    for (Eigen::Index i = 0; i < selected_.size(); ++i) {
+      A.row(i) = full_jacobian_.row(selected_(i));
+      sigma(i) = full_sigma_(selected_(i));
+    }
+  } else {
+    // Coefficient-based: these products are far too small for the blocked GEMM kernel.
+    A.noalias() = subspace_.lazyProduct(full_jacobian_);
+    sigma.noalias() = subspace_.lazyProduct(full_sigma_);
+  }
   sd_min = gain_.cwiseProduct(sigma_min_ - sigma);
   sd_max = gain_.cwiseProduct(sigma_max_ - sigma);
 }

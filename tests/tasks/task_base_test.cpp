@@ -102,6 +102,41 @@ TEST(TaskBase, FillRowsAppliesSubspaceAndRateBounds) {
   EXPECT_EQ(r.sd_max(1), kInf);
 }
 
+// Rows are S times the full task, whether S selects axes (copied rows), is the identity, or mixes
+// axes (multiplied).
+TEST(TaskBase, FillRowsMatchesTheSubspaceProduct) {
+  const test::DhRobot robot = test::lbr4_dh();
+  test::CycleState state(robot, test::coupled_stiffness(7));
+  state.q_v << 0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7;
+  state.q = state.q_v + Eigen::VectorXd::LinSpaced(7, -0.01, 0.02);
+  state.update();
+  CartesianPoseTask full("full");
+  full.prepare(7);
+  const test::Rows all = test::fill(full, state);
+  ASSERT_EQ(all.A.rows(), 6);
+
+  const double c = std::sqrt(0.5);
+  Eigen::MatrixXd selection = Eigen::MatrixXd::Zero(3, 6), mixed = Eigen::MatrixXd::Zero(2, 6);
+  selection(0, 5) = selection(1, 0) = selection(2, 3) = 1.0;  // out of order on purpose
+  mixed << c, c, 0, 0, 0, 0,                                  //
+      0, 0, 0, -c, 0, c;
+  for (const Eigen::MatrixXd& S :
+       {Eigen::MatrixXd(Eigen::MatrixXd::Identity(6, 6)), selection, mixed}) {
+    CartesianPoseTask task("part");
+    task.set_subspace(S);
+    task.prepare(7);
+    const test::Rows r = test::fill(task, state);
+    const Eigen::MatrixXd A = S * all.A;
+    const Eigen::VectorXd sigma = S * all.sigma;
+    EXPECT_LE((r.A - A).cwiseAbs().maxCoeff(), 1e-15) << S;
+    EXPECT_LE((r.sigma - sigma).cwiseAbs().maxCoeff(), 1e-15) << S;
+    if (S.cwiseAbs().maxCoeff() == 1.0) {  // selections: exact copies of the full rows
+      EXPECT_EQ(r.A, A) << S;
+      EXPECT_EQ(r.sigma, sigma) << S;
+    }
+  }
+}
+
 TEST(TaskBase, TorqueTaskRowsAreTheImpedanceTorque) {
   const test::DhRobot robot = test::lbr4_dh();
   const Eigen::MatrixXd K = test::coupled_stiffness(7);

@@ -107,6 +107,13 @@ class Task {
   Eigen::VectorXd gain_;
   Eigen::VectorXd full_sigma_;
   Eigen::MatrixXd full_jacobian_;
+  // When every row of the subspace is a unit basis vector (a selection of axes, the identity
+  // included), row i of the task is row selected_(i) of the full one, copied instead of
+  // multiplied by S (the same values: the other products are exact zeros).
+  Eigen::VectorXi selected_;
+  bool is_selection_ = false;
+
+  void update_selection();
 };
 
 }  // namespace hitask
