@@ -140,7 +140,7 @@ bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, doub
   index_[size] = k;
   side_[size] = side;
   y_[size] = y;
-  offset_[size] = form.constraint_offset(k, b.x_unc);
+  offset_[size] = form.unconstrained_offset(k, b.x_unc);
   position_[k] = size;
   return true;
 }
@@ -191,7 +191,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   // The bounds and x_unc are new: start from y = 0 with fresh shifts.
   for (int p = 0; p < ldl_.size(); ++p) {
     y_[p] = 0.0;
-    offset_[p] = form.constraint_offset(index_[p], b.x_unc);
+    offset_[p] = form.unconstrained_offset(index_[p], b.x_unc);
   }
   // A warm start may hold constraints whose multipliers have the wrong sign. With y = 0 every
   // subset is dual feasible, so they can all go at once.

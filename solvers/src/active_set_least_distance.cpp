@@ -39,15 +39,8 @@ bool LeastDistanceForm::same_hessian(const QpProblem& p) const {
 bool LeastDistanceForm::same_constraints(const QpProblem& p) const {
   if (p.variables() != n_ || p.rows() != m_)
     return false;
-  if (m_ == 0)
-    return true;
-  const auto C = p.C();
-  const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(m_);
-  for (int j = 0; j < n_; ++j) {
-    if (std::memcmp(&C.coeffRef(0, j), &c_.coeffRef(0, j), bytes) != 0)
-      return false;
-  }
-  return true;
+  // Entry by entry (a NaN never compares equal, so it is always validated anew).
+  return (p.C().array() == c_.topLeftCorner(m_, n_).array()).all();
 }
 
 bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_floor) {
@@ -124,24 +117,22 @@ bool LeastDistanceForm::refactor(double shift, double pivot_floor) {
   return true;
 }
 
-const double* LeastDistanceForm::m_row(int i) const {
+const double* LeastDistanceForm::form_m_row(int i) const {
   double* mi = m_rows_.row(i).data();
-  std::uint8_t& ready = m_ready_[static_cast<std::size_t>(i)];
-  if (ready != 0)
-    return mi;
-  ready = 1;
+  m_ready_[static_cast<std::size_t>(i)] = 1;
   const int n = n_;
   const double scale = row_scale_[i];
+  const double* ci = c_.row(i).data();
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      mi[j] = scale * c_(i, j) * r_inv_d_[j];
+      mi[j] = scale * ci[j] * r_inv_d_[j];
     return mi;
   }
   // Row i of C R^-1 = sum_j C_ij (row j of R^-1, which starts at column j).
   for (int c = 0; c < n; ++c)
     mi[c] = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double cij = scale * c_(i, j);
+    const double cij = scale * ci[j];
     if (cij != 0.0)
       axpy(cij, r_inv_.row(j).data() + j, mi + j, n - j);
   }
@@ -217,32 +208,28 @@ void LeastDistanceForm::primal_values(const double* u, const double* x_unc, doub
   row_products(x, out);
 }
 
-double LeastDistanceForm::constraint_offset(int k, const double* x) const {
+double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const {
   if (k >= m_)
-    return x[k - m_];
-  double s = 0.0;
-  for (int j = 0; j < n_; ++j)
-    s += c_(k, j) * x[j];
-  return row_scale_[k] * s;
+    return x_unc[k - m_];
+  if (unconstrained_zero_)
+    return 0.0;
+  return row_scale_[k] * dot(c_.row(k).data(), x_unc, n_);
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
-  // Column by column: contiguous axpys in C's column-major storage.
   for (int i = 0; i < m_; ++i)
-    out[i] = 0.0;
-  for (int j = 0; j < n_; ++j)
-    axpy(x[j], c_.col(j).data(), out, m_);
-  for (int i = 0; i < m_; ++i)
-    out[i] *= row_scale_[i];
+    out[i] = row_scale_[i] * dot(c_.row(i).data(), x, n_);
 }
 
 void LeastDistanceForm::add_c_row(int i, double a, double* out) const {
-  for (int j = 0; j < n_; ++j)
-    out[j] += a * c_(i, j);
+  axpy(a, c_.row(i).data(), out, n_);
 }
 
-void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) const {
+void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) {
   const int n = n_;
+  unconstrained_zero_ = true;
+  for (int j = 0; j < n && unconstrained_zero_; ++j)
+    unconstrained_zero_ = g[j] == 0.0;
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
       x[j] = -g[j] * r_inv_d_[j] * r_inv_d_[j];

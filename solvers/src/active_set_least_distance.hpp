@@ -53,8 +53,9 @@ class LeastDistanceForm {
   void add_row(int k, double a, double* u) const;
   /// x = x_unc + R^-1 u into out[rows()...], then out_i = C(i, :) . x for every row i.
   void primal_values(const double* u, const double* x_unc, double* out) const;
-  /// c_k . x: C(k, :) . x for a row, x_j for the bound on x_j.
-  double constraint_offset(int k, const double* x) const;
+  /// c_k . x_unc: C(k, :) . x_unc for a row, x_unc_j for the bound on x_j, where x_unc is the
+  /// result of the last unconstrained_minimum() (rows give 0 at once when g was 0).
+  double unconstrained_offset(int k, const double* x_unc) const;
   /// C(i, :) . x for every row i.
   void row_products(const double* x, double* out) const;
   /// out += a * C(i, :) (the original, unscaled row)
@@ -62,18 +63,23 @@ class LeastDistanceForm {
   /// 1 / max(1, |C(i, :)|): the factor by which row i and its bounds are scaled.
   double row_scale(int i) const { return row_scale_[i]; }
   /// x = -(H + shift I)^-1 g (g has variables() entries).
-  void unconstrained_minimum(const double* g, double* x) const;
+  void unconstrained_minimum(const double* g, double* x);
 
  private:
-  const double* m_row(int i) const;
+  /// Row i of M, formed on first use after each factor() or set_constraints().
+  const double* m_row(int i) const {
+    return m_ready_[static_cast<std::size_t>(i)] != 0 ? m_rows_.row(i).data() : form_m_row(i);
+  }
+  const double* form_m_row(int i) const;
 
   int n_ = 0;
   int m_ = 0;
   bool diagonal_ = false;
-  // Copies of H and C in the problem's column-major layout, so that comparing them is a
-  // memcmp per column.
+  bool unconstrained_zero_ = false;  // g of the last unconstrained_minimum() was 0
+  // Copies of H (the problem's column-major layout, compared by memcmp per column) and of C
+  // (row-major: every use of C reads whole rows).
   Eigen::MatrixXd h_;
-  Eigen::MatrixXd c_;
+  RowMajor c_;
   RowMajor r_inv_;             // R^-1, upper triangular (dense H only)
   Eigen::VectorXd r_inv_d_;    // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
   Eigen::VectorXd row_scale_;  // 1 / max(1, |C(i, :)|)
