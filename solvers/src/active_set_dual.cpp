@@ -185,6 +185,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   const int total = form.constraints();
   bool bland = false;  // smallest-index choices once a degenerate step was seen
   int refinements = 0;
+  double refined_off = kInf;  // members' largest distance to their bounds before the last step
   for (int k = 0; k < total; ++k)
     skipped_[static_cast<std::size_t>(k)] = 0;
 
@@ -243,6 +244,9 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       // Optimal in exact arithmetic. A working set that is nearly dependent (the frozen rows of
       // the levels above plus active bounds) can leave its own members off their bounds by
       // more than the tolerance: refine y with the residual of M_W u = t, G dy = -(t - M_W u).
+      // In a working set so nearly dependent that G is ill-conditioned to working precision,
+      // a refinement step can amplify the error instead of reducing it (and flip multiplier
+      // signs); such a step is undone and the multipliers before it are the result.
       double off = 0.0;
       const int size = ldl_.size();
       for (int p = 0; p < size; ++p) {
@@ -251,12 +255,30 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
         cross_[p] = -r;
         off = std::max(off, std::abs(r));
       }
+      if (refinements > 0 && !(off < refined_off)) {
+        for (int p = 0; p < size; ++p)
+          y_[p] = y_target_[p];
+        update_primal(form, b);
+        return DualOutcome::optimal;
+      }
       if (off <= kRefineFraction * settings.primal_tolerance || refinements >= kMaxRefinements)
         return DualOutcome::optimal;
       ++refinements;
+      refined_off = off;
       ldl_.solve(cross_.data());
-      for (int p = 0; p < size; ++p)
+      double largest = 0.0;
+      for (int p = 0; p < size; ++p) {
+        y_target_[p] = y_[p];  // kept to undo the step
         y_[p] += cross_[p];
+        largest = std::max(largest, std::abs(y_[p]));
+      }
+      for (int p = 0; p < size; ++p) {
+        if (sign_of(side_[p]) * y_[p] < -kSignTolerance * largest) {
+          for (int q = 0; q < size; ++q)
+            y_[q] = y_target_[q];  // u and the values still belong to these multipliers
+          return DualOutcome::optimal;
+        }
+      }
       continue;
     }
     const Side side = b.equality[add] != 0 ? Side::equality : add_side;

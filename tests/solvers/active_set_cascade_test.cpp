@@ -1,8 +1,11 @@
 // The level QPs of the hierarchy resolver on which active_set used to fail (recorded from
 // Table II, Table III and Fig. 5 rho = 0 runs, tests/solvers/data/*.jsonl): frozen rows of the
 // levels above in bands a few 1e-9 wide, wrench rows with entries ~1e3 next to joint rows ~1,
-// semi-definite H for rho = 0. Every one is feasible (the level above's solution satisfies it)
-// and must be solved, cold and warm-started from its own solution.
+// semi-definite H for rho = 0; table2_level4_replay.jsonl: level 4 of the resolver benchmark's
+// Table II replay, where a refinement step on a working set with an LDL' pivot of 1e-13 used to
+// blow the multipliers up (numerical_error, infeasible). Every one is feasible (the level above's
+// solution satisfies it) and must be solved, cold, warm-started from its own solution and, where
+// the record has one (warm_rows, warm_bounds), from the resolver's warm start.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,6 +66,8 @@ bool known_infeasible(const std::string& where) {
 struct Recorded {
   std::string where;  // file:line
   QpProblem problem;
+  bool has_warm = false;  // the resolver's warm start of the recorded solve
+  ActiveSet warm;
 };
 
 double number(const nlohmann::json& v, double null_value) {
@@ -99,6 +104,14 @@ std::vector<Recorded> load(const std::string& name) {
       p.lbC()(i) = number(j.at("lbC").at(i), -kInf);
       p.ubC()(i) = number(j.at("ubC").at(i), kInf);
     }
+    if (j.contains("warm_rows")) {
+      r.has_warm = true;
+      r.warm.reserve(QpDims{n, m});
+      for (int i = 0; i < m; ++i)
+        r.warm.set_row(i, static_cast<ActiveSide>(j.at("warm_rows").at(i).get<int>()));
+      for (int b = 0; b < n; ++b)
+        r.warm.set_bound(b, static_cast<ActiveSide>(j.at("warm_bounds").at(b).get<int>()));
+    }
     out.push_back(std::move(r));
   }
   return out;
@@ -107,6 +120,8 @@ std::vector<Recorded> load(const std::string& name) {
 std::vector<Recorded> all_problems() {
   std::vector<Recorded> all = load("cascade_hard.jsonl");
   for (auto& r : load("table2_level4_hard.jsonl"))
+    all.push_back(std::move(r));
+  for (auto& r : load("table2_level4_replay.jsonl"))
     all.push_back(std::move(r));
   return all;
 }
@@ -128,7 +143,7 @@ void expect_solved(const Recorded& r, const QpSolution& s, const char* how) {
 
 TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
   const auto problems = all_problems();
-  ASSERT_EQ(problems.size(), 47u);
+  ASSERT_EQ(problems.size(), 56u);
   int solved = 0;
   int known = 0;
   for (const auto& r : problems) {
@@ -150,9 +165,14 @@ TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
     solver.forget_factors();
     solver.solve(r.problem, warm, &cold.active);
     expect_solved(r, warm, "warm, refactored");
+    if (r.has_warm) {
+      solver.forget_factors();
+      solver.solve(r.problem, warm, &r.warm);
+      expect_solved(r, warm, "warm from the recording");
+    }
   }
-  // Of the 43 others, at least this many (27 now) are solved rather than solved_inaccurate.
-  EXPECT_GE(solved, 27) << "solved " << solved << ", still infeasible (known) " << known;
+  // Of the 52 others, at least this many (32 now) are solved rather than solved_inaccurate.
+  EXPECT_GE(solved, 32) << "solved " << solved << ", still infeasible (known) " << known;
   std::printf("cascade QPs: %d solved, %d solved_inaccurate, %d known infeasible\n", solved,
               static_cast<int>(problems.size()) - solved - known, known);
 }
