@@ -74,6 +74,7 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
   Eigen::VectorXd x, x_center, last_x, gradient;
+  Eigen::VectorXd row_values;  // scaled C x of a projected x (judge())
   bool last_x_valid = false;
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
@@ -98,6 +99,7 @@ struct ActiveSetSolver::Impl {
     x_center.setZero(cap.variables);
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
+    row_values.setZero(cap.rows);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -336,13 +338,69 @@ struct ActiveSetSolver::Impl {
     s.dual_residual = std::max(stationarity, wrong_sign);
   }
 
-  void judge(const QpProblem& p, QpSolution& s, bool converged) const {
+  // A bound on x that is not in the working set is only held to the primal tolerance, so x can
+  // leave [lb, ub] by rounding. QpStatus promises that the bounds hold for solved and
+  // solved_inaccurate: project x onto them and recompute the residuals at the projected point
+  // (the multipliers are kept), so the status judges the x that is returned.
+  void project_and_recheck(const QpProblem& p, QpSolution& s) {
+    const int n = p.variables();
+    const int m = p.rows();
+    auto xs = s.x();
+    bool moved = false;
+    for (int j = 0; j < n; ++j) {
+      const double clamped = std::clamp(xs[j], p.lb()(j), p.ub()(j));
+      moved = moved || clamped != xs[j];
+      xs[j] = clamped;
+    }
+    if (!moved)
+      return;
+    const auto H = p.H();
+    const auto y = s.row_multipliers();
+    const auto z = s.bound_multipliers();
+    double* hx = gradient.data();
+    for (int j = 0; j < n; ++j)
+      hx[j] = detail::dot(&H.coeffRef(0, j), xs.data(), n);
+    s.objective = 0.0;
+    for (int j = 0; j < n; ++j)
+      s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));
+    for (int j = 0; j < n; ++j)
+      hx[j] += p.g()(j) + z[j];
+    double wrong_sign = 0.0;
+    for (int q = 0; q < dual.size(); ++q) {
+      const int k = dual.constraint(q);
+      if (k < m)
+        form.add_c_row(k, y[k], hx);
+      if (dual.side(q) == detail::Side::upper)
+        wrong_sign = std::max(wrong_sign, -dual.multiplier(q));
+      if (dual.side(q) == detail::Side::lower)
+        wrong_sign = std::max(wrong_sign, dual.multiplier(q));
+    }
+    double stationarity = 0.0;
+    for (int j = 0; j < n; ++j)
+      stationarity = std::max(stationarity, std::abs(hx[j]));
+    form.row_products(xs.data(), row_values.data());  // scaled C x
+    double primal = 0.0;
+    double primal_scaled = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double scale = form.row_scale(i);
+      const double cx = row_values[i] / scale;
+      const double violation = std::max({0.0, p.lbC()(i) - cx, cx - p.ubC()(i)});
+      primal = std::max(primal, violation);
+      primal_scaled = std::max(primal_scaled, violation * scale);
+    }
+    s.primal_residual = primal;
+    scaled_primal_residual = primal_scaled;
+    s.dual_residual = std::max(stationarity, wrong_sign);
+  }
+
+  void judge(const QpProblem& p, QpSolution& s, bool converged) {
     const bool finite =
         s.x().allFinite() && std::isfinite(s.dual_residual) && std::isfinite(s.objective);
     if (!finite) {
       fail(p, s, QpStatus::numerical_error);
       return;
     }
+    project_and_recheck(p, s);
     const double pt = options.primal_tolerance;
     const double dt = options.dual_tolerance;
     const double primal = scaled_primal_residual;
