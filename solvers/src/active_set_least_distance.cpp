@@ -58,11 +58,14 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
 void LeastDistanceForm::set_constraints(const QpProblem& p) {
   m_ = p.rows();
   c_.topLeftCorner(m_, n_) = p.C();
-  if (m_ > 0) {
-    row_scale_.head(m_) = c_.topLeftCorner(m_, n_).rowwise().norm().cwiseMax(1.0).cwiseInverse();
-  }
-  for (int i = 0; i < m_; ++i)
+  for (int i = 0; i < m_; ++i) {
+    const double* ci = c_.row(i).data();
+    double squares = 0.0;  // sequential, like row_products()
+    for (int j = 0; j < n_; ++j)
+      squares += ci[j] * ci[j];
+    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(squares));
     m_ready_[static_cast<std::size_t>(i)] = 0;
+  }
 }
 
 bool LeastDistanceForm::refactor(double shift, double pivot_floor) {
@@ -217,8 +220,16 @@ double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
-  for (int i = 0; i < m_; ++i)
-    out[i] = row_scale_[i] * dot(c_.row(i).data(), x, n_);
+  // A sequential sum per row (not the pairwise one of dot()): the primal check of nearly
+  // dependent working sets (frozen rows of the levels above) is sensitive to its rounding,
+  // and this order is the one the recorded hard cascade QPs are tested with.
+  for (int i = 0; i < m_; ++i) {
+    const double* ci = c_.row(i).data();
+    double sum = 0.0;
+    for (int j = 0; j < n_; ++j)
+      sum += ci[j] * x[j];
+    out[i] = row_scale_[i] * sum;
+  }
 }
 
 void LeastDistanceForm::add_c_row(int i, double a, double* out) const {

@@ -88,7 +88,7 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
   Eigen::VectorXd x, x_center, last_x, gradient;
-  Eigen::VectorXd row_values;  // scaled C x of a projected x (judge())
+  Eigen::VectorXd row_values;  // scaled C x, then x, of a projected x (judge())
   bool last_x_valid = false;
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
@@ -113,7 +113,7 @@ struct ActiveSetSolver::Impl {
     x_center.setZero(cap.variables);
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
-    row_values.setZero(cap.rows);
+    row_values.setZero(cap.rows + cap.variables);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -310,7 +310,6 @@ struct ActiveSetSolver::Impl {
     auto z = s.bound_multipliers();
     y.setZero();
     z.setZero();
-    double wrong_sign = 0.0;
     for (int q = 0; q < dual.size(); ++q) {
       const int k = dual.constraint(q);
       const double mult = dual.multiplier(q);
@@ -319,16 +318,23 @@ struct ActiveSetSolver::Impl {
       } else {
         z[k - m] = mult;
       }
-      if (dual.side(q) == detail::Side::upper)
-        wrong_sign = std::max(wrong_sign, -mult);
-      if (dual.side(q) == detail::Side::lower)
-        wrong_sign = std::max(wrong_sign, mult);
     }
     dual.export_to(s.active, m);
-    // Residuals from the original data: stationarity Hx + g + C'y + z and the objective
-    // through one product Hx.
+    residuals(p, s, dual.values());
+  }
+
+  // Objective and residuals of s.x() with the multipliers in s, from the original data:
+  // stationarity Hx + g + C'y + z (one product Hx, C'y over working-set rows only), the
+  // multipliers' signs, and the violations of C x and x against the problem's own bounds,
+  // absolute (reported) and relative to max(1, |C(i, :)|) (judged). `values` holds the scaled
+  // C x of s.x() followed by s.x() itself.
+  void residuals(const QpProblem& p, QpSolution& s, const double* values) {
+    const int n = p.variables();
+    const int m = p.rows();
     const auto H = p.H();
     const auto xs = s.x();
+    const auto y = s.row_multipliers();
+    const auto z = s.bound_multipliers();
     double* hx = gradient.data();
     if (form.diagonal()) {
       for (int j = 0; j < n; ++j)
@@ -342,28 +348,31 @@ struct ActiveSetSolver::Impl {
       s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));
     for (int j = 0; j < n; ++j)
       hx[j] += p.g()(j) + z[j];
-    for (int q = 0; q < dual.size(); ++q) {  // C'y: only working-set rows are nonzero
+    double wrong_sign = 0.0;
+    for (int q = 0; q < dual.size(); ++q) {
       const int k = dual.constraint(q);
       if (k < m)
         form.add_c_row(k, y[k], hx);
+      if (dual.side(q) == detail::Side::upper)
+        wrong_sign = std::max(wrong_sign, -dual.multiplier(q));
+      if (dual.side(q) == detail::Side::lower)
+        wrong_sign = std::max(wrong_sign, dual.multiplier(q));
     }
     double stationarity = 0.0;
     for (int j = 0; j < n; ++j)
       stationarity = std::max(stationarity, std::abs(hx[j]));
-    // Violations of C x and x against the problem's own bounds, from the dual's values:
-    // absolute (reported) and relative to max(1, |C(i, :)|) (judged).
-    const double* v = dual.values();
     double primal = 0.0;
     double primal_scaled = 0.0;
     for (int i = 0; i < m; ++i) {
       const double scale = form.row_scale(i);
-      const double cx = v[i] / scale;
+      const double cx = values[i] / scale;
       const double violation = std::max({0.0, p.lbC()(i) - cx, cx - p.ubC()(i)});
       primal = std::max(primal, violation);
       primal_scaled = std::max(primal_scaled, violation * scale);
     }
     for (int j = 0; j < n; ++j) {
-      const double violation = std::max({0.0, p.lb()(j) - v[m + j], v[m + j] - p.ub()(j)});
+      const double violation =
+          std::max({0.0, p.lb()(j) - values[m + j], values[m + j] - p.ub()(j)});
       primal = std::max(primal, violation);
       primal_scaled = std::max(primal_scaled, violation);
     }
@@ -388,43 +397,10 @@ struct ActiveSetSolver::Impl {
     }
     if (!moved)
       return;
-    const auto H = p.H();
-    const auto y = s.row_multipliers();
-    const auto z = s.bound_multipliers();
-    double* hx = gradient.data();
-    for (int j = 0; j < n; ++j)
-      hx[j] = detail::dot(&H.coeffRef(0, j), xs.data(), n);
-    s.objective = 0.0;
-    for (int j = 0; j < n; ++j)
-      s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));
-    for (int j = 0; j < n; ++j)
-      hx[j] += p.g()(j) + z[j];
-    double wrong_sign = 0.0;
-    for (int q = 0; q < dual.size(); ++q) {
-      const int k = dual.constraint(q);
-      if (k < m)
-        form.add_c_row(k, y[k], hx);
-      if (dual.side(q) == detail::Side::upper)
-        wrong_sign = std::max(wrong_sign, -dual.multiplier(q));
-      if (dual.side(q) == detail::Side::lower)
-        wrong_sign = std::max(wrong_sign, dual.multiplier(q));
-    }
-    double stationarity = 0.0;
-    for (int j = 0; j < n; ++j)
-      stationarity = std::max(stationarity, std::abs(hx[j]));
     form.row_products(xs.data(), row_values.data());  // scaled C x
-    double primal = 0.0;
-    double primal_scaled = 0.0;
-    for (int i = 0; i < m; ++i) {
-      const double scale = form.row_scale(i);
-      const double cx = row_values[i] / scale;
-      const double violation = std::max({0.0, p.lbC()(i) - cx, cx - p.ubC()(i)});
-      primal = std::max(primal, violation);
-      primal_scaled = std::max(primal_scaled, violation * scale);
-    }
-    s.primal_residual = primal;
-    scaled_primal_residual = primal_scaled;
-    s.dual_residual = std::max(stationarity, wrong_sign);
+    for (int j = 0; j < n; ++j)
+      row_values[m + j] = xs[j];
+    residuals(p, s, row_values.data());
   }
 
   void judge(const QpProblem& p, QpSolution& s, bool converged) {
