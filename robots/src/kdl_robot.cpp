@@ -49,7 +49,15 @@ struct KdlRobot::Impl {
         mass(data.chain.getNrOfJoints()),
         axes(3, data.chain.getNrOfJoints()),
         origins(3, data.chain.getNrOfJoints()),
-        prismatic(data.chain.getNrOfJoints(), 0) {}
+        prismatic(data.chain.getNrOfJoints(), 0) {
+    unsigned int j = 0;
+    for (unsigned int s = 0; s < data.chain.getNrOfSegments(); ++s) {
+      const KDL::Joint::JointType type = data.chain.getSegment(s).getJoint().getType();
+      if (type != KDL::Joint::Fixed)
+        prismatic[j++] = type == KDL::Joint::TransAxis;
+    }
+    build_constants();
+  }
 
   Impl(const Impl& other) : Impl(other.data, other.tool_offset, other.gravity_vector) {}
   Impl& operator=(const Impl&) = delete;
@@ -59,37 +67,108 @@ struct KdlRobot::Impl {
     target.data = values;
   }
 
-  // One pass over the chain: the tool frame and the Jacobian (base axes, reference point at the
-  // tool point). Column j is [a x (p_tool - o); a] for a revolute joint with axis a through o
-  // and [a; 0] for a prismatic one. Equivalent to KDL's ChainJntToJacSolver (which the tests
-  // cross-check through the DH reference) but without its per-column reference-point shifts.
-  void tool_and_jacobian(Pose& tool, Jacobian& J) {
-    frame = KDL::Frame::Identity();
-    unsigned int j = 0;
+  // The chain as constant frames between joint motions, built once from the KDL chain at
+  // q = 0: tool = C_0 M_0(q_0) C_1 M_1(q_1) ... M_{n-1}(q_{n-1}) C_n, where M_j is a rotation
+  // about (or a translation along) z of a frame whose z axis is joint j's axis and whose origin
+  // lies on it. Fixed segments are folded into the C's. Per cycle this is one sincos, a rotation
+  // of two columns and one constant frame product per joint, with no KDL frame temporaries.
+  struct Constant {
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d position;
+  };
+  std::vector<Constant> constants;  // n + 1 frames C_0 ... C_n
+
+  static Constant to_constant(const KDL::Frame& f) {
+    Constant c;
+    for (int r = 0; r < 3; ++r) {
+      c.position(r) = f.p(r);
+      for (int k = 0; k < 3; ++k)
+        c.rotation(r, k) = f.M(r, k);
+    }
+    return c;
+  }
+
+  static Constant compose(const Constant& a, const Constant& b) {
+    return Constant{a.rotation * b.rotation, a.rotation * b.position + a.position};
+  }
+
+  // A rotation whose third column is the unit vector `z`.
+  static Eigen::Matrix3d basis_with_z(const Eigen::Vector3d& z) {
+    Eigen::Matrix3d Q;
+    if (z == Eigen::Vector3d::UnitZ()) {
+      Q.setIdentity();
+      return Q;
+    }
+    const Eigen::Vector3d helper =
+        std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d x = helper.cross(z).normalized();
+    Q.col(0) = x;
+    Q.col(1) = z.cross(x);
+    Q.col(2) = z;
+    return Q;
+  }
+
+  void build_constants() {
+    constants.clear();
+    Constant accumulated{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
     for (unsigned int s = 0; s < data.chain.getNrOfSegments(); ++s) {
       const KDL::Segment& segment = data.chain.getSegment(s);
       const KDL::Joint& joint = segment.getJoint();
+      const Constant at_zero = to_constant(segment.pose(0.0));
       if (joint.getType() == KDL::Joint::Fixed) {
-        frame = frame * segment.pose(0.0);
+        accumulated = compose(accumulated, at_zero);
         continue;
       }
-      const KDL::Vector axis = frame.M * joint.JointAxis();
-      const KDL::Vector origin = frame * joint.JointOrigin();
-      for (int r = 0; r < 3; ++r) {
-        axes(r, j) = axis(r);
-        origins(r, j) = origin(r);
-      }
-      prismatic[j] = joint.getType() == KDL::Joint::TransAxis;
-      frame = frame * segment.pose(q(j));
-      ++j;
+      const KDL::Vector a = joint.JointAxis();
+      const KDL::Vector o = joint.JointOrigin();
+      const Eigen::Vector3d axis(a.x(), a.y(), a.z());
+      const Eigen::Vector3d origin(o.x(), o.y(), o.z());
+      // Segment pose at q: the motion about the axis line through `origin` applied to its pose
+      // at 0, = Frame(Q, origin) M(q) Frame(Q^T, -Q^T origin) pose(0).
+      const Eigen::Matrix3d Q = basis_with_z(axis);
+      constants.push_back(compose(accumulated, Constant{Q, origin}));
+      accumulated = compose(Constant{Q.transpose(), -(Q.transpose() * origin)}, at_zero);
     }
-    store(frame, tool);
-    for (unsigned int c = 0; c < j; ++c) {
-      const Eigen::Vector3d a = axes.col(c);
-      if (prismatic[c]) {
-        J.col(c) << a, Eigen::Vector3d::Zero();
+    constants.push_back(accumulated);
+  }
+
+  // The tool frame and, if `J` is given, the Jacobian (base axes, reference point at the tool
+  // point). Column j is [a x (p_tool - o); a] for a revolute joint with axis a through o and
+  // [a; 0] for a prismatic one. Equivalent to KDL's ChainJntToJacSolver (which the tests
+  // cross-check through the DH reference) but without its per-column reference-point shifts.
+  void tool_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& values, Pose& tool, Jacobian* J) {
+    eigen_assert(values.size() + 1 == static_cast<Eigen::Index>(constants.size()));
+    Eigen::Matrix3d R = constants[0].rotation;
+    Eigen::Vector3d p = constants[0].position;
+    const int n = static_cast<int>(constants.size()) - 1;
+    for (int j = 0; j < n; ++j) {
+      if (J != nullptr) {
+        axes.col(j) = R.col(2);
+        origins.col(j) = p;
+      }
+      if (prismatic[static_cast<std::size_t>(j)]) {
+        p += values(j) * R.col(2);
       } else {
-        J.col(c) << a.cross(tool.position - origins.col(c)), a;
+        const double c = std::cos(values(j));
+        const double sn = std::sin(values(j));
+        const Eigen::Vector3d x = R.col(0);
+        R.col(0) = c * x + sn * R.col(1);
+        R.col(1) = c * R.col(1) - sn * x;
+      }
+      const Constant& next = constants[static_cast<std::size_t>(j) + 1];
+      p.noalias() += R * next.position;
+      R = (R * next.rotation).eval();
+    }
+    tool.position = p;
+    tool.rotation = R;
+    if (J == nullptr)
+      return;
+    for (int c = 0; c < n; ++c) {
+      const Eigen::Vector3d a = axes.col(c);
+      if (prismatic[static_cast<std::size_t>(c)]) {
+        J->col(c) << a, Eigen::Vector3d::Zero();
+      } else {
+        J->col(c) << a.cross(tool.position - origins.col(c)), a;
       }
     }
   }
@@ -180,24 +259,20 @@ void KdlRobot::set_limits(const JointLimits& limits) {
 
 void KdlRobot::forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, Pose& tool) const {
   Impl& w = *impl_;
-  w.load(q, w.q);
-  w.fk_solver.JntToCart(w.q, w.frame);
-  Impl::store(w.frame, tool);
+  w.tool_and_jacobian(q, tool, nullptr);
 }
 
 void KdlRobot::jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Jacobian& jacobian) const {
   Impl& w = *impl_;
-  w.load(q, w.q);
   eigen_assert(jacobian.cols() == dof());
-  w.tool_and_jacobian(w.scratch, jacobian);
+  w.tool_and_jacobian(q, w.scratch, &jacobian);
 }
 
 void KdlRobot::pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Pose& tool,
                                  Jacobian& jacobian) const {
   Impl& w = *impl_;
-  w.load(q, w.q);
   eigen_assert(jacobian.cols() == dof());
-  w.tool_and_jacobian(tool, jacobian);
+  w.tool_and_jacobian(q, tool, &jacobian);
 }
 
 void KdlRobot::body_pose(const Eigen::Ref<const Eigen::VectorXd>& q, int index, Pose& pose) const {
