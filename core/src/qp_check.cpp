@@ -16,12 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Symmetry is judged relative to the largest entry of H so that scaled problems behave alike.
 constexpr double kSymmetryTolerance = 1e-10;
 
-bool valid_lower(double lo) {
-  return !std::isnan(lo) && lo != kInf;
-}
-bool valid_upper(double hi) {
-  return !std::isnan(hi) && hi != -kInf;
-}
+bool valid_lower(double lo) { return !std::isnan(lo) && lo != kInf; }
+bool valid_upper(double hi) { return !std::isnan(hi) && hi != -kInf; }
 
 // Contribution of one two-sided constraint value `v` in [lo, hi] with multiplier `mult`
 // (positive at the upper side) to the residuals.
@@ -42,52 +38,23 @@ void add_constraint_residuals(double v, double lo, double hi, double mult, KktRe
   }
 }
 
-double finite_abs(double v) {
-  return std::isfinite(v) ? std::abs(v) : 0.0;
-}
+double finite_abs(double v) { return std::isfinite(v) ? std::abs(v) : 0.0; }
 
 }  // namespace
 
 ProblemDefect find_defect(const QpProblem& p, QpDims capacity) {
-  if (!capacity.holds(p.dims()))
-    return {DefectKind::dims_exceed_capacity, -1, -1};
+  if (!capacity.holds(p.dims())) return {DefectKind::dims_exceed_capacity, -1, -1};
   return find_defect(p);
 }
 
-namespace {
-
-// Every check of find_defect at once, as whole-array operations that the compiler vectorizes;
-// true for every valid problem, so only a defective one pays for the scan that locates it.
-bool obviously_valid(const QpProblem& p) {
-  const auto H = p.H();
-  if (!H.allFinite() || !p.g().allFinite() || !p.C().allFinite())
-    return false;
-  if (p.variables() > 0) {
-    const double h_max = H.cwiseAbs().maxCoeff();
-    if ((H - H.transpose()).cwiseAbs().maxCoeff() > kSymmetryTolerance * (1.0 + h_max))
-      return false;
-  }
-  // Row and variable bounds: no NaN, lower < +inf, upper > -inf, lower <= upper.
-  const auto bounds_valid = [](const auto& lo, const auto& hi) {
-    return (lo.array() <= hi.array()).all() && (lo.array() < kInf).all() &&
-           (hi.array() > -kInf).all();
-  };
-  return bounds_valid(p.lbC(), p.ubC()) && bounds_valid(p.lb(), p.ub());
-}
-
-}  // namespace
-
 ProblemDefect find_defect(const QpProblem& p) {
-  if (obviously_valid(p))
-    return {};
   const int n = p.variables();
   const int m = p.rows();
   const auto H = p.H();
   double h_max = 0.0;
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
-      if (!std::isfinite(H(i, j)))
-        return {DefectKind::nonfinite_H, i, j};
+      if (!std::isfinite(H(i, j))) return {DefectKind::nonfinite_H, i, j};
       h_max = std::max(h_max, std::abs(H(i, j)));
     }
   }
@@ -99,31 +66,25 @@ ProblemDefect find_defect(const QpProblem& p) {
     }
   }
   for (int j = 0; j < n; ++j) {
-    if (!std::isfinite(p.g()(j)))
-      return {DefectKind::nonfinite_g, j, -1};
+    if (!std::isfinite(p.g()(j))) return {DefectKind::nonfinite_g, j, -1};
   }
   const auto C = p.C();
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < m; ++i) {
-      if (!std::isfinite(C(i, j)))
-        return {DefectKind::nonfinite_C, i, j};
+      if (!std::isfinite(C(i, j))) return {DefectKind::nonfinite_C, i, j};
     }
   }
   for (int i = 0; i < m; ++i) {
     const double lo = p.lbC()(i);
     const double hi = p.ubC()(i);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_row_bound, i, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_row_bounds, i, -1};
+    if (!valid_lower(lo) || !valid_upper(hi)) return {DefectKind::invalid_row_bound, i, -1};
+    if (lo > hi) return {DefectKind::crossed_row_bounds, i, -1};
   }
   for (int j = 0; j < n; ++j) {
     const double lo = p.lb()(j);
     const double hi = p.ub()(j);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_bound, j, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_bounds, j, -1};
+    if (!valid_lower(lo) || !valid_upper(hi)) return {DefectKind::invalid_bound, j, -1};
+    if (lo > hi) return {DefectKind::crossed_bounds, j, -1};
   }
   return {};
 }
@@ -145,8 +106,8 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
       out << "H(" << row << "," << col << ") = " << p.H()(row, col) << " is not finite";
       break;
     case DefectKind::asymmetric_H:
-      out << "H is not symmetric: H(" << row << "," << col << ") = " << p.H()(row, col) << " but H("
-          << col << "," << row << ") = " << p.H()(col, row);
+      out << "H is not symmetric: H(" << row << "," << col << ") = " << p.H()(row, col)
+          << " but H(" << col << "," << row << ") = " << p.H()(col, row);
       break;
     case DefectKind::nonfinite_g:
       out << at("g", row) << " = " << p.g()(row) << " is not finite";
@@ -163,12 +124,12 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
           << " = " << p.ubC()(row);
       break;
     case DefectKind::invalid_bound:
-      out << at("lb", row) << " = " << p.lb()(row) << ", " << at("ub", row) << " = " << p.ub()(row)
-          << ": expected lb < +inf, ub > -inf and no NaN";
+      out << at("lb", row) << " = " << p.lb()(row) << ", " << at("ub", row) << " = "
+          << p.ub()(row) << ": expected lb < +inf, ub > -inf and no NaN";
       break;
     case DefectKind::crossed_bounds:
-      out << at("lb", row) << " = " << p.lb()(row) << " is greater than " << at("ub", row) << " = "
-          << p.ub()(row);
+      out << at("lb", row) << " = " << p.lb()(row) << " is greater than " << at("ub", row)
+          << " = " << p.ub()(row);
       break;
   }
   return out.str();
@@ -176,8 +137,7 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
 
 void check_problem(const QpProblem& problem) {
   const ProblemDefect defect = find_defect(problem);
-  if (defect)
-    throw InvalidArgument("invalid QP: " + defect.describe(problem));
+  if (defect) throw InvalidArgument("invalid QP: " + defect.describe(problem));
 }
 
 double KktResiduals::worst() const {
@@ -203,8 +163,8 @@ KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::Vec
   for (int i = 0; i < m; ++i) {
     const double v = C.row(i).dot(x);
     add_constraint_residuals(v, p.lbC()(i), p.ubC()(i), y(i), r);
-    scale = std::max({scale, n > 0 ? C.row(i).cwiseAbs().maxCoeff() : 0.0, finite_abs(p.lbC()(i)),
-                      finite_abs(p.ubC()(i))});
+    scale = std::max({scale, n > 0 ? C.row(i).cwiseAbs().maxCoeff() : 0.0,
+                      finite_abs(p.lbC()(i)), finite_abs(p.ubC()(i))});
   }
   r.scale = 1.0 + scale;
   return r;
@@ -215,10 +175,8 @@ void project_onto_bounds(const QpProblem& p, Eigen::Ref<Eigen::VectorXd> x) {
     const double lo = p.lb()(j);
     const double hi = p.ub()(j);
     double v = std::isfinite(x(j)) ? x(j) : 0.0;
-    if (std::isfinite(lo) || lo == -kInf)
-      v = std::max(v, lo);
-    if (std::isfinite(hi) || hi == kInf)
-      v = std::min(v, hi);
+    if (std::isfinite(lo) || lo == -kInf) v = std::max(v, lo);
+    if (std::isfinite(hi) || hi == kInf) v = std::min(v, hi);
     x(j) = std::isfinite(v) ? v : 0.0;
   }
 }

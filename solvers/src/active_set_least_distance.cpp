@@ -39,8 +39,16 @@ bool LeastDistanceForm::same_hessian(const QpProblem& p) const {
 bool LeastDistanceForm::same_constraints(const QpProblem& p) const {
   if (p.variables() != n_ || p.rows() != m_)
     return false;
-  // Entry by entry (a NaN never compares equal, so it is always validated anew).
-  return (p.C().array() == c_.topLeftCorner(m_, n_).array()).all();
+  if (m_ == 0)
+    return true;
+  // Bitwise, column by column, like same_hessian().
+  const auto C = p.C();
+  const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(m_);
+  for (int j = 0; j < n_; ++j) {
+    if (std::memcmp(&C.coeffRef(0, j), &c_.coeffRef(0, j), bytes) != 0)
+      return false;
+  }
+  return true;
 }
 
 bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_floor) {
@@ -58,12 +66,15 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
 void LeastDistanceForm::set_constraints(const QpProblem& p) {
   m_ = p.rows();
   c_.topLeftCorner(m_, n_) = p.C();
+  for (int i = 0; i < m_; ++i)
+    row_scale_[i] = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    const double* cj = c_.col(j).data();
+    for (int i = 0; i < m_; ++i)
+      row_scale_[i] += cj[i] * cj[i];
+  }
   for (int i = 0; i < m_; ++i) {
-    const double* ci = c_.row(i).data();
-    double squares = 0.0;  // sequential, like row_products()
-    for (int j = 0; j < n_; ++j)
-      squares += ci[j] * ci[j];
-    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(squares));
+    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));
     m_ready_[static_cast<std::size_t>(i)] = 0;
   }
 }
@@ -125,17 +136,16 @@ const double* LeastDistanceForm::form_m_row(int i) const {
   m_ready_[static_cast<std::size_t>(i)] = 1;
   const int n = n_;
   const double scale = row_scale_[i];
-  const double* ci = c_.row(i).data();
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      mi[j] = scale * ci[j] * r_inv_d_[j];
+      mi[j] = scale * c_(i, j) * r_inv_d_[j];
     return mi;
   }
   // Row i of C R^-1 = sum_j C_ij (row j of R^-1, which starts at column j).
   for (int c = 0; c < n; ++c)
     mi[c] = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double cij = scale * ci[j];
+    const double cij = scale * c_(i, j);
     if (cij != 0.0)
       axpy(cij, r_inv_.row(j).data() + j, mi + j, n - j);
   }
@@ -216,24 +226,25 @@ double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const
     return x_unc[k - m_];
   if (unconstrained_zero_)
     return 0.0;
-  return row_scale_[k] * dot(c_.row(k).data(), x_unc, n_);
+  double s = 0.0;
+  for (int j = 0; j < n_; ++j)
+    s += c_(k, j) * x_unc[j];
+  return row_scale_[k] * s;
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
-  // A sequential sum per row (not the pairwise one of dot()): the primal check of nearly
-  // dependent working sets (frozen rows of the levels above) is sensitive to its rounding,
-  // and this order is the one the recorded hard cascade QPs are tested with.
-  for (int i = 0; i < m_; ++i) {
-    const double* ci = c_.row(i).data();
-    double sum = 0.0;
-    for (int j = 0; j < n_; ++j)
-      sum += ci[j] * x[j];
-    out[i] = row_scale_[i] * sum;
-  }
+  // Column by column: contiguous axpys in C's column-major storage.
+  for (int i = 0; i < m_; ++i)
+    out[i] = 0.0;
+  for (int j = 0; j < n_; ++j)
+    axpy(x[j], c_.col(j).data(), out, m_);
+  for (int i = 0; i < m_; ++i)
+    out[i] *= row_scale_[i];
 }
 
 void LeastDistanceForm::add_c_row(int i, double a, double* out) const {
-  axpy(a, c_.row(i).data(), out, n_);
+  for (int j = 0; j < n_; ++j)
+    out[j] += a * c_(i, j);
 }
 
 void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) {

@@ -76,10 +76,10 @@ class LeastDistanceForm {
   int m_ = 0;
   bool diagonal_ = false;
   bool unconstrained_zero_ = false;  // g of the last unconstrained_minimum() was 0
-  // Copies of H (the problem's column-major layout, compared by memcmp per column) and of C
-  // (row-major: every use of C reads whole rows).
+  // Copies of H and C in the problem's column-major layout, so that comparing them is a
+  // memcmp per column.
   Eigen::MatrixXd h_;
-  RowMajor c_;
+  Eigen::MatrixXd c_;
   RowMajor r_inv_;             // R^-1, upper triangular (dense H only)
   Eigen::VectorXd r_inv_d_;    // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
   Eigen::VectorXd row_scale_;  // 1 / max(1, |C(i, :)|)

@@ -165,11 +165,17 @@ struct ActiveSetSolver::Impl {
     return {lo.data(), hi.data(), equality.data(), x_unc.data()};
   }
 
-  // The bounds' entries of the dual's values are x itself.
+  // The bounds' entries of the dual's values are x itself; a bound in the working set holds x
+  // exactly at that bound (its value differs from it only by rounding).
   void primal_from_dual(int m, int n) {
     const double* v = dual.values();
     for (int j = 0; j < n; ++j)
       x[j] = v[m + j];
+    for (int q = 0; q < dual.size(); ++q) {
+      const int k = dual.constraint(q);
+      if (k >= m)
+        x[k - m] = dual.side(q) == detail::Side::upper ? hi[k] : lo[k];
+    }
   }
 
   static void invalid(QpSolution& s, ProblemDefect defect) {
