@@ -32,9 +32,6 @@ class IpoptBackend final : public QpBackend {
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
   QpDims capacity() const noexcept override { return capacity_; }
-  std::unique_ptr<QpBackend> fresh_instance() const override {
-    return std::make_unique<IpoptBackend>();
-  }
 
  private:
   QpStatus solve_unguarded(const QpProblem& problem, QpSolution& solution);

@@ -40,9 +40,6 @@ class NloptBackend final : public QpBackend {
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
   QpDims capacity() const noexcept override { return capacity_; }
-  std::unique_ptr<QpBackend> fresh_instance() const override {
-    return std::make_unique<NloptBackend>(algorithm_);
-  }
 
   /// One set of vector constraints handed to NLopt (public for the C callbacks).
   struct ConstraintSet {
