@@ -319,10 +319,23 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
         // dependent, in which case it enters with its small pivot.
         if (append(form, add, side, y_new, b, kLastResortTolerance))
           break;
-        // A violation this small on a candidate that the working set already determines is
-        // rounding in a nearly dependent working set (frozen rows of the levels above), not
-        // infeasibility: leave the candidate out for this run; the residual check judges it.
-        if (worst > kUnresolvableFactor * settings.primal_tolerance)
+        // The ray proves infeasibility only if the candidate is violated at the exact solution
+        // of M_W u = t, not at the computed u: since m_add = M_W' alpha, removing the members'
+        // residuals r_p = bound_p - m_p u moves it by sum_p alpha_p r_p. In a nearly dependent
+        // working set (frozen rows of the levels above; Fig. 5, rho = 0: |alpha| ~ 3e5) members
+        // off by 1e-8 show a violation of 2e-3 that the exact vertex does not have. A certified
+        // violation below kUnresolvableFactor tolerances is rounding too: the candidate is left
+        // out for this run and the residual check judges the result.
+        form.gram_row(add, index_.data(), size, cross_.data());  // append() overwrote alpha
+        ldl_.solve(cross_.data());
+        double shift = 0.0;
+        for (int p = 0; p < size; ++p) {
+          const int k = index_[p];
+          shift += cross_[p] * ((side_[p] == Side::upper ? b.hi[k] : b.lo[k]) - values_[k]);
+        }
+        const double exact = values_[add] + shift;
+        const double certified = add_side == Side::upper ? exact - b.hi[add] : b.lo[add] - exact;
+        if (certified > kUnresolvableFactor * settings.primal_tolerance)
           return DualOutcome::infeasible;
         skipped_[static_cast<std::size_t>(add)] = 1;
         left_out = true;

@@ -93,6 +93,10 @@ struct ActiveSetSolver::Impl {
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
   double scaled_primal_residual = 0.0;
+  // set_bound() solves narrow bands as midpoint equalities unless `exact_bands`; `narrowed` if
+  // it replaced a band (lbC < ubC) by its midpoint in the last prepare_bounds().
+  bool exact_bands = false;
+  bool narrowed = false;
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -140,10 +144,14 @@ struct ActiveSetSolver::Impl {
   // frozen rows of the levels above: lbC and ubC a few 1e-9 apart) is an equality at its
   // midpoint, which lies inside the band; as an equality the row can never flip sides inside a
   // band the working-set solve cannot resolve.
+  // With `exact_bands` (the retry after an infeasible verdict, see solve()) bands keep their
+  // own edges; only lbC == ubC is an equality.
   void set_bound(int k, double l, double h) {
-    const bool narrow = h - l <= kNarrowBand * options.primal_tolerance;
-    if (narrow && l != h)
+    const bool narrow = l == h || (!exact_bands && h - l <= kNarrowBand * options.primal_tolerance);
+    if (narrow && l != h) {
       l = h = l + 0.5 * (h - l);
+      narrowed = true;
+    }
     lo[k] = l;
     hi[k] = h;
     equality[static_cast<std::size_t>(k)] = narrow ? 1 : 0;
@@ -152,6 +160,7 @@ struct ActiveSetSolver::Impl {
   void prepare_bounds(const QpProblem& p) {
     const int n = p.variables();
     const int m = p.rows();
+    narrowed = false;
     form.unconstrained_minimum(g_shifted.data(), x_unc.data());
     for (int i = 0; i < m; ++i) {
       const double scale = form.row_scale(i);
@@ -241,7 +250,8 @@ struct ActiveSetSolver::Impl {
     const double eps = semidefinite ? options.proximal_weight : 0.0;
     const bool warm_usable = warm != nullptr && warm->dims() == p.dims();
     // The proximal centre starts at the last solution when warm, else at 0.
-    if (semidefinite && warm_usable && last_x_valid && last_x_dims == p.dims()) {
+    const bool warm_centre = semidefinite && warm_usable && last_x_valid && last_x_dims == p.dims();
+    if (warm_centre) {
       x_center.head(n) = last_x.head(n);
     } else {
       x_center.head(n).setZero();
@@ -250,6 +260,7 @@ struct ActiveSetSolver::Impl {
     const detail::DualSettings settings{options.max_iterations, options.primal_tolerance,
                                         options.anti_cycling};
     int iterations = 0;
+    exact_bands = false;
     detail::DualOutcome outcome = detail::DualOutcome::optimal;
     bool converged = !semidefinite;
     const int max_outer = semidefinite ? options.max_proximal_iterations : 1;
@@ -268,6 +279,22 @@ struct ActiveSetSolver::Impl {
       }
       // Later outer iterations continue from the working set and factor of the last one.
       outcome = dual.run(form, bounds(), settings, iterations);
+      if (outcome == detail::DualOutcome::infeasible && narrowed) {
+        // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
+        // their band edges (Fig. 5, rho = 0) can be infeasible at the midpoints and feasible as
+        // given. Infeasibility is only reported for the problem's own bands: start the solve
+        // again (same warm start and first proximal centre) with the bands two-sided. Only
+        // this failure path pays for it; exact_bands never narrows, so it happens at most once.
+        exact_bands = true;
+        dual.clear();  // its equality sides belong to the midpoints
+        if (warm_centre) {
+          x_center.head(n) = last_x.head(n);
+        } else {
+          x_center.head(n).setZero();
+        }
+        outer = -1;
+        continue;
+      }
       info.outer_iterations = outer + 1;
       if (outcome != detail::DualOutcome::optimal)
         dual.update_primal(form, bounds());

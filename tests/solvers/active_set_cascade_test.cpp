@@ -32,11 +32,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // level 3: observed up to 2e-7 for solved, 4.5e-6 for solved_inaccurate.
 constexpr double kScaledKkt = 1e-6;
 constexpr double kInaccurateKkt = 1e-5;
-// Fig. 5 (rho = 0) QPs still reported infeasible (a bound violated by 1e-5..2e-3 with a full,
-// nearly dependent working set in the first proximal subproblem): an open problem, listed so
-// that the test notices when they are fixed (docs/solvers.md, "Where it can fail").
-const char* const kKnownInfeasible[] = {"cascade_hard.jsonl:28", "cascade_hard.jsonl:29",
-                                        "cascade_hard.jsonl:34", "cascade_hard.jsonl:35"};
+// Fig. 5 (rho = 0) QPs that are feasible but not solved: the working set reached is Ipopt's
+// active set, but it is full and so ill-conditioned (cond ~1e9 in x, squared in the Gram
+// matrix) that u is off by ~2e-3 and a bound looks violated; refinement on the Gram factor does
+// not converge. They used to be reported infeasible (a ray certified from the rounded u); they
+// now end in numerical_error. Open (docs/solvers.md, "Where it can fail"); listed so that the
+// test notices when they are fixed.
+const char* const kKnownUnsolved[] = {"cascade_hard.jsonl:28", "cascade_hard.jsonl:29"};
 
 // QPs solved only with a candidate left out (dependent on a nearly singular working set,
 // violated by < 1e3 tolerances): solved_inaccurate, KKT residuals within kInaccurateKkt, but
@@ -55,8 +57,8 @@ bool listed(const char* const* list, std::size_t count, const std::string& where
   return false;
 }
 
-bool known_infeasible(const std::string& where) {
-  for (const char* k : kKnownInfeasible) {
+bool known_unsolved(const std::string& where) {
+  for (const char* k : kKnownUnsolved) {
     if (where == k)
       return true;
   }
@@ -151,11 +153,13 @@ TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
     solver.setup(r.problem.dims(), QpOptions{});
     QpSolution cold(r.problem.dims());
     solver.solve(r.problem, cold);
-    EXPECT_NE(cold.status, QpStatus::numerical_error) << r.where;
-    if (known_infeasible(r.where)) {
-      known += cold.status == QpStatus::infeasible ? 1 : 0;
+    // Every recorded QP is feasible: infeasible is never a correct answer.
+    EXPECT_NE(cold.status, QpStatus::infeasible) << r.where;
+    if (known_unsolved(r.where)) {
+      known += is_usable(cold.status) ? 0 : 1;
       continue;
     }
+    EXPECT_NE(cold.status, QpStatus::numerical_error) << r.where;
     expect_solved(r, cold, "cold");
     solved += cold.status == QpStatus::solved ? 1 : 0;
     // Warm from its own answer, with the factors cached and without.
@@ -171,9 +175,9 @@ TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
       expect_solved(r, warm, "warm from the recording");
     }
   }
-  // Of the 52 others, at least this many (32 now) are solved rather than solved_inaccurate.
-  EXPECT_GE(solved, 32) << "solved " << solved << ", still infeasible (known) " << known;
-  std::printf("cascade QPs: %d solved, %d solved_inaccurate, %d known infeasible\n", solved,
+  // Of the 54 others, at least this many (32 now) are solved rather than solved_inaccurate.
+  EXPECT_GE(solved, 32) << "solved " << solved << ", still unsolved (known) " << known;
+  std::printf("cascade QPs: %d solved, %d solved_inaccurate, %d known unsolved\n", solved,
               static_cast<int>(problems.size()) - solved - known, known);
 }
 
@@ -196,7 +200,7 @@ TEST(ActiveSetCascade, ObjectiveAgreesWithIpopt) {
     if (!is_usable(ref.status))
       continue;
     if (!is_usable(ours.status))
-      continue;  // the known infeasible ones, reported by the test above
+      continue;  // the known unsolved ones, reported by the test above
     // The level QPs are extremely sensitive to their frozen bands (multipliers up to ~1e5 on
     // bands 1e-9 wide), and the two solvers may sit anywhere inside a band (active_set: at the
     // midpoint of one narrower than 1e-8; Ipopt: interior, within its own tolerance of 1e-8).
