@@ -241,7 +241,6 @@ struct ActiveSetSolver::Impl {
       }
     }
     const int n = p.variables();
-    const int m = p.rows();
     if (!same_hessian) {
       if (!refactor(p)) {
         invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
@@ -257,16 +256,42 @@ struct ActiveSetSolver::Impl {
     const bool warm_usable = warm != nullptr && warm->dims() == p.dims();
     // The proximal centre starts at the last solution when warm, else at 0.
     const bool warm_centre = semidefinite && warm_usable && last_x_valid && last_x_dims == p.dims();
+
+    exact_bands = false;
+    attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
+    if (!is_usable(s.status) && narrowed) {
+      // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
+      // their band edges with large multipliers (Fig. 5, rho = 0) can be infeasible at the
+      // midpoints, or solvable there only with residuals the original bands reject. A failed
+      // verdict is only given for the problem's own bands: solve again (same warm start and
+      // first proximal centre) with the bands two-sided. Only this failure path pays for it;
+      // exact_bands never narrows, so it happens at most once.
+      exact_bands = true;
+      dual.clear();  // its equality sides belong to the midpoints
+      attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
+    }
+    if (is_usable(s.status)) {
+      last_x.head(n) = s.x();
+      last_x_valid = true;
+      last_x_dims = p.dims();
+    }
+    return s.status;
+  }
+
+  // One solve from the current factors: the proximal outer loop (one pass for definite H)
+  // around the dual iteration, then the solution and its judged status in s.
+  void attempt(const QpProblem& p, QpSolution& s, const ActiveSet* warm, bool warm_centre,
+               double eps) {
+    const int n = p.variables();
+    const int m = p.rows();
     if (warm_centre) {
       x_center.head(n) = last_x.head(n);
     } else {
       x_center.head(n).setZero();
     }
-
     const detail::DualSettings settings{options.max_iterations, options.primal_tolerance,
                                         options.anti_cycling};
     int iterations = 0;
-    exact_bands = false;
     detail::DualOutcome outcome = detail::DualOutcome::optimal;
     bool converged = !semidefinite;
     const int max_outer = semidefinite ? options.max_proximal_iterations : 1;
@@ -275,7 +300,7 @@ struct ActiveSetSolver::Impl {
         g_shifted[j] = p.g()(j) - eps * x_center[j];
       prepare_bounds(p);
       if (outer == 0) {
-        if (!warm_usable) {
+        if (warm == nullptr) {
           dual.clear();
         } else if (info.reused_matrices && dual.matches(*warm, m, bounds())) {
           info.reused_working_set = true;  // keep the LDL' factor as it is
@@ -285,22 +310,6 @@ struct ActiveSetSolver::Impl {
       }
       // Later outer iterations continue from the working set and factor of the last one.
       outcome = dual.run(form, bounds(), settings, iterations);
-      if (outcome == detail::DualOutcome::infeasible && narrowed) {
-        // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
-        // their band edges (Fig. 5, rho = 0) can be infeasible at the midpoints and feasible as
-        // given. Infeasibility is only reported for the problem's own bands: start the solve
-        // again (same warm start and first proximal centre) with the bands two-sided. Only
-        // this failure path pays for it; exact_bands never narrows, so it happens at most once.
-        exact_bands = true;
-        dual.clear();  // its equality sides belong to the midpoints
-        if (warm_centre) {
-          x_center.head(n) = last_x.head(n);
-        } else {
-          x_center.head(n).setZero();
-        }
-        outer = -1;
-        continue;
-      }
       info.outer_iterations = outer + 1;
       if (outcome != detail::DualOutcome::optimal)
         dual.update_primal(form, bounds());
@@ -326,12 +335,6 @@ struct ActiveSetSolver::Impl {
     } else {
       judge(p, s, converged);
     }
-    if (is_usable(s.status)) {
-      last_x.head(n) = s.x();
-      last_x_valid = true;
-      last_x_dims = p.dims();
-    }
-    return s.status;
   }
 
   void fill_solution(const QpProblem& p, QpSolution& s, int iterations) {
