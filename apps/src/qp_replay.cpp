@@ -372,8 +372,9 @@ BackendReplay replay_backend(const QpRecording& recording, std::string_view name
       ++out.cycles;
     }
     const auto level = static_cast<std::size_t>(r.level);
-    QpBackend& backend = *backends[backends.size() == 1 ? 0 : level];
-    QpProblem& work = workspaces[backends.size() == 1 ? 0 : level];
+    const std::size_t slot = backends.size() == 1 ? 0 : level;
+    QpBackend& backend = *backends[slot];
+    QpProblem& work = workspaces[slot];
     const QpDims dims = r.problem.dims();
     work.resize(dims);
     work.H() = r.problem.H();

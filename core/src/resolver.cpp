@@ -308,32 +308,30 @@ void Resolver::build_level(int level) noexcept {
   QpProblem& problem = problems_[i];
   const QpDims dims{variables, m + frozen + torque_rows};
 
-  auto H = problem.H();
-  auto C = problem.C();
-  auto lb = problem.lb();
-  auto ub = problem.ub();
   if (structure_rows_[i] != m || problem.dims() != dims) {
     // The parts that depend only on the row counts: H = diag(rho I, I), g = 0, the slacks'
     // -I, the zero slack columns of the frozen and torque rows, the torque matrix, unbounded
     // slacks. Written once, kept while the level's row counts stay the same.
     problem.resize(dims);
-    H = problem.H();
-    C = problem.C();
-    lb = problem.lb();
-    ub = problem.ub();
+    auto H = problem.H();
     H.setZero();
     H.diagonal().head(n_).setConstant(options_.rho);
     H.diagonal().tail(m).setOnes();
     problem.g().setZero();
+    auto C = problem.C();
     C.setZero();
     C.block(0, n_, m, m).diagonal().setConstant(-1.0);
     if (torque_rows > 0)
       C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
-    lb.tail(m).setConstant(-kInf);
-    ub.tail(m).setConstant(kInf);
+    problem.lb().tail(m).setConstant(-kInf);
+    problem.ub().tail(m).setConstant(kInf);
     structure_rows_[i] = m;
   }
 
+  // Views taken after any resize (an Eigen block cannot be re-pointed by assignment).
+  auto C = problem.C();
+  auto lb = problem.lb();
+  auto ub = problem.ub();
   C.topLeftCorner(m, n_) = A_.middleRows(offset, m);
   auto lbC = problem.lbC();
   auto ubC = problem.ubC();

@@ -144,7 +144,7 @@ struct ActiveSetSolver::Impl {
   // frozen rows of the levels above: lbC and ubC a few 1e-9 apart) is an equality at its
   // midpoint, which lies inside the band; as an equality the row can never flip sides inside a
   // band the working-set solve cannot resolve.
-  // With `exact_bands` (the retry after an infeasible verdict, see solve()) bands keep their
+  // With `exact_bands` (the retry after a failed verdict, see solve()) bands keep their
   // own edges; only lbC == ubC is an equality.
   void set_bound(int k, double l, double h) {
     const bool narrow = l == h || (!exact_bands && h - l <= kNarrowBand * options.primal_tolerance);
