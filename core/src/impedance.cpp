@@ -84,6 +84,35 @@ namespace {
 // so both paths compute the same inverse up to rounding.
 constexpr double kCholeskyConditionLimit = 1e10;
 
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+bool is_diagonal(const Eigen::MatrixXd& K) {
+  for (Eigen::Index c = 0; c < K.cols(); ++c) {
+    for (Eigen::Index r = 0; r < K.rows(); ++r) {
+      if (r != c && K(r, c) != 0.0)
+        return false;
+    }
+  }
+  return true;
+}
+
+// A^-1 = L^-T L^-1 for A = L L^T, L the lower triangle of `l` (the rest is ignored). Plain
+// fixed-size loops: Eigen's triangular solve with a matrix right-hand side goes through its
+// blocked kernels, which cost more than the arithmetic at this size.
+Matrix6d inverse_from_cholesky(const Matrix6d& l) {
+  Matrix6d l_inv = Matrix6d::Zero();
+  for (int j = 0; j < 6; ++j) {
+    l_inv(j, j) = 1.0 / l(j, j);
+    for (int i = j + 1; i < 6; ++i) {
+      double s = 0.0;
+      for (int k = j; k < i; ++k)
+        s += l(i, k) * l_inv(k, j);
+      l_inv(i, j) = -s / l(i, i);
+    }
+  }
+  return l_inv.transpose().lazyProduct(l_inv);
+}
+
 }  // namespace
 
 void WrenchEstimator::set_singular_values(const Vector6d& ev) const {
@@ -116,8 +145,7 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
   const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(damped);  // fixed size: on the stack
   bool cholesky = false;
   if (llt.info() == Eigen::Success) {
-    inverse_.setIdentity();
-    llt.solveInPlace(inverse_);
+    inverse_ = inverse_from_cholesky(llt.matrixLLT());
     const double bound = damped.trace() * inverse_.norm();
     cholesky = bound <= kCholeskyConditionLimit;  // false for NaN as well
   }
@@ -140,9 +168,14 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
     inverse_.noalias() = U.lazyProduct(gain.asDiagonal() * U.transpose());
   }
   pinv_transpose_.noalias() = inverse_.lazyProduct(jacobian_at_q);
-  map_.noalias() = pinv_transpose_.lazyProduct(K);
   deflection_ = q_v - q;
-  torque_.noalias() = K.lazyProduct(deflection_);
+  if (is_diagonal(K)) {  // the usual joint stiffness: scale columns instead of a product
+    map_.noalias() = pinv_transpose_ * K.diagonal().asDiagonal();
+    torque_ = K.diagonal().cwiseProduct(deflection_);
+  } else {
+    map_.noalias() = pinv_transpose_.lazyProduct(K);
+    torque_.noalias() = K.lazyProduct(deflection_);
+  }
   wrench_.noalias() = pinv_transpose_.lazyProduct(torque_);
 }
 

@@ -26,8 +26,41 @@ constexpr double kInaccurateFactor = 1e3;
 // scaled units of the row) is solved as an equality at the band's midpoint.
 constexpr double kNarrowBand = 10.0;
 
+// Fast whole-array checks: no early exit and no branch per entry, so the compiler vectorizes
+// them. Only when one fails do the loops below run to name the entry, in find_defect's order.
+bool all_finite(const double* a, int n) {
+  bool ok = true;
+  for (int i = 0; i < n; ++i)
+    ok &= std::abs(a[i]) <= std::numeric_limits<double>::max();  // false for NaN and inf
+  return ok;
+}
+
+// lo <= hi, lo not +inf, hi not -inf, neither NaN (a NaN fails the comparison).
+bool valid_bounds(const double* lo, const double* hi, int n) {
+  bool ok = true;
+  for (int i = 0; i < n; ++i)
+    ok &= (lo[i] <= hi[i]) & (lo[i] < kInf) & (hi[i] > -kInf);
+  return ok;
+}
+
+bool vectors_valid(const QpProblem& p) {
+  return all_finite(p.g().data(), p.variables()) &
+         valid_bounds(p.lbC().data(), p.ubC().data(), p.rows()) &
+         valid_bounds(p.lb().data(), p.ub().data(), p.variables());
+}
+
+bool constraints_finite(const QpProblem& p) {
+  const auto C = p.C();
+  bool ok = true;
+  for (int j = 0; j < p.variables(); ++j)
+    ok &= all_finite(&C.coeffRef(0, j), p.rows());
+  return ok;
+}
+
 // find_defect's checks of g and the bounds, in its order, for H and C already validated.
 ProblemDefect find_vector_defect(const QpProblem& p) {
+  if (vectors_valid(p))
+    return {};
   for (int j = 0; j < p.variables(); ++j) {
     if (!std::isfinite(p.g()(j)))
       return {DefectKind::nonfinite_g, j, -1};
@@ -56,7 +89,7 @@ ProblemDefect find_vector_defect(const QpProblem& p) {
 // find_defect's checks of g, C and the bounds, in its order, for an H already validated.
 ProblemDefect find_constraint_defect(const QpProblem& p) {
   const auto C = p.C();
-  if (p.g().allFinite() && !C.allFinite()) {
+  if (all_finite(p.g().data(), p.variables()) && !constraints_finite(p)) {
     for (int j = 0; j < p.variables(); ++j) {
       for (int i = 0; i < p.rows(); ++i) {
         if (!std::isfinite(C(i, j)))
