@@ -37,7 +37,6 @@ struct Recorded {
 struct Setup {
   std::unique_ptr<hitask::KdlRobot> robot;
   hitask::TaskStack stack;
-  std::vector<hitask::Task*> tasks;
   hitask::ResolverOptions options;
 };
 
@@ -49,8 +48,6 @@ Setup load(const std::string& file) {
   setup.stack = hitask::build_task_stack(parsed, setup.robot->limits(),
                                          hitask::TaskRegistry::with_builtins());
   setup.robot->set_limits(setup.stack.limits);
-  for (const auto& task : setup.stack.tasks)
-    setup.tasks.push_back(task.get());
   setup.options.period = setup.stack.period;
   setup.options.rho = setup.stack.rho;
   setup.options.freeze_mode = setup.stack.freezing == "shifted_band"
@@ -70,7 +67,7 @@ Eigen::VectorXd start_pose() {
 Recorded record(const std::string& file, int cycles) {
   Setup setup = load(file);
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend("active_set");
-  hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.tasks, *backend,
+  hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
   Recorded rec;
   Eigen::VectorXd q = start_pose();
@@ -107,7 +104,7 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
                 const Recorded* rec) {
   Setup setup = load(file);
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
-  hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.tasks, *backend,
+  hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
   Eigen::VectorXd qd(7);
   const std::size_t count = rec->q.size();

@@ -4,7 +4,7 @@
 // names file:line:column); any other exception, a crash or a hang is a finding. A stack that
 // loads is usable by a controller: period and rho finite and positive (rho >= 0), K n x n
 // symmetric positive definite and finite, limits valid and no looser than the robot's, and every
-// task prepared for n with finite gains and non-NaN bounds.
+// task prepared for n with finite gains and non-NaN bounds, the levels partitioning the tasks.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
@@ -34,6 +34,21 @@ struct Fixture {
   }
 };
 
+// The levels partition the tasks in priority order, none empty: what the Resolver relies on.
+void check_levels(const TaskStack& s) {
+  check(!s.levels.empty(), "a loaded stack has no levels");
+  std::size_t next = 0;
+  for (const TaskLevel& level : s.levels) {
+    check(!level.tasks.empty(), "a loaded stack has an empty level");
+    for (const Task* task : level.tasks) {
+      check(next < s.tasks.size() && task == s.tasks[next].get(),
+            "the levels do not list the tasks in priority order");
+      ++next;
+    }
+  }
+  check(next == s.tasks.size(), "a task belongs to no level");
+}
+
 void check_stack(const TaskStack& s, const JointLimits& robot) {
   const int n = robot.size();
   check(std::isfinite(s.period) && s.period > 0.0, "period not finite and positive");
@@ -59,6 +74,7 @@ void check_stack(const TaskStack& s, const JointLimits& robot) {
               s.limits.torque_max(j) <= robot.torque_max(j),
           "a loaded stack loosened a robot limit");
   }
+  check_levels(s);
   for (const auto& task : s.tasks) {
     check(task != nullptr, "null task");
     check(task->dof() == n, "task not prepared for n");

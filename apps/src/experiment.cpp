@@ -81,6 +81,24 @@ std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& level
   return c;
 }
 
+// A level's stacked rows in the resolver's order: its tasks' rows one after the other.
+LevelInfo level_info(const TaskLevel& level) {
+  LevelInfo info;
+  info.name = level.name;
+  for (const Task* task : level.tasks) {
+    info.tasks.push_back({task->name(), std::string(task->type()), info.rows, task->rows()});
+    info.rows += task->rows();
+  }
+  info.sigma_min.resize(info.rows);
+  info.sigma_max.resize(info.rows);
+  for (std::size_t t = 0; t < level.tasks.size(); ++t) {
+    const LevelTaskInfo& rows = info.tasks[t];
+    info.sigma_min.segment(rows.first_row, rows.rows) = level.tasks[t]->sigma_min();
+    info.sigma_max.segment(rows.first_row, rows.rows) = level.tasks[t]->sigma_max();
+  }
+  return info;
+}
+
 std::vector<std::string_view> backend_names() {
   std::vector<std::string_view> names;
   for (const BackendInfo& info : backends())
@@ -128,9 +146,6 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   options.backend = stack.backend;
   options.validate();
 
-  std::vector<Task*> task_ptrs;
-  for (const auto& task : stack.tasks)
-    task_ptrs.push_back(task.get());
   std::unique_ptr<QpBackend> backend = make_backend(options.backend);
   RecordingBackend* recorder = nullptr;
   std::unique_ptr<QpJsonlWriter> writer;
@@ -141,8 +156,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     recorder = recording.get();
     backend = std::move(recording);
   }
-  Resolver resolver(robot, stack.stiffness, std::span<Task* const>(task_ptrs), std::move(backend),
-                    options);
+  Resolver resolver(robot, stack.stiffness, stack.levels, std::move(backend), options);
 
   ImpedanceSimulator sim(robot, stack.stiffness, sim_spec.environment, sim_spec.simulator);
   sim.reset(sim_spec.start_pose);
@@ -156,10 +170,8 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   log.dof = n;
   log.joint_names = robot.joint_names();
   log.limits = stack.limits;
-  for (const auto& task : stack.tasks) {
-    log.levels.push_back({task->name(), std::string(task->type()), task->rows(), task->sigma_min(),
-                          task->sigma_max()});
-  }
+  for (const TaskLevel& level : stack.levels)
+    log.levels.push_back(level_info(level));
   log.columns = make_columns(n, log.levels);
 
   const long cycles = std::lround(sim_spec.duration / options.period);

@@ -22,11 +22,20 @@ struct RunOverrides {
   std::optional<std::string> record_qps;
 };
 
-/// What a run's summary needs to know about one priority level (one task per level).
-struct LevelInfo {
+/// One task of a priority level and where its rows sit among the level's rows.
+struct LevelTaskInfo {
   std::string name;
   std::string type;
+  int first_row = 0;  ///< 0-based, within the level
   int rows = 0;
+};
+
+/// What a run's summary needs to know about one priority level: its stacked rows (the
+/// sigma_<level>_<k> columns, k = 1..rows) and the tasks they come from, in row order.
+struct LevelInfo {
+  std::string name;
+  std::vector<LevelTaskInfo> tasks;
+  int rows = 0;  ///< sum of the tasks' rows
   Eigen::VectorXd sigma_min;
   Eigen::VectorXd sigma_max;
 };

@@ -36,6 +36,95 @@ std::string units_of(const std::string& type) {
   return "task units";
 }
 
+// The share of cycles from `first_row` on in which the level's rows first .. first + count - 1
+// are all in band (a level's rows may come from several tasks).
+double share_in_band_rows(const RunLog& log, int level, int first, int count,
+                          std::size_t first_row) {
+  const LevelInfo& info = log.levels.at(static_cast<std::size_t>(level));
+  std::vector<int> columns;
+  for (int k = first + 1; k <= first + count; ++k) {
+    columns.push_back(log.column("sigma_" + std::to_string(level + 1) + "_" + std::to_string(k)));
+  }
+  std::size_t inside = 0;
+  std::size_t total = 0;
+  for (std::size_t r = first_row; r < log.rows.size(); ++r) {
+    bool ok = true;
+    for (int i = 0; i < count; ++i) {
+      const double lo = info.sigma_min(first + i);
+      const double hi = info.sigma_max(first + i);
+      const double width = std::isfinite(hi - lo) ? hi - lo : 0.0;
+      const double tol = 1e-3 + 0.01 * width;
+      const double v = log.rows[r][static_cast<std::size_t>(columns[static_cast<std::size_t>(i)])];
+      ok = ok && v >= lo - tol && v <= hi + tol;
+    }
+    inside += ok ? 1 : 0;
+    ++total;
+  }
+  return total > 0 ? static_cast<double>(inside) / static_cast<double>(total) : 0.0;
+}
+
+// One line of the task table: a task's final sigma, bounds and share in band. Tasks that share
+// a level get a line each, with the same level number.
+std::string task_summary_line(const RunLog& log, int level, const LevelTaskInfo& task) {
+  const LevelInfo& info = log.levels[static_cast<std::size_t>(level)];
+  std::ostringstream sigma, bounds;
+  sigma << std::setprecision(3) << std::fixed;
+  bounds << std::setprecision(3) << std::fixed;
+  for (int k = 1; k <= task.rows; ++k) {
+    if (k > 1)
+      sigma << " ";
+    if (log.rows.empty())
+      break;
+    const int row = task.first_row + k;  // 1-based within the level
+    sigma << log.rows.back()[static_cast<std::size_t>(
+        log.column("sigma_" + std::to_string(level + 1) + "_" + std::to_string(row)))];
+    if (k > 1)
+      bounds << " ";
+    const double lo = info.sigma_min(row - 1);
+    const double hi = info.sigma_max(row - 1);
+    if (lo == hi) {
+      bounds << lo;
+    } else {
+      bounds << lo << ".." << hi;
+    }
+  }
+  std::string s = sigma.str();
+  std::string b = bounds.str();
+  if (s.size() > 28)
+    s = s.substr(0, 25) + "...";
+  if (b.size() > 28)
+    b = b.substr(0, 25) + "...";
+  std::ostringstream out;
+  out << std::fixed << std::left << std::setw(6) << (level + 1) << std::setw(16) << task.name
+      << std::setw(16) << task.type << std::setw(30) << s << std::setw(30) << b
+      << std::setprecision(1)
+      << 100.0 * share_in_band_rows(log, level, task.first_row, task.rows, 0) << " %  ["
+      << units_of(task.type) << "]\n";
+  return out.str();
+}
+
+// A task's panel in fig4.png: its rows (colours and labels counted within the task) and bounds.
+PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
+  const LevelInfo& info = log.levels[static_cast<std::size_t>(level)];
+  PlotPanel panel{
+      "priority " + std::to_string(level + 1) + ": " + task.name + " (" + task.type + ")",
+      units_of(task.type),
+      {}};
+  for (int k = 1; k <= task.rows; ++k) {
+    const int row = task.first_row + k;  // 1-based within the level
+    const std::string suffix = std::to_string(level + 1) + "_" + std::to_string(row);
+    const int color = k - 1;
+    panel.series.push_back({"sigma_" + suffix, "row " + std::to_string(k), 0.0, false, color});
+    const double lo = info.sigma_min(row - 1);
+    const double hi = info.sigma_max(row - 1);
+    if (std::isfinite(lo))
+      panel.series.push_back({"", "", lo, true, color});
+    if (std::isfinite(hi) && hi != lo)
+      panel.series.push_back({"", "", hi, true, color});
+  }
+  return panel;
+}
+
 }  // namespace
 
 double percentile(std::vector<double> values, double p) {
@@ -50,26 +139,7 @@ double percentile(std::vector<double> values, double p) {
 
 double share_in_band(const RunLog& log, int level, std::size_t first_row) {
   const LevelInfo& info = log.levels.at(static_cast<std::size_t>(level));
-  std::vector<int> columns;
-  for (int k = 1; k <= info.rows; ++k) {
-    columns.push_back(log.column("sigma_" + std::to_string(level + 1) + "_" + std::to_string(k)));
-  }
-  std::size_t inside = 0;
-  std::size_t total = 0;
-  for (std::size_t r = first_row; r < log.rows.size(); ++r) {
-    bool ok = true;
-    for (int k = 0; k < info.rows; ++k) {
-      const double lo = info.sigma_min(k);
-      const double hi = info.sigma_max(k);
-      const double width = std::isfinite(hi - lo) ? hi - lo : 0.0;
-      const double tol = 1e-3 + 0.01 * width;
-      const double v = log.rows[r][static_cast<std::size_t>(columns[static_cast<std::size_t>(k)])];
-      ok = ok && v >= lo - tol && v <= hi + tol;
-    }
-    inside += ok ? 1 : 0;
-    ++total;
-  }
-  return total > 0 ? static_cast<double>(inside) / static_cast<double>(total) : 0.0;
+  return share_in_band_rows(log, level, 0, info.rows, first_row);
 }
 
 std::string summary_table(const RunLog& log) {
@@ -85,37 +155,8 @@ std::string summary_table(const RunLog& log) {
       << std::setw(30) << "final sigma" << std::setw(30) << "min .. max"
       << "in band\n";
   for (std::size_t l = 0; l < log.levels.size(); ++l) {
-    const LevelInfo& info = log.levels[l];
-    std::ostringstream sigma, bounds;
-    sigma << std::setprecision(3) << std::fixed;
-    bounds << std::setprecision(3) << std::fixed;
-    for (int k = 1; k <= info.rows; ++k) {
-      if (k > 1)
-        sigma << " ";
-      if (log.rows.empty())
-        break;
-      sigma << log.rows.back()[static_cast<std::size_t>(
-          log.column("sigma_" + std::to_string(l + 1) + "_" + std::to_string(k)))];
-      if (k > 1)
-        bounds << " ";
-      const double lo = info.sigma_min(k - 1);
-      const double hi = info.sigma_max(k - 1);
-      if (lo == hi) {
-        bounds << lo;
-      } else {
-        bounds << lo << ".." << hi;
-      }
-    }
-    std::string s = sigma.str();
-    std::string b = bounds.str();
-    if (s.size() > 28)
-      s = s.substr(0, 25) + "...";
-    if (b.size() > 28)
-      b = b.substr(0, 25) + "...";
-    out << std::setw(6) << (l + 1) << std::setw(16) << info.name << std::setw(16) << info.type
-        << std::setw(30) << s << std::setw(30) << b << std::setprecision(1)
-        << 100.0 * share_in_band(log, static_cast<int>(l)) << " %  [" << units_of(info.type)
-        << "]\n";
+    for (const LevelTaskInfo& task : log.levels[l].tasks)
+      out << task_summary_line(log, static_cast<int>(l), task);
   }
 
   out << "\njoints (peaks over the run against the limits)\n";
@@ -181,22 +222,8 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
 
   std::vector<PlotPanel> panels;
   for (std::size_t l = 0; l < log.levels.size(); ++l) {
-    const LevelInfo& info = log.levels[l];
-    PlotPanel panel{"priority " + std::to_string(l + 1) + ": " + info.name + " (" + info.type + ")",
-                    units_of(info.type),
-                    {}};
-    for (int k = 1; k <= info.rows; ++k) {
-      const std::string suffix = std::to_string(l + 1) + "_" + std::to_string(k);
-      const int color = k - 1;
-      panel.series.push_back({"sigma_" + suffix, "row " + std::to_string(k), 0.0, false, color});
-      const double lo = info.sigma_min(k - 1);
-      const double hi = info.sigma_max(k - 1);
-      if (std::isfinite(lo))
-        panel.series.push_back({"", "", lo, true, color});
-      if (std::isfinite(hi) && hi != lo)
-        panel.series.push_back({"", "", hi, true, color});
-    }
-    panels.push_back(panel);
+    for (const LevelTaskInfo& task : log.levels[l].tasks)
+      panels.push_back(task_panel(log, static_cast<int>(l), task));
   }
   PlotPanel q_norm{"normalized joint positions q_norm in [-1, 1]", "-", {}};
   PlotPanel qd{"joint velocity commands qd_v", "rad/s", {}};

@@ -163,11 +163,18 @@ std::unique_ptr<Task> TaskRegistry::make(const TaskParameters& p, const TaskSetu
     p.fail("the factory for type '" + p.type() + "' returned no task");
   const std::vector<std::string> unknown = p.unused();
   if (!unknown.empty()) {
+    // 'level' next to 'type' is most likely a level entry written inside a task.
+    const std::string hint =
+        unknown.front() == "level"
+            ? "; an entry with 'type' is one task: to put several tasks at one priority, list "
+              "them under an entry of their own, '- level: [...]'"
+            : "";
     p.fail(unknown.front(),
            "unknown field for task type '" + p.type() + "'" +
                (unknown.size() > 1
                     ? " (also unknown: " + join({unknown.begin() + 1, unknown.end()}) + ")"
-                    : std::string()));
+                    : std::string()) +
+               hint);
   }
   try {
     task->prepare(setup.dof);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -281,9 +282,11 @@ void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& 
   }
 }
 
-TaskParameters read_task(const Reader& r, const YAML::Node& node, int index) {
+// One task mapping. `index` is its 1-based position among all the file's tasks (for its default
+// name and messages), `what` the field path it was written at (e.g. "tasks[2].level[1]").
+TaskParameters read_task(const Reader& r, const YAML::Node& node, int index,
+                         const std::string& what) {
   const SourceLocation at = r.at(node);
-  const std::string what = "tasks[" + std::to_string(index) + "]";
   if (!node.IsMap()) {
     r.fail(at, what,
            "expected a mapping with 'type', 'name' and the task's fields, got " +
@@ -301,6 +304,13 @@ TaskParameters read_task(const Reader& r, const YAML::Node& node, int index) {
       [&](const std::string& key, const YAML::Node& value, const SourceLocation& key_at) {
         if (key == "type" || key == "name")
           return;
+        // No task field holds a list of mappings, so this is a level entry written inside a task.
+        if (key == "level" && value.IsSequence() && value.size() > 0 && value[0].IsMap()) {
+          throw FileError(key_at, p.describe() +
+                                      ": field 'level': an entry with 'type' is one task; to put "
+                                      "several tasks at one priority, list them under an entry "
+                                      "of their own, '- level: [...]'");
+        }
         try {
           p.set(key, r.value(value, key, key_at));
         } catch (const FileError& e) {
@@ -313,6 +323,101 @@ TaskParameters read_task(const Reader& r, const YAML::Node& node, int index) {
         }
       });
   return p;
+}
+
+// A `tasks:` entry that groups several tasks at one priority: it has 'level' and no 'type' (a
+// mapping with 'type' is always a task, so no existing file changes meaning).
+bool is_level_entry(const YAML::Node& node) {
+  return node.IsMap() && node["level"] && !node["type"];
+}
+
+// What a `level:` value that is not a non-empty list was, with a hint for the likely mistake.
+std::string describe_level_value(const YAML::Node& node) {
+  if (node.IsSequence())
+    return "an empty list";
+  if (node.IsMap())
+    return "a mapping (write each task as a list item starting with '- type:')";
+  if (node.IsScalar()) {
+    return Reader::kind_of(node) +
+           " (a level's priority is its place in 'tasks', it is not written as a number)";
+  }
+  return Reader::kind_of(node);
+}
+
+// Reads the `level:` entry `entry` (written at `what`, e.g. "tasks[2]"): only the key 'level',
+// whose value is a non-empty list of task mappings. `next_index` numbers the tasks file-wide.
+std::vector<TaskParameters> read_level_entry(const Reader& r, const YAML::Node& entry,
+                                             const std::string& what, int& next_index) {
+  const std::string field = what + ".level";
+  SourceLocation level_at;
+  for_each_field(
+      r, entry, what, [&](const std::string& key, const YAML::Node&, const SourceLocation& key_at) {
+        if (key != "level") {
+          r.fail(key_at, what + "." + key,
+                 "unknown field in a level entry; it holds only 'level' (the list of tasks that "
+                 "share this priority)");
+        }
+        level_at = key_at;
+      });
+  const YAML::Node list = entry["level"];
+  if (!list.IsSequence() || list.size() == 0) {
+    r.fail(r.at(list, level_at), field,
+           "expected a non-empty list of task mappings (the tasks that share this priority), "
+           "got " +
+               describe_level_value(list));
+  }
+  std::vector<TaskParameters> tasks;
+  for (std::size_t j = 0; j < list.size(); ++j) {
+    const std::string item = field + "[" + std::to_string(j + 1) + "]";
+    if (is_level_entry(list[j])) {
+      r.fail(r.at(list[j]), item,
+             "levels cannot be nested; list this level's tasks directly (each with 'type')");
+    }
+    tasks.push_back(read_task(r, list[j], next_index++, item));
+  }
+  return tasks;
+}
+
+// One `tasks:` entry: a single task (a level of its own) or a `level:` entry.
+std::vector<TaskParameters> read_tasks_entry(const Reader& r, const YAML::Node& entry,
+                                             const std::string& what, int& next_index) {
+  if (is_level_entry(entry))
+    return read_level_entry(r, entry, what, next_index);
+  if (entry.IsMap() && !entry["type"]) {
+    r.fail(r.at(entry), what,
+           "missing required field 'type' (a task) or 'level' (a list of tasks that share one "
+           "priority)");
+  }
+  std::vector<TaskParameters> one;
+  one.push_back(read_task(r, entry, next_index++, what));
+  return one;
+}
+
+// The `tasks:` list: one priority level per entry, highest first. Task names are unique across
+// all levels (they name the CSV columns, the summary and the user's lookups).
+std::vector<std::vector<TaskParameters>> read_levels(const Reader& r, const YAML::Node& value,
+                                                     const SourceLocation& key_at) {
+  if (!value.IsSequence() || value.size() == 0) {
+    r.fail(key_at, "tasks",
+           "expected a non-empty list of tasks (highest priority first), got " +
+               Reader::kind_of(value));
+  }
+  std::vector<std::vector<TaskParameters>> levels;
+  std::map<std::string, int> first_line;  // task name -> line of the task that uses it first
+  int next_index = 1;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string what = "tasks[" + std::to_string(i + 1) + "]";
+    levels.push_back(read_tasks_entry(r, value[i], what, next_index));
+    for (const TaskParameters& p : levels.back()) {
+      const auto [it, fresh] = first_line.emplace(p.name(), p.location().line);
+      if (!fresh) {
+        r.fail(p.location(), "name",
+               "task name '" + p.name() + "' is used twice (first by the task at line " +
+                   std::to_string(it->second) + ")");
+      }
+    }
+  }
+  return levels;
 }
 
 TaskStackFile parse_document(const YAML::Node& root, const std::string& source) {
@@ -372,19 +477,7 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
         } else if (key == "backend") {
           file.backend = {r.word(value, key, key_at), r.at(value)};
         } else if (key == "tasks") {
-          if (!value.IsSequence() || value.size() == 0) {
-            r.fail(key_at, key,
-                   "expected a non-empty list of tasks (highest priority first), got " +
-                       Reader::kind_of(value));
-          }
-          std::set<std::string> names;
-          for (std::size_t i = 0; i < value.size(); ++i) {
-            TaskParameters p = read_task(r, value[i], static_cast<int>(i + 1));
-            if (!names.insert(p.name()).second) {
-              r.fail(p.location(), "name", "task name '" + p.name() + "' is used twice");
-            }
-            file.tasks.push_back(std::move(p));
-          }
+          file.levels = read_levels(r, value, key_at);
           have_tasks = true;
         } else if (key == "simulation") {
           YAML::Emitter out;
@@ -439,6 +532,33 @@ Eigen::MatrixXd build_stiffness(const ParameterValue& v, int n) {
     fail("K must be positive definite (every diagonal entry > 0 for a number or a list)");
   }
   return K;
+}
+
+// "a" for one task, "a+b" for several: a level's name in the resolver's messages.
+std::string level_name(const std::vector<Task*>& tasks) {
+  std::string name;
+  for (const Task* t : tasks)
+    name += (name.empty() ? "" : "+") + t->name();
+  return name;
+}
+
+// Makes every task through the registry and groups them as the file's levels.
+void build_levels(const TaskStackFile& file, const TaskRegistry& registry, const TaskSetup& setup,
+                  TaskStack& stack) {
+  for (std::size_t i = 0; i < file.levels.size(); ++i) {
+    // The parser never yields an empty level; a hand-built TaskStackFile might.
+    if (file.levels[i].empty()) {
+      throw FileError(SourceLocation{file.source, 0, 0},
+                      "field 'tasks': level " + std::to_string(i + 1) + " has no tasks");
+    }
+    TaskLevel level;
+    for (const TaskParameters& p : file.levels[i]) {
+      stack.tasks.push_back(registry.make(p, setup));
+      level.tasks.push_back(stack.tasks.back().get());
+    }
+    level.name = level_name(level.tasks);
+    stack.levels.push_back(std::move(level));
+  }
 }
 
 }  // namespace
@@ -543,9 +663,7 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
     throw FileError(where, e.what());
   }
 
-  const TaskSetup setup{n};
-  for (const TaskParameters& p : file.tasks)
-    stack.tasks.push_back(registry.make(p, setup));
+  build_levels(file, registry, TaskSetup{n}, stack);
   return stack;
 }
 

@@ -152,8 +152,8 @@ struct Controller {
       tweak(options);
     if (!backend)
       backend = make_backend(options.backend);
-    resolver = std::make_unique<Resolver>(robot, stack.stiffness, std::span<Task* const>(tasks),
-                                          std::move(backend), options);
+    resolver = std::make_unique<Resolver>(robot, stack.stiffness, stack.levels, std::move(backend),
+                                          options);
   }
 
   // The resolver refers to `robot` and the tasks: not movable.

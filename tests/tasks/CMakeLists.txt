@@ -4,3 +4,11 @@ hitask_add_test(hitask_tasks_tests
           task_stack_test.cpp
   LIBS hitask::tasks yaml-cpp)
 target_compile_definitions(hitask_tasks_tests PRIVATE HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A stack file's levels driving the Resolver (needs a QP backend, so a target of its own: the
+# tasks module itself depends only on core).
+hitask_add_test(hitask_task_stack_resolver_tests
+  SOURCES task_stack_resolver_test.cpp
+  LIBS hitask::tasks hitask::solvers)
+target_compile_definitions(hitask_task_stack_resolver_tests PRIVATE
+  HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

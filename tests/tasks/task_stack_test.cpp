@@ -312,6 +312,104 @@ TEST(TaskStackFile, BackendCheckIsOptional) {
             "my_solver");
 }
 
+// --- several tasks at one priority level ---
+
+// Lines 4-21 after kHead: level 1 = height, level 2 = reach + an unnamed wrist task, level 3 =
+// an unnamed posture task.
+const std::string kSharedLevel = kHead +
+                                 "  - type: cartesian_pose\n"
+                                 "    name: height\n"
+                                 "    axes: [z]\n"
+                                 "    min: 0.6\n"
+                                 "    gain: 3\n"
+                                 "  - level:\n"
+                                 "      - type: cartesian_pose\n"
+                                 "        name: reach\n"
+                                 "        axes: [x, y]\n"
+                                 "        target: [0.4, 0.3]\n"
+                                 "        gain: 3\n"
+                                 "      - type: joint_position\n"
+                                 "        joints: [7]\n"
+                                 "        target: 0.5\n"
+                                 "        gain: 1\n"
+                                 "  - type: joint_position\n"
+                                 "    target: 0\n"
+                                 "    gain: 0.3\n";
+
+TEST(TaskStackLevels, ALevelEntryHoldsSeveralTasks) {
+  const TaskStackFile file = parse_task_stack(kSharedLevel, "test.yaml");
+  ASSERT_EQ(file.levels.size(), 3u);
+  ASSERT_EQ(file.levels[0].size(), 1u);
+  ASSERT_EQ(file.levels[1].size(), 2u);
+  ASSERT_EQ(file.levels[2].size(), 1u);
+  EXPECT_EQ(file.levels[1][0].name(), "reach");
+  EXPECT_EQ(file.levels[1][0].location().line, 10);
+  // Unnamed tasks are numbered by their place among all the file's tasks.
+  EXPECT_EQ(file.levels[1][1].name(), "task3");
+  EXPECT_EQ(file.levels[1][1].index(), 3);
+  EXPECT_EQ(file.levels[2][0].name(), "task4");
+
+  const test::DhRobot robot = test::lbr4_dh();
+  const TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
+  ASSERT_EQ(stack.tasks.size(), 4u);
+  ASSERT_EQ(stack.levels.size(), 3u);
+  EXPECT_EQ(stack.levels[0].name, "height");
+  EXPECT_EQ(stack.levels[1].name, "reach+task3");
+  ASSERT_EQ(stack.levels[1].tasks.size(), 2u);
+  EXPECT_EQ(stack.levels[1].tasks[0], stack.tasks[1].get());
+  EXPECT_EQ(stack.levels[1].tasks[1], stack.tasks[2].get());
+  EXPECT_EQ(stack.levels[1].tasks[0]->rows(), 2);
+  EXPECT_EQ(stack.levels[1].tasks[1]->rows(), 1);
+  EXPECT_DOUBLE_EQ(stack.levels[1].tasks[1]->sigma_min()(0), 0.5);
+  EXPECT_EQ(stack.levels[2].tasks[0]->rows(), 7);
+}
+
+TEST(TaskStackLevels, LevelsSurviveAMoveOfTheStack) {
+  TaskStack moved = load(kSharedLevel);
+  const Task* reach = moved.tasks[1].get();
+  const TaskStack stack = std::move(moved);
+  EXPECT_EQ(stack.levels[1].tasks[0], reach);
+  EXPECT_EQ(stack.levels[1].tasks[0], stack.tasks[1].get());
+}
+
+// Existing files: every plain entry is a level of its own, named after its task (the Resolver's
+// one-task-per-level naming).
+TEST(TaskStackLevels, ShippedScenariosHaveOneTaskPerLevel) {
+  for (const char* name : {"table2_point_to_point.yaml", "table3_cup_holding.yaml"}) {
+    SCOPED_TRACE(name);
+    const TaskStack stack = load_file_for_test(scenario(name));
+    ASSERT_EQ(stack.levels.size(), stack.tasks.size());
+    for (std::size_t i = 0; i < stack.tasks.size(); ++i) {
+      ASSERT_EQ(stack.levels[i].tasks.size(), 1u);
+      EXPECT_EQ(stack.levels[i].tasks[0], stack.tasks[i].get());
+      EXPECT_EQ(stack.levels[i].name, stack.tasks[i]->name());
+    }
+  }
+}
+
+TEST(TaskStackLevels, ALevelOfOneTaskIsAllowed) {
+  const TaskStack s = load(kHead +
+                           "  - level:\n"
+                           "      - type: joint_position\n"
+                           "        target: 0\n"
+                           "        gain: 1\n");
+  ASSERT_EQ(s.levels.size(), 1u);
+  EXPECT_EQ(s.levels[0].tasks.size(), 1u);
+  EXPECT_EQ(s.levels[0].name, "task1");
+}
+
+TEST(TaskStackLevels, HandBuiltEmptyLevelIsAnError) {
+  TaskStackFile file = parse_task_stack(kSharedLevel, "test.yaml");
+  file.levels[1].clear();
+  const test::DhRobot robot = test::lbr4_dh();
+  try {
+    build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
+    ADD_FAILURE() << "expected an error";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("level 2 has no tasks"), std::string::npos) << e.what();
+  }
+}
+
 // --- errors: each names the file, the line and the field ---
 
 TEST(TaskStackErrors, UnknownTaskType) {
@@ -475,6 +573,78 @@ TEST(TaskStackErrors, OtherFieldErrors) {
                    "    reference_orientation: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n"
                    "    target: 0\n    gain: 1\n",
                6, {"'reference_orientation'", "rotation matrix"});
+}
+
+// --- errors in level entries: each names the line and the field ---
+
+const std::string kTask8 = "      - type: joint_position\n        target: 0\n        gain: 1\n";
+
+TEST(TaskStackLevelErrors, EmptyOrMissingLevelList) {
+  expect_error(kHead + "  - level: []\n", 4,
+               {"'tasks[1].level'", "non-empty list of task mappings", "got an empty list"});
+  expect_error(kHead + "  - level:\n", 4, {"'tasks[1].level'", "got nothing"});
+}
+
+TEST(TaskStackLevelErrors, LevelThatIsNotAList) {
+  expect_error(kHead + "  - level:\n      type: joint_position\n      target: 0\n      gain: 1\n",
+               5, {"'tasks[1].level'", "got a mapping", "'- type:'"});
+  expect_error(kHead + "  - level: 2\n", 4,
+               {"'tasks[1].level'", "got '2'", "its place in 'tasks'"});
+}
+
+TEST(TaskStackLevelErrors, UnknownKeyInALevelEntry) {
+  expect_error(kHead + "  - level:\n" + kTask8 + "    name: group\n", 8,
+               {"'tasks[1].name'", "unknown field in a level entry", "only 'level'"});
+}
+
+TEST(TaskStackLevelErrors, DuplicateTaskNames) {
+  // Across levels: reported at the second task.
+  expect_error(kHead + "  - type: joint_position\n    name: a\n    target: 0\n    gain: 1\n" +
+                   "  - level:\n      - type: joint_position\n        name: a\n" +
+                   "        target: 0\n        gain: 1\n",
+               9, {"'name'", "'a' is used twice", "first by the task at line 4"});
+  // Within one level.
+  expect_error(kHead + "  - level:\n      - type: joint_position\n        name: b\n" +
+                   "        target: 0\n        gain: 1\n      - type: joint_position\n" +
+                   "        name: b\n        target: 0\n        gain: 1\n",
+               9, {"'name'", "'b' is used twice"});
+}
+
+TEST(TaskStackLevelErrors, NestedLevel) {
+  expect_error(kHead + "  - level:\n      - level:\n    " + kTask8, 5,
+               {"'tasks[1].level[1]'", "cannot be nested"});
+}
+
+TEST(TaskStackLevelErrors, LevelItemThatIsNotATask) {
+  expect_error(kHead + "  - level: [joint_position]\n", 4,
+               {"'tasks[1].level[1]'", "expected a mapping"});
+  expect_error(kHead + "  - level:\n" + kTask8 + "      - target: 0\n        gain: 1\n", 8,
+               {"'tasks[1].level[2]'", "missing required field 'type'"});
+}
+
+TEST(TaskStackLevelErrors, EntryWithNeitherTypeNorLevel) {
+  expect_error(kHead + "  - name: x\n    target: 0\n    gain: 1\n", 4,
+               {"'tasks[1]'", "missing required field 'type'", "'level'"});
+}
+
+TEST(TaskStackLevelErrors, FieldErrorInATaskOfALevel) {
+  expect_error(kHead + "  - level:\n" + kTask8 +
+                   "      - type: joint_position\n        name: b\n        target: 0\n" +
+                   "        gain: 0\n",
+               11, {"task 2 'b' (joint_position)", "'gain'", "positive gain"});
+  expect_error(kHead + "  - level:\n" + kTask8 + "      - type: jiont_position\n" +
+                   "        target: 0\n        gain: 1\n",
+               8, {"task 2", "unknown task type 'jiont_position'"});
+}
+
+TEST(TaskStackLevelErrors, LevelWrittenInsideATask) {
+  // An entry with 'type' is one task: a list of tasks under its 'level' is reported as such,
+  // and a built-in type does not read a 'level' field of any other kind.
+  expect_error(kHead + "  - type: joint_position\n    target: 0\n    gain: 1\n    level:\n" +
+                   "      - type: joint_position\n        target: 0\n        gain: 1\n",
+               7, {"'level'", "task 1 'task1'", "is one task", "'- level: [...]'"});
+  expect_error(kHead + "  - type: joint_position\n    target: 0\n    gain: 1\n    level: 2\n", 7,
+               {"'level'", "unknown field for task type 'joint_position'", "'- level: [...]'"});
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 //   1. read_task_stack_file(path) / parse_task_stack(text, name): syntax and field types, units
 //      converted to SI, every value with its line -> TaskStackFile;
 //   2. build_task_stack(file, robot_limits, registry, backends): sizes checked against the robot,
-//      K and the joint limits built, tasks made by the registry -> TaskStack.
+//      K and the joint limits built, tasks made by the registry -> TaskStack, whose `levels` go
+//      straight into the Resolver.
+// A priority level holds one task (a plain `tasks:` entry) or several (a `level:` entry).
 // Every error is a FileError whose message starts with "file:line:column:" and names the field.
 #pragma once
 
@@ -17,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hitask/core/resolver.hpp"
 #include "hitask/core/robot_model.hpp"
 #include "hitask/core/task.hpp"
 #include "hitask/tasks/parameters.hpp"
@@ -61,7 +64,9 @@ struct TaskStackFile {
   Located<double> rho{0.01, {}};                      ///< regularization; default 0.01
   Located<std::string> freezing{"shifted_band", {}};  ///< "shifted_band" | "relax_violated"
   Located<std::string> backend{"active_set", {}};     ///< QP backend name
-  std::vector<TaskParameters> tasks;                  ///< priority order, first = highest
+  /// Priority levels, first = highest; each holds at least one task, in the order written (the
+  /// order of the level's stacked rows). A plain `tasks:` entry is a level of one task.
+  std::vector<std::vector<TaskParameters>> levels;
 
   /// The reserved `simulation:` section, re-emitted as YAML text for the simulator to parse
   /// (this module does not interpret it). Empty when absent.
@@ -88,6 +93,10 @@ struct TaskStack {
   std::string freezing;
   std::string backend;
   std::vector<std::unique_ptr<Task>> tasks;  ///< priority order, each prepare()d for n
+  /// The file's priority levels over `tasks` (not owning; the tasks stay where they are when the
+  /// stack is moved), ready for the Resolver. A level of one task is named after it, a level of
+  /// several after their names joined by '+'.
+  std::vector<TaskLevel> levels;
 };
 
 /// Sizes everything for the robot (n = robot_limits.size()) and builds the tasks. A file limit
