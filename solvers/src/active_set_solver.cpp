@@ -26,35 +26,27 @@ constexpr double kInaccurateFactor = 1e3;
 // scaled units of the row) is solved as an equality at the band's midpoint.
 constexpr double kNarrowBand = 10.0;
 
-// Fast whole-array checks: no early exit and no branch per entry, so the compiler vectorizes
-// them. Only when one fails do the loops below run to name the entry, in find_defect's order.
+// Fast whole-array checks by vectorized reductions. They may report a defect that is not there
+// (a sum of huge finite entries overflows), never miss one; the loops below then run to name
+// the entry, in find_defect's order.
 bool all_finite(const double* a, int n) {
-  bool ok = true;
-  for (int i = 0; i < n; ++i)
-    ok &= std::abs(a[i]) <= std::numeric_limits<double>::max();  // false for NaN and inf
-  return ok;
+  return n == 0 || std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
 }
 
-// lo <= hi, lo not +inf, hi not -inf, neither NaN (a NaN fails the comparison).
-bool valid_bounds(const double* lo, const double* hi, int n) {
-  bool ok = true;
-  for (int i = 0; i < n; ++i)
-    ok &= (lo[i] <= hi[i]) & (lo[i] < kInf) & (hi[i] > -kInf);
-  return ok;
+// hi - lo >= 0 exactly when lo <= hi, lo is not +inf, hi is not -inf and neither is NaN
+// (every other case gives a negative number or NaN, which the NaN-propagating minimum keeps).
+template <typename Lower, typename Upper>
+bool valid_bounds(const Lower& lo, const Upper& hi) {
+  return lo.size() == 0 || (hi - lo).template minCoeff<Eigen::PropagateNaN>() >= 0.0;
 }
 
 bool vectors_valid(const QpProblem& p) {
   return all_finite(p.g().data(), p.variables()) &
-         valid_bounds(p.lbC().data(), p.ubC().data(), p.rows()) &
-         valid_bounds(p.lb().data(), p.ub().data(), p.variables());
+         valid_bounds(p.lbC(), p.ubC()) & valid_bounds(p.lb(), p.ub());
 }
 
 bool constraints_finite(const QpProblem& p) {
-  const auto C = p.C();
-  bool ok = true;
-  for (int j = 0; j < p.variables(); ++j)
-    ok &= all_finite(&C.coeffRef(0, j), p.rows());
-  return ok;
+  return p.rows() == 0 || p.variables() == 0 || std::isfinite(p.C().sum());
 }
 
 // find_defect's checks of g and the bounds, in its order, for H and C already validated.
