@@ -25,6 +25,9 @@ constexpr double kInaccurateFactor = 1e3;
 // A row or bound whose band lbC..ubC is narrower than this many primal tolerances (in the
 // scaled units of the row) is solved as an equality at the band's midpoint.
 constexpr double kNarrowBand = 10.0;
+// A solve with midpoint equalities is repeated with the bands two-sided when their multipliers
+// say the optimal objective could be lower by more than this fraction of (1 + |objective|).
+constexpr double kMidpointObjectiveTolerance = 1e-7;
 
 // Fast whole-array checks by vectorized reductions. They may report a defect that is not there
 // (a sum of huge finite entries overflows), never miss one; the loops below then run to name
@@ -41,8 +44,8 @@ bool valid_bounds(const Lower& lo, const Upper& hi) {
 }
 
 bool vectors_valid(const QpProblem& p) {
-  return all_finite(p.g().data(), p.variables()) &
-         valid_bounds(p.lbC(), p.ubC()) & valid_bounds(p.lb(), p.ub());
+  return all_finite(p.g().data(), p.variables()) & valid_bounds(p.lbC(), p.ubC()) &
+         valid_bounds(p.lb(), p.ub());
 }
 
 bool constraints_finite(const QpProblem& p) {
@@ -114,6 +117,7 @@ struct ActiveSetSolver::Impl {
   std::vector<std::uint8_t> equality;
   Eigen::VectorXd x, x_center, last_x, gradient;
   Eigen::VectorXd row_values;  // scaled C x, then x, of a projected x (judge())
+  QpSolution saved;            // a usable first attempt while the two-sided retry runs
   bool last_x_valid = false;
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
@@ -143,6 +147,7 @@ struct ActiveSetSolver::Impl {
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
     row_values.setZero(cap.rows + cap.variables);
+    saved.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -284,7 +289,12 @@ struct ActiveSetSolver::Impl {
 
     exact_bands = false;
     attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
-    if (!is_usable(s.status) && narrowed) {
+    // A usable midpoint solution whose multipliers say the bands' own edges may do better is
+    // kept in case the two-sided solve below fails.
+    const bool keep_first = narrowed && is_usable(s.status) && midpoints_move_optimum(p, s);
+    if (keep_first)
+      save_solution(s);
+    if (narrowed && (!is_usable(s.status) || keep_first)) {
       // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
       // their band edges with large multipliers (Fig. 5, rho = 0) can be infeasible at the
       // midpoints, or solvable there only with residuals the original bands reject. A failed
@@ -294,6 +304,8 @@ struct ActiveSetSolver::Impl {
       exact_bands = true;
       dual.clear();  // its equality sides belong to the midpoints
       attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
+      if (keep_first && !is_usable(s.status))
+        restore_solution(s);
     }
     if (is_usable(s.status)) {
       last_x.head(n) = s.x();
@@ -301,6 +313,57 @@ struct ActiveSetSolver::Impl {
       last_x_dims = p.dims();
     }
     return s.status;
+  }
+
+  void save_solution(const QpSolution& s) {
+    saved.resize(s.dims());
+    saved.x() = s.x();
+    saved.row_multipliers() = s.row_multipliers();
+    saved.bound_multipliers() = s.bound_multipliers();
+    copy_active(s.active, saved.active);
+    saved.status = s.status;
+    saved.iterations = s.iterations;
+    saved.objective = s.objective;
+    saved.primal_residual = s.primal_residual;
+    saved.dual_residual = s.dual_residual;
+  }
+
+  void restore_solution(QpSolution& s) const {
+    s.x() = saved.x();
+    s.row_multipliers() = saved.row_multipliers();
+    s.bound_multipliers() = saved.bound_multipliers();
+    copy_active(saved.active, s.active);
+    s.status = saved.status;
+    s.iterations = saved.iterations;
+    s.objective = saved.objective;
+    s.primal_residual = saved.primal_residual;
+    s.dual_residual = saved.dual_residual;
+  }
+
+  static void copy_active(const ActiveSet& from, ActiveSet& to) {
+    to.resize(from.dims());
+    for (int i = 0; i < from.dims().rows; ++i)
+      to.set_row(i, from.row(i));
+    for (int j = 0; j < from.dims().variables; ++j)
+      to.set_bound(j, from.bound(j));
+  }
+
+  // True if solving narrow bands at their midpoints may have cost more than rounding: moving
+  // a narrowed row within its band changes the optimal objective by up to |multiplier| times
+  // the half-width, which is large when the rows held as equalities are nearly dependent (their
+  // multipliers grow like the inverse of the smallest singular value).
+  bool midpoints_move_optimum(const QpProblem& p, const QpSolution& s) const {
+    double bound = 0.0;
+    const int m = p.rows();
+    for (int i = 0; i < m; ++i) {
+      if (equality[static_cast<std::size_t>(i)] != 0)
+        bound += std::abs(s.row_multipliers()(i)) * 0.5 * (p.ubC()(i) - p.lbC()(i));
+    }
+    for (int j = 0; j < p.variables(); ++j) {
+      if (equality[static_cast<std::size_t>(m + j)] != 0)
+        bound += std::abs(s.bound_multipliers()(j)) * 0.5 * (p.ub()(j) - p.lb()(j));
+    }
+    return bound > kMidpointObjectiveTolerance * (1.0 + std::abs(s.objective));
   }
 
   // One solve from the current factors: the proximal outer loop (one pass for definite H)
