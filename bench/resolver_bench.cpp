@@ -101,8 +101,9 @@ double percentile(std::vector<double>& values, double p) {
 }
 
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
-                const Recorded* rec) {
+                const Recorded* rec, bool eliminate_equality_slacks) {
   Setup setup = load(file);
+  setup.options.eliminate_equality_slacks = eliminate_equality_slacks;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
@@ -155,15 +156,20 @@ int main(int argc, char** argv) {
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
         continue;
-      const std::string name = "full_cycle/" + stacks[s].first + "/" + std::string(info.name);
-      const bool slow = info.name != "active_set";
-      auto* bench = benchmark::RegisterBenchmark(
-          name.c_str(),
-          [file = stacks[s].second, backend = std::string(info.name),
-           rec = &recordings[s]](benchmark::State& st) { full_cycle(st, file, backend, rec); });
-      bench->Unit(benchmark::kMicrosecond);
-      if (slow)
-        bench->Iterations(400);
+      for (const bool eliminate : {false, true}) {
+        if (eliminate && info.name != "active_set")
+          continue;  // the QP form is compared on the default backend only
+        const std::string name = "full_cycle/" + stacks[s].first + "/" + std::string(info.name) +
+                                 (eliminate ? "/eliminated_equality_slacks" : "");
+        const bool slow = info.name != "active_set";
+        auto* bench = benchmark::RegisterBenchmark(
+            name.c_str(),
+            [file = stacks[s].second, backend = std::string(info.name), rec = &recordings[s],
+             eliminate](benchmark::State& st) { full_cycle(st, file, backend, rec, eliminate); });
+        bench->Unit(benchmark::kMicrosecond);
+        if (slow)
+          bench->Iterations(400);
+      }
     }
   }
   benchmark::Initialize(&argc, argv);

@@ -225,6 +225,10 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   problems_.clear();
   problems_.resize(level_count);
   structure_rows_.assign(level_count, -1);
+  slack_rows_.assign(level_count, {});
+  slack_count_.assign(level_count, 0);
+  for (std::size_t i = 0; i < level_count; ++i)
+    slack_rows_[i].assign(static_cast<std::size_t>(level_capacity_[i]), -1);
   solutions_.clear();
   solutions_.resize(level_count);
   for (std::size_t i = 0; i < level_count; ++i) {
@@ -251,6 +255,7 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   torque_max_.setZero(n_);
   torque_product_.setZero(n_);
   command_.setZero(n_);
+  condensed_row_.setZero(n_);
 
   report_ = ResolverReport{};
   report_.levels.resize(level_count);
@@ -297,18 +302,78 @@ bool Resolver::fill_tasks() noexcept {
   return true;
 }
 
-void Resolver::build_level(int level) noexcept {
+void Resolver::select_slack_rows(int level) noexcept {
   const auto i = static_cast<std::size_t>(level);
   const int m = level_rows_[i];
+  const int offset = level_offset_[i];
+  std::vector<int>& rows = slack_rows_[i];
+  int count = 0;
+  for (int r = 0; r < m; ++r) {
+    const double lo = sd_min_(offset + r);
+    const bool equality = lo == sd_max_(offset + r) && std::isfinite(lo);
+    if (!options_.eliminate_equality_slacks || !equality)
+      rows[static_cast<std::size_t>(count++)] = r;
+  }
+  slack_count_[i] = count;
+}
+
+namespace {
+// H += a a', g -= target a for column-major H (n x n, leading dimension ld). The columns of H
+// and a never overlap; saying so lets the compiler vectorize the column updates.
+void add_outer_product(const double* __restrict a, double target, int n, double* __restrict h,
+                       Eigen::Index ld, double* __restrict g) {
+  for (int c = 0; c < n; ++c) {
+    double* __restrict column = h + c * ld;
+    const double ac = a[c];
+    for (int k = 0; k < n; ++k)
+      column[k] += ac * a[k];
+    g[c] -= target * ac;
+  }
+}
+}  // namespace
+
+void Resolver::write_condensed_objective(int level) noexcept {
+  // H_qq = rho I + sum_E a_r' a_r and g_q = -sum_E sd_r a_r' over the equality rows E: the
+  // expansion of 1/2 |a_r qd_v - sd_r|^2 without its constant. Rank-one updates of H's
+  // contiguous columns; H(i, c) and H(c, i) sum the same products in the same order, so H is
+  // exactly symmetric.
+  const auto i = static_cast<std::size_t>(level);
+  const int m = level_rows_[i];
+  const int offset = level_offset_[i];
+  QpProblem& problem = problems_[i];
+  auto H = problem.H();
+  auto g = problem.g();
+  double* a = condensed_row_.data();
+  H.topLeftCorner(n_, n_).setZero();
+  H.diagonal().head(n_).setConstant(options_.rho);
+  g.head(n_).setZero();
+  const std::vector<int>& kept = slack_rows_[i];
+  int next_kept = 0;
+  for (int r = 0; r < m; ++r) {
+    if (next_kept < slack_count_[i] && kept[static_cast<std::size_t>(next_kept)] == r) {
+      ++next_kept;
+      continue;
+    }
+    for (int c = 0; c < n_; ++c)
+      a[c] = A_(offset + r, c);
+    add_outer_product(a, sd_min_(offset + r), n_, &H.coeffRef(0, 0), H.outerStride(), g.data());
+  }
+}
+
+void Resolver::build_level(int level) noexcept {
+  const auto i = static_cast<std::size_t>(level);
+  select_slack_rows(level);
+  const int m = level_rows_[i];
+  const int k = slack_count_[i];  // soft rows that keep their slack (all m unless eliminated)
   const int offset = level_offset_[i];
   const int used = levels_.empty() ? 0 : level_offset_[0] + level_rows_[0];
   const int frozen = used - offset - m;
   const int torque_rows = shaper_.torque_row_count();
-  const int variables = n_ + m;
+  const int variables = n_ + k;
   QpProblem& problem = problems_[i];
-  const QpDims dims{variables, m + frozen + torque_rows};
+  const QpDims dims{variables, k + frozen + torque_rows};
 
-  if (structure_rows_[i] != m || problem.dims() != dims) {
+  if (structure_rows_[i] != k || problem.dims() != dims) {
     // The parts that depend only on the row counts: H = diag(rho I, I), g = 0, the slacks'
     // -I, the zero slack columns of the frozen and torque rows, the torque matrix, unbounded
     // slacks. Written once, kept while the level's row counts stay the same.
@@ -316,31 +381,42 @@ void Resolver::build_level(int level) noexcept {
     auto H = problem.H();
     H.setZero();
     H.diagonal().head(n_).setConstant(options_.rho);
-    H.diagonal().tail(m).setOnes();
+    H.diagonal().tail(k).setOnes();
     problem.g().setZero();
     auto C = problem.C();
     C.setZero();
-    C.block(0, n_, m, m).diagonal().setConstant(-1.0);
+    C.block(0, n_, k, k).diagonal().setConstant(-1.0);
     if (torque_rows > 0)
-      C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
-    problem.lb().tail(m).setConstant(-kInf);
-    problem.ub().tail(m).setConstant(kInf);
-    structure_rows_[i] = m;
+      C.block(k + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
+    problem.lb().tail(k).setConstant(-kInf);
+    problem.ub().tail(k).setConstant(kInf);
+    structure_rows_[i] = k;
   }
 
   // Views taken after any resize (an Eigen block cannot be re-pointed by assignment).
   auto C = problem.C();
   auto lb = problem.lb();
   auto ub = problem.ub();
-  C.topLeftCorner(m, n_) = A_.middleRows(offset, m);
   auto lbC = problem.lbC();
   auto ubC = problem.ubC();
-  lbC.head(m) = sd_min_.segment(offset, m);
-  ubC.head(m) = sd_max_.segment(offset, m);
+  if (k == m) {
+    C.topLeftCorner(m, n_) = A_.middleRows(offset, m);
+    lbC.head(m) = sd_min_.segment(offset, m);
+    ubC.head(m) = sd_max_.segment(offset, m);
+  } else {
+    for (int p = 0; p < k; ++p) {
+      const int r = offset + slack_rows_[i][static_cast<std::size_t>(p)];
+      C.row(p).head(n_) = A_.row(r);
+      lbC(p) = sd_min_(r);
+      ubC(p) = sd_max_(r);
+    }
+  }
+  if (options_.eliminate_equality_slacks)
+    write_condensed_objective(level);
   if (frozen > 0) {
-    C.block(m, 0, frozen, n_) = A_.middleRows(offset + m, frozen);
-    lbC.segment(m, frozen) = frozen_min_.segment(offset + m, frozen);
-    ubC.segment(m, frozen) = frozen_max_.segment(offset + m, frozen);
+    C.block(k, 0, frozen, n_) = A_.middleRows(offset + m, frozen);
+    lbC.segment(k, frozen) = frozen_min_.segment(offset + m, frozen);
+    ubC.segment(k, frozen) = frozen_max_.segment(offset + m, frozen);
   }
   if (torque_rows > 0) {
     lbC.tail(torque_rows) = torque_min_;
@@ -371,22 +447,56 @@ void Resolver::prepare_warm_start(int level) noexcept {
     return;
   }
 
-  // The level above's rows are exactly this level's rows after its own m rows; its first n
-  // bounds are the joint bounds. Own rows from this level's previous cycle if available.
+  // The level above's soft rows are this level's first frozen rows (after its own k slack
+  // rows), followed by the same frozen and torque rows; its first n bounds are the joint bounds.
+  // An eliminated (equality) row of the level above holds as an equality. Own rows from this
+  // level's previous cycle if available.
   const ActiveSet& from = solutions_[i - 1].active;
-  const int m = level_rows_[i];
+  const int k = slack_count_[i];
+  const int m_above = level_rows_[i - 1];
+  const int k_above = slack_count_[i - 1];
   warm_.resize(dims);
   warm_.clear();
   if (previous) {
-    for (int r = 0; r < m; ++r)
+    for (int r = 0; r < k; ++r)
       warm_.set_row(r, solutions_[i].active.row(r));
   }
-  const int mapped = std::min(from.dims().rows, dims.rows - m);
-  for (int r = 0; r < mapped; ++r)
-    warm_.set_row(m + r, from.row(r));
+  if (k_above < m_above) {
+    for (int r = 0; r < m_above && k + r < dims.rows; ++r)
+      warm_.set_row(k + r, ActiveSide::equality);
+  }
+  for (int p = 0; p < from.dims().rows; ++p) {
+    const int r =
+        p < k_above ? slack_rows_[i - 1][static_cast<std::size_t>(p)] : m_above + (p - k_above);
+    if (k + r < dims.rows)
+      warm_.set_row(k + r, from.row(p));
+  }
   for (int j = 0; j < n_; ++j)
     warm_.set_bound(j, from.bound(j));
   report.warm_start_source = 2;
+}
+
+void Resolver::store_slack(int level) noexcept {
+  // s_r from the QP's slack where the row kept one, else s_r = a_r qd_v - sd_r (equality row).
+  const auto i = static_cast<std::size_t>(level);
+  const int m = level_rows_[i];
+  const int k = slack_count_[i];
+  const int offset = level_offset_[i];
+  const auto x = solutions_[i].x();
+  auto slack = report_.levels[i].slack_storage.head(m);
+  if (k == m) {
+    slack = x.tail(m);
+    return;
+  }
+  int p = 0;
+  for (int r = 0; r < m; ++r) {
+    if (p < k && slack_rows_[i][static_cast<std::size_t>(p)] == r) {
+      slack(r) = x(n_ + p);
+      ++p;
+    } else {
+      slack(r) = A_.row(offset + r).dot(x.head(n_)) - sd_min_(offset + r);
+    }
+  }
 }
 
 void Resolver::freeze_level(int level) noexcept {
@@ -397,8 +507,9 @@ void Resolver::freeze_level(int level) noexcept {
   // The command candidate: the level's qd_v clamped into the shaped box (the backend meets the
   // bounds only within its tolerance).
   command_ = x.head(n_).cwiseMax(shaper_.lower()).cwiseMin(shaper_.upper());
+  const auto slack = report_.levels[i].slack_storage.head(m);
   for (int r = 0; r < m; ++r) {
-    const double s = x(n_ + r);
+    const double s = slack(r);
     double lo = sd_min_(offset + r);
     double hi = sd_max_(offset + r);
     if (options_.freeze_mode == FreezeMode::shifted_band) {
@@ -520,9 +631,8 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     }
     has_previous_[i] = 1;
     report.active_constraints = solution.active.count();
-    const int m = level_rows_[i];
-    report.slack_storage.head(m) = solution.x().tail(m);
-    report.slack_norm = report.slack_storage.head(m).norm();
+    store_slack(level);
+    report.slack_norm = report.slack_storage.head(level_rows_[i]).norm();
     freeze_level(level);
     last_good = level;
   }

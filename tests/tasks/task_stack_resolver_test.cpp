@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <span>
@@ -12,6 +13,7 @@
 
 #include "dh_robot.hpp"
 #include "hitask/core/resolver.hpp"
+#include "hitask/robots/kdl_robot.hpp"
 #include "hitask/solvers/registry.hpp"
 #include "hitask/tasks/builtin_tasks.hpp"
 #include "hitask/tasks/registry.hpp"
@@ -172,6 +174,91 @@ TEST(TaskStackResolver, OneTaskPerLevelFileMatchesTheSpanConstructor) {
   for (int l = 0; l < 4; ++l)
     EXPECT_EQ(by_levels.level(l).name, by_span.level(l).name);
   expect_same_commands(by_levels, by_span, 300);
+}
+
+// The two resolvers freeze their own upper-level solutions, so their lower levels see frozen
+// bands that differ by rounding, db. To first order that moves a level's optimal objective by at
+// most sum |multiplier_i| |db_i| over its frozen rows (the paper form's multipliers), and as the
+// objective is rho-strongly convex in qd_v, the minimizer by at most sqrt(2 / rho) times the
+// square root of that. Rows of a level's QP: its own, then the levels above, nearest first.
+double frozen_band_sensitivity(const Resolver& a, const Resolver& b) {
+  double sum = 0.0;
+  for (int l = 1; l < a.level_count(); ++l) {
+    const auto y = a.level_solution(l).row_multipliers();
+    auto row = a.task_matrix(l).rows();
+    for (int above = l - 1; above >= 0; --above) {
+      const auto lo_a = a.frozen_lower(above), lo_b = b.frozen_lower(above);
+      const auto hi_a = a.frozen_upper(above), hi_b = b.frozen_upper(above);
+      for (Eigen::Index r = 0; r < lo_a.size() && row < y.size(); ++r, ++row) {
+        const double shift = std::max(std::abs(lo_a(r) - lo_b(r)), std::abs(hi_a(r) - hi_b(r)));
+        sum += std::abs(y(row)) * shift;
+      }
+    }
+  }
+  return sum;
+}
+
+// ResolverOptions::eliminate_equality_slacks on the paper's stacks and the LBR IV model: the same
+// commands and slacks as the paper's level QPs along a closed-loop run from the paper's start
+// pose (the arm follows q_v with a lag).
+void expect_eliminated_slacks_match(const std::string& scenario) {
+  const TaskStackFile file =
+      read_task_stack_file(std::string(HITASK_SOURCE_DIR) + "/scenarios/" + scenario);
+  KdlRobot robot = KdlRobot::builtin(file.robot.value);
+  TaskStack paper_stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
+  TaskStack eliminated_stack =
+      build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
+  robot.set_limits(paper_stack.limits);
+  ResolverOptions options = options_of(paper_stack);
+  Resolver paper(robot, paper_stack.stiffness, paper_stack.levels, make_backend("active_set"),
+                 options);
+  options.eliminate_equality_slacks = true;
+  Resolver eliminated(robot, eliminated_stack.stiffness, eliminated_stack.levels,
+                      make_backend("active_set"), options);
+  const double d = std::acos(-1.0) / 180.0;
+  Eigen::VectorXd q(7);
+  q << 45 * d, -50 * d, 0, 60 * d, 0, -70 * d, 0;
+  Eigen::VectorXd q_v = q;
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(7);
+  Eigen::VectorXd qd_a(7), qd_b(7);
+  double largest = 0.0;
+  double worst = 0.0;  // largest difference of a command or slack entry
+  int tight = 0;       // cycles that agree to 1e-6
+  const int cycles = 1000;
+  for (int k = 0; k < cycles; ++k) {
+    const ResolverReport& a = paper.resolve(q, q_v, prev, qd_a);
+    const ResolverReport& b = eliminated.resolve(q, q_v, prev, qd_b);
+    ASSERT_EQ(a.outcome, ResolveOutcome::ok) << scenario << " cycle " << k << "\n" << a.summary();
+    ASSERT_EQ(b.outcome, ResolveOutcome::ok) << scenario << " cycle " << k << "\n" << b.summary();
+    double difference = (qd_a - qd_b).lpNorm<Eigen::Infinity>();
+    for (std::size_t l = 0; l < a.levels.size(); ++l) {
+      difference = std::max(difference,
+                            (a.levels[l].slack() - b.levels[l].slack()).lpNorm<Eigen::Infinity>());
+    }
+    // 1e-7: the solvers' own tolerance, amplified a little by the cascade.
+    const double allowed =
+        1e-7 + std::sqrt(2.0 / options.rho * frozen_band_sensitivity(paper, eliminated));
+    ASSERT_LE(difference, allowed) << scenario << " cycle " << k;
+    worst = std::max(worst, difference);
+    tight += difference <= 1e-6 ? 1 : 0;
+    largest = std::max(largest, qd_a.lpNorm<Eigen::Infinity>());
+    q_v += options.period * qd_a;
+    q += 0.3 * (q_v - q);
+    prev = qd_a;
+  }
+  EXPECT_GT(largest, 0.05);  // rad/s: the arm moves
+  // Table II nears a singular pose at the end of these 2 s: from cycle ~965 the multipliers of
+  // level 4's frozen rows reach 1e5 to 1e6 and the forms differ by up to ~1e-3 rad/s, within the
+  // bound above. Everywhere else they agree to rounding.
+  EXPECT_GE(tight, cycles - 50) << scenario << ", largest difference " << worst;
+}
+
+TEST(TaskStackResolver, EliminatedEqualitySlacksMatchThePapersFormOnTableTwo) {
+  expect_eliminated_slacks_match("table2_point_to_point.yaml");
+}
+
+TEST(TaskStackResolver, EliminatedEqualitySlacksMatchThePapersFormOnTableThree) {
+  expect_eliminated_slacks_match("table3_cup_holding.yaml");
 }
 
 }  // namespace

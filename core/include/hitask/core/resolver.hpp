@@ -68,6 +68,13 @@ struct ResolverOptions {
   bool acceleration_step_bound = false;
   /// Default: previous cycle, else the level above.
   WarmStartMode warm_start = WarmStartMode::previous_cycle_or_level_above;
+  /// Solve each level without the slacks of its equality rows (sd_min == sd_max): such a row's
+  /// slack is s_r = a_r qd_v - sd_r, so it moves into the objective as 1/2 |a_r qd_v - sd_r|^2
+  /// and the level's QP is over w = [qd_v; s_I] (s_I: the slacks of its inequality rows) with
+  /// H = diag(rho I + A_E' A_E, I), g = [-A_E' sd_E; 0]. The same minimizer as the paper's
+  /// form, on a smaller QP (the Table II joint-centring level: 7 instead of 14 variables and 7
+  /// fewer rows). Default off: the level QPs are exactly the paper's.
+  bool eliminate_equality_slacks = false;
   /// Damping lambda of the wrench estimator's pseudo-inverse, >= 0 (units of J's singular
   /// values). Default 1e-3.
   double wrench_damping = 1e-3;
@@ -144,7 +151,9 @@ class Resolver {
   Eigen::VectorBlock<const Eigen::VectorXd> sigma(int level) const;
   Eigen::VectorBlock<const Eigen::VectorXd> frozen_lower(int level) const;
   Eigen::VectorBlock<const Eigen::VectorXd> frozen_upper(int level) const;
-  /// The optimal w = [qd_v; s] of level i this cycle (valid if its status is usable).
+  /// The optimal w = [qd_v; s] of level i this cycle (valid if its status is usable); with
+  /// eliminate_equality_slacks, w = [qd_v; s_I] (the slacks of the inequality rows, in order).
+  /// The whole slack vector is in report().levels[i].slack().
   const QpSolution& level_solution(int level) const {
     return solutions_[static_cast<std::size_t>(level)];
   }
@@ -153,6 +162,9 @@ class Resolver {
   void setup(const Eigen::MatrixXd& stiffness);
   bool fill_tasks() noexcept;
   void build_level(int level) noexcept;
+  void select_slack_rows(int level) noexcept;
+  void write_condensed_objective(int level) noexcept;
+  void store_slack(int level) noexcept;
   void prepare_warm_start(int level) noexcept;
   void freeze_level(int level) noexcept;
   void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
@@ -199,7 +211,12 @@ class Resolver {
   std::vector<std::unique_ptr<QpBackend>> owned_level_backends_;
   std::vector<QpBackend*> level_backend_;
   std::vector<QpProblem> problems_;
-  std::vector<int> structure_rows_;  // the m each level's fixed structure was written for
+  std::vector<int> structure_rows_;  // the slack count each level's structure was written for
+  // With eliminate_equality_slacks: per level, the soft rows that keep a slack (inequality
+  // rows, in order; capacity level_capacity_) and their count this cycle.
+  std::vector<std::vector<int>> slack_rows_;
+  std::vector<int> slack_count_;
+  Eigen::VectorXd condensed_row_;  // one equality row, contiguous, for the objective's updates
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
   std::vector<std::uint8_t> has_previous_;

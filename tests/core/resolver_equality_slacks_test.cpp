@@ -1,0 +1,169 @@
+// ResolverOptions::eliminate_equality_slacks: a level's equality rows move into the objective
+// (their slack is a_r qd_v - sd_r), the rest of the level's QP is the paper's. The minimizer is
+// the same, so the command and every level's slack must match the paper's form, on a smaller QP.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "allocation_counter.hpp"
+#include "dh_robot.hpp"
+#include "hitask/core/resolver.hpp"
+#include "resolver_test_support.hpp"
+
+namespace hitask {
+namespace {
+
+using test::LinearTask;
+
+#define REQUIRE_DEFAULT_BACKEND(var)                        \
+  std::unique_ptr<QpBackend> var = test::default_backend(); \
+  if (!var)                                                 \
+  GTEST_SKIP() << "the default backend cannot be created in this build"
+
+constexpr int kDof = 7;
+
+// Level 1: a one-row band (inequality); level 2: three targets; level 3: a target row and a band
+// row together (mixed); level 4: every joint to zero. The tasks' rows are random but fixed.
+struct MixedStack {
+  MixedStack()
+      : band("band", random(1, 1)),
+        targets("targets", random(2, 3)),
+        mixed_target("mixed_target", random(3, 1)),
+        mixed_band("mixed_band", random(4, 1)),
+        posture("posture", Eigen::MatrixXd::Identity(kDof, kDof)) {
+    band.set_bounds(Eigen::VectorXd::Constant(1, -0.05), Eigen::VectorXd::Constant(1, 0.05));
+    band.set_gain(100.0);
+    targets.set_target(Eigen::VectorXd::Constant(3, 0.3));
+    targets.set_gain(3.0);
+    mixed_target.set_target(Eigen::VectorXd::Constant(1, -0.2));
+    mixed_target.set_gain(3.0);
+    mixed_band.set_bounds(Eigen::VectorXd::Constant(1, 0.1), Eigen::VectorXd::Constant(1, 0.4));
+    mixed_band.set_gain(3.0);
+    posture.set_target(Eigen::VectorXd::Zero(kDof));
+    posture.set_gain(0.3);
+  }
+  static Eigen::MatrixXd random(unsigned seed, int rows) {
+    std::mt19937 rng(seed);
+    return test::random_matrix(rng, rows, kDof);
+  }
+  std::vector<TaskLevel> levels() {
+    return {{"band", {&band}},
+            {"targets", {&targets}},
+            {"mixed", {&mixed_target, &mixed_band}},
+            {"posture", {&posture}}};
+  }
+  LinearTask band, targets, mixed_target, mixed_band, posture;
+};
+
+ResolverOptions options_with(bool eliminate, double rho) {
+  ResolverOptions options;
+  options.rho = rho;
+  options.eliminate_equality_slacks = eliminate;
+  return options;
+}
+
+// Runs the paper's form and the eliminated form on the same states (the arm follows the paper
+// form's command) and compares commands and slacks cycle by cycle.
+void expect_same_cascade(double rho, double command_tolerance, int cycles) {
+  REQUIRE_DEFAULT_BACKEND(backend_paper);
+  REQUIRE_DEFAULT_BACKEND(backend_eliminated);
+  const test::DhRobot robot = test::lbr4_dh();
+  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(kDof, kDof);
+  MixedStack stack_paper, stack_eliminated;
+  Resolver paper(robot, K, stack_paper.levels(), *backend_paper, options_with(false, rho));
+  Resolver eliminated(robot, K, stack_eliminated.levels(), *backend_eliminated,
+                      options_with(true, rho));
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
+  Eigen::VectorXd q_v = q;
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
+  Eigen::VectorXd qd_paper(kDof), qd_eliminated(kDof);
+  double largest = 0.0;
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    const ResolverReport& a = paper.resolve(q, q_v, prev, qd_paper);
+    const ResolverReport& b = eliminated.resolve(q, q_v, prev, qd_eliminated);
+    ASSERT_EQ(a.outcome, ResolveOutcome::ok) << "cycle " << cycle << "\n" << a.summary();
+    ASSERT_EQ(b.outcome, ResolveOutcome::ok) << "cycle " << cycle << "\n" << b.summary();
+    if (command_tolerance > 0.0) {
+      ASSERT_LE((qd_paper - qd_eliminated).lpNorm<Eigen::Infinity>(), command_tolerance)
+          << "cycle " << cycle;
+    }
+    for (std::size_t i = 0; i < a.levels.size(); ++i) {
+      // The optimal slack is unique (the objective is strictly convex in s) even when qd_v is
+      // not (rho = 0).
+      ASSERT_EQ(a.levels[i].rows, b.levels[i].rows);
+      ASSERT_LE((a.levels[i].slack() - b.levels[i].slack()).lpNorm<Eigen::Infinity>(), 1e-6)
+          << "cycle " << cycle << ", level " << i + 1;
+    }
+    largest = std::max(largest, qd_paper.lpNorm<Eigen::Infinity>());
+    q_v += 0.002 * qd_paper;
+    q += 0.5 * (q_v - q);
+    prev = qd_paper;
+  }
+  EXPECT_GT(largest, 0.01);  // the stack moves the arm: equal commands of a still arm prove little
+}
+
+TEST(ResolverEqualitySlacks, SameCommandAndSlacksAsThePapersForm) {
+  expect_same_cascade(0.01, 1e-7, 500);
+}
+
+TEST(ResolverEqualitySlacks, SameSlacksWithoutRegularization) {
+  // rho = 0: both forms are only semi-definite (the proximal iterations); qd_v is not unique.
+  expect_same_cascade(0.0, 0.0, 200);
+}
+
+TEST(ResolverEqualitySlacks, EqualityRowsLeaveTheLevelQp) {
+  REQUIRE_DEFAULT_BACKEND(backend);
+  const test::DhRobot robot = test::lbr4_dh();
+  MixedStack stack;
+  Resolver resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), *backend,
+                    options_with(true, 0.01));
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
+  Eigen::VectorXd qd(kDof);
+  const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
+  ASSERT_EQ(report.outcome, ResolveOutcome::ok) << report.summary();
+  // Variables: qd_v plus one slack per inequality row.
+  EXPECT_EQ(resolver.level_solution(0).x().size(), kDof + 1);
+  EXPECT_EQ(resolver.level_solution(1).x().size(), kDof);
+  EXPECT_EQ(resolver.level_solution(2).x().size(), kDof + 1);
+  EXPECT_EQ(resolver.level_solution(3).x().size(), kDof);
+  // Rows: the inequality rows, then every row of the levels above (frozen).
+  EXPECT_EQ(report.levels[0].qp_rows, 1);
+  EXPECT_EQ(report.levels[1].qp_rows, 1);
+  EXPECT_EQ(report.levels[2].qp_rows, 1 + 3 + 1);
+  EXPECT_EQ(report.levels[3].qp_rows, 2 + 3 + 1);
+  // The report still carries every row's slack; an eliminated row's is a_r qd_v - sd_r.
+  ASSERT_EQ(report.levels[3].slack().size(), kDof);
+  const Eigen::VectorXd slack =
+      resolver.task_matrix(3) * resolver.level_solution(3).x().head(kDof) - resolver.rate_lower(3);
+  EXPECT_LE((report.levels[3].slack() - slack).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_GT(slack.norm(), 1e-3);  // posture conflicts with the levels above
+}
+
+TEST(ResolverEqualitySlacks, CyclesDoNotAllocate) {
+  REQUIRE_DEFAULT_BACKEND(backend);
+  const test::DhRobot robot = test::lbr4_dh();
+  MixedStack stack;
+  Resolver resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), *backend,
+                    options_with(true, 0.01));
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
+  Eigen::VectorXd q_v = q;
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
+  Eigen::VectorXd qd(kDof);
+  resolver.resolve(q, q_v, prev, qd);
+  int failures = 0;
+  test::AllocationScope scope;
+  for (int cycle = 0; cycle < 10000; ++cycle) {
+    failures += resolver.resolve(q, q_v, prev, qd).outcome == ResolveOutcome::ok ? 0 : 1;
+    q_v += 0.002 * qd;
+    q += 0.5 * (q_v - q);
+    prev = qd;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(failures, 0);
+}
+
+}  // namespace
+}  // namespace hitask
