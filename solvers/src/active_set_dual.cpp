@@ -82,7 +82,10 @@ void DualActiveSet::reserve(QpDims capacity) {
   cross_.setZero(n);
   offset_.setZero(n);
   u_.setZero(n);
+  du_.setZero(n);
   values_.setZero(total);
+  saved_values_.setZero(total);
+  step_values_.setZero(total);
   skipped_.assign(static_cast<std::size_t>(total), 0);
 }
 
@@ -180,12 +183,108 @@ void DualActiveSet::update_primal(const LeastDistanceForm& form, const DualBound
   form.primal_values(u_.data(), b.x_unc, values_.data());
 }
 
+double DualActiveSet::bound_of(int p, const DualBounds& b) const {
+  const int k = index_[p];
+  return side_[p] == Side::upper ? b.hi[k] : b.lo[k];
+}
+
+void DualActiveSet::snap_bound_members(const LeastDistanceForm& form, const DualBounds& b) {
+  // u = -M_W' y sums terms as large as the multipliers: with |y| ~ 1e5 in u-space (bounds
+  // against a wrench row) x carries ~1e-9 of rounding that C (~1e3) turns into ~1e-6 in a row.
+  // The solver returns the bound members exactly at their bounds, so the row values are taken
+  // at that point: shifted by C(:, j) times each member's change.
+  const int m = form.rows();
+  for (int p = 0; p < ldl_.size(); ++p) {
+    const int k = index_[p];
+    if (k < m)
+      continue;
+    const double bound = bound_of(p, b);
+    if (values_[k] != bound) {
+      form.shift_variable(k - m, bound - values_[k], values_.data());
+      values_[k] = bound;
+    }
+  }
+}
+
+double DualActiveSet::member_residuals(const DualBounds& b) {
+  double off = 0.0;
+  for (int p = 0; p < ldl_.size(); ++p) {
+    const double r = bound_of(p, b) - values_[index_[p]];
+    cross_[p] = -r;
+    off = std::max(off, std::abs(r));
+  }
+  return off;
+}
+
+double DualActiveSet::infeasibility(int total, const DualBounds& b) const {
+  double worst = 0.0;
+  for (int k = 0; k < total; ++k) {
+    const double v = values_[k];
+    const int p = position_[k];
+    const double violation =
+        p >= 0 ? std::abs(bound_of(p, b) - v) : std::max(v - b.hi[k], b.lo[k] - v);
+    if (!(violation <= worst))
+      worst = violation;  // a NaN sticks: the step that made it is undone
+  }
+  return worst;
+}
+
+bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
+                           const DualSettings& settings, int& steps) {
+  // Optimal in exact arithmetic. A nearly dependent working set (frozen rows of the levels
+  // above plus active bounds) or a badly scaled one (Gram matrix conditioned ~1e8: bounds
+  // against a wrench row with a slack) leaves its members off their bounds by more than the
+  // tolerance: refine y with the residual of M_W u = t, G dy = -(t - M_W u). The residual is
+  // taken at the snapped point (exact for bound members), and the step moves the values by
+  // R^-1 (-M_W' dy) instead of forming u again from y, which would bring back the rounding of
+  // the large multipliers that the step is meant to remove.
+  snap_bound_members(form, b);
+  const int size = ldl_.size();
+  const double off = member_residuals(b);
+  if (off <= kRefineFraction * settings.primal_tolerance || steps >= kMaxRefinements)
+    return false;
+  ++steps;
+  ldl_.solve(cross_.data());  // dy
+  double largest = 0.0;
+  for (int p = 0; p < size; ++p)
+    largest = std::max(largest, std::abs(y_[p] + cross_[p]));
+  for (int p = 0; p < size; ++p) {
+    if (sign_of(side_[p]) * (y_[p] + cross_[p]) < -kSignTolerance * largest)
+      return false;  // y and the values are those before the step
+  }
+  const int total = form.constraints();
+  const double before = infeasibility(total, b);
+  const int n = form.variables();
+  for (int c = 0; c < n; ++c)
+    du_[c] = 0.0;
+  for (int p = 0; p < size; ++p) {
+    y_target_[p] = y_[p];  // kept to undo the step
+    y_[p] += cross_[p];
+    form.add_row(index_[p], -cross_[p], du_.data());
+  }
+  saved_values_.head(total) = values_.head(total);
+  form.primal_step(du_.data(), step_values_.data());
+  values_.head(total) += step_values_.head(total);
+  snap_bound_members(form, b);
+  // The step must reduce the worst violation over all constraints, not only the members':
+  // with G too ill-conditioned for refinement it amplifies the error (and flips signs), and
+  // in a nearly dependent working set the exact vertex can violate a left-out candidate
+  // (Table II level 3: members off by 3e-11, a row violated by 6e-8 at the vertex).
+  if (!(infeasibility(total, b) < before)) {
+    for (int p = 0; p < size; ++p)
+      y_[p] = y_target_[p];
+    values_.head(total) = saved_values_.head(total);
+    return false;
+  }
+  return true;
+}
+
 DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
                                const DualSettings& settings, int& iterations) {
   const int total = form.constraints();
   bool bland = false;  // smallest-index choices once a degenerate step was seen
   int refinements = 0;
-  double refined_off = kInf;  // members' largest distance to their bounds before the last step
+  bool values_current = false;  // values_ already hold the current point (after refine())
   for (int k = 0; k < total; ++k)
     skipped_[static_cast<std::size_t>(k)] = 0;
 
@@ -221,7 +320,9 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
 
   for (;;) {
     // y is optimal for the working set: look for the constraint to add.
-    update_primal(form, b);
+    if (!values_current)
+      update_primal(form, b);
+    values_current = false;
     const double* v = values_.data();
     int add = -1;
     double worst = settings.primal_tolerance;
@@ -241,44 +342,9 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       }
     }
     if (add < 0) {
-      // Optimal in exact arithmetic. A working set that is nearly dependent (the frozen rows of
-      // the levels above plus active bounds) can leave its own members off their bounds by
-      // more than the tolerance: refine y with the residual of M_W u = t, G dy = -(t - M_W u).
-      // In a working set so nearly dependent that G is ill-conditioned to working precision,
-      // a refinement step can amplify the error instead of reducing it (and flip multiplier
-      // signs); such a step is undone and the multipliers before it are the result.
-      double off = 0.0;
-      const int size = ldl_.size();
-      for (int p = 0; p < size; ++p) {
-        const int k = index_[p];
-        const double r = (side_[p] == Side::upper ? b.hi[k] : b.lo[k]) - v[k];
-        cross_[p] = -r;
-        off = std::max(off, std::abs(r));
-      }
-      if (refinements > 0 && !(off < refined_off)) {
-        for (int p = 0; p < size; ++p)
-          y_[p] = y_target_[p];
-        update_primal(form, b);
+      if (!refine(form, b, settings, refinements))
         return DualOutcome::optimal;
-      }
-      if (off <= kRefineFraction * settings.primal_tolerance || refinements >= kMaxRefinements)
-        return DualOutcome::optimal;
-      ++refinements;
-      refined_off = off;
-      ldl_.solve(cross_.data());
-      double largest = 0.0;
-      for (int p = 0; p < size; ++p) {
-        y_target_[p] = y_[p];  // kept to undo the step
-        y_[p] += cross_[p];
-        largest = std::max(largest, std::abs(y_[p]));
-      }
-      for (int p = 0; p < size; ++p) {
-        if (sign_of(side_[p]) * y_[p] < -kSignTolerance * largest) {
-          for (int q = 0; q < size; ++q)
-            y_[q] = y_target_[q];  // u and the values still belong to these multipliers
-          return DualOutcome::optimal;
-        }
-      }
+      values_current = true;  // refine() moved the values with the multipliers
       continue;
     }
     const Side side = b.equality[add] != 0 ? Side::equality : add_side;

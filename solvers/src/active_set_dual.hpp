@@ -64,7 +64,8 @@ class DualActiveSet {
   Side side(int p) const { return side_[p]; }
   double multiplier(int p) const { return y_[p]; }
   /// c_k x for every constraint (the bounds' entries are x itself), as of the last
-  /// update_primal() (or the end of run()).
+  /// update_primal() or, after run() returned optimal, at its final point: the bound members
+  /// exactly at their bounds, refined.
   const double* values() const { return values_.data(); }
 
   /// Writes the working set into `out` (already sized for the problem).
@@ -73,6 +74,18 @@ class DualActiveSet {
  private:
   bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b,
               double tolerance);
+  double bound_of(int p, const DualBounds& b) const;
+  /// Sets the bound members' values to their bounds and the row values to that point.
+  void snap_bound_members(const LeastDistanceForm& form, const DualBounds& b);
+  /// Largest |bound - value| of the members; cross_ gets value - bound.
+  double member_residuals(const DualBounds& b);
+  /// Largest violation over all constraints: members off their bounds, others outside them.
+  double infeasibility(int total, const DualBounds& b) const;
+  /// At the optimum: snaps, then takes one refinement step (counted in `steps`) if the members
+  /// are off their bounds and it lowers the infeasibility. True if it did (y and the values
+  /// moved), false when done.
+  bool refine(const LeastDistanceForm& form, const DualBounds& b, const DualSettings& settings,
+              int& steps);
   void remove(int position);
   void solve_multipliers(const DualBounds& bounds);
   double target(int p, const DualBounds& bounds) const;
@@ -86,7 +99,10 @@ class DualActiveSet {
   Eigen::VectorXd offset_;     // c_k x_unc of each working-set member
   Eigen::VectorXd cross_;      // Gram entries of a candidate with W
   Eigen::VectorXd u_;
+  Eigen::VectorXd du_;  // a refinement step in u-space
   Eigen::VectorXd values_;
+  Eigen::VectorXd saved_values_;  // values_ before a refinement step (to undo it)
+  Eigen::VectorXd step_values_;   // the step's change of values_
   // Candidates left out of the current run: dependent on the working set, unblocked, and
   // violated by less than the resolvable limit.
   std::vector<std::uint8_t> skipped_;

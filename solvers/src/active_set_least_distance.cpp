@@ -208,17 +208,35 @@ void LeastDistanceForm::add_row(int k, double a, double* u) const {
   axpy(a, r_inv_.row(j).data() + j, u + j, n - j);
 }
 
-void LeastDistanceForm::primal_values(const double* u, const double* x_unc, double* out) const {
+void LeastDistanceForm::apply_r_inverse(const double* u, double* x) const {
   const int n = n_;
-  double* x = out + m_;
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
-      x[j] = x_unc[j] + r_inv_d_[j] * u[j];
+      x[j] = r_inv_d_[j] * u[j];
   } else {
     for (int j = 0; j < n; ++j)
-      x[j] = x_unc[j] + dot(r_inv_.row(j).data() + j, u + j, n - j);
+      x[j] = dot(r_inv_.row(j).data() + j, u + j, n - j);
   }
+}
+
+void LeastDistanceForm::primal_values(const double* u, const double* x_unc, double* out) const {
+  double* x = out + m_;
+  apply_r_inverse(u, x);
+  for (int j = 0; j < n_; ++j)
+    x[j] += x_unc[j];
   row_products(x, out);
+}
+
+void LeastDistanceForm::primal_step(const double* du, double* out) const {
+  apply_r_inverse(du, out + m_);
+  row_products(out + m_, out);
+}
+
+void LeastDistanceForm::shift_variable(int j, double delta, double* values) const {
+  const double* cj = c_.col(j).data();
+  for (int i = 0; i < m_; ++i)
+    values[i] += delta * row_scale_[i] * cj[i];
+  values[m_ + j] += delta;
 }
 
 double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const {

@@ -53,6 +53,10 @@ class LeastDistanceForm {
   void add_row(int k, double a, double* u) const;
   /// x = x_unc + R^-1 u into out[rows()...], then out_i = C(i, :) . x for every row i.
   void primal_values(const double* u, const double* x_unc, double* out) const;
+  /// The change of those values for a change du of u: dx = R^-1 du, then C(i, :) . dx.
+  void primal_step(const double* du, double* out) const;
+  /// Updates values laid out as primal_values() writes them for x_j += delta.
+  void shift_variable(int j, double delta, double* values) const;
   /// c_k . x_unc: C(k, :) . x_unc for a row, x_unc_j for the bound on x_j, where x_unc is the
   /// result of the last unconstrained_minimum() (rows give 0 at once when g was 0).
   double unconstrained_offset(int k, const double* x_unc) const;
@@ -71,6 +75,8 @@ class LeastDistanceForm {
     return m_ready_[static_cast<std::size_t>(i)] != 0 ? m_rows_.row(i).data() : form_m_row(i);
   }
   const double* form_m_row(int i) const;
+  /// x = R^-1 u (n entries).
+  void apply_r_inverse(const double* u, double* x) const;
 
   int n_ = 0;
   int m_ = 0;

@@ -97,6 +97,8 @@ struct ActiveSetSolver::Impl {
   // it replaced a band (lbC < ubC) by its midpoint in the last prepare_bounds().
   bool exact_bands = false;
   bool narrowed = false;
+  // A solved_inaccurate verdict on midpoint bands, kept while the two-sided retry runs.
+  QpSolution first;
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -118,6 +120,7 @@ struct ActiveSetSolver::Impl {
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
     row_values.setZero(cap.rows + cap.variables);
+    first.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -200,6 +203,23 @@ struct ActiveSetSolver::Impl {
     s.status = QpStatus::invalid_problem;
   }
 
+  // Copies the solution's entries for `dims` (no allocation: both hold at least dims).
+  static void copy_solution(const QpSolution& from, QpSolution& to, QpDims dims) {
+    to.resize(dims);
+    to.x() = from.x();
+    to.row_multipliers() = from.row_multipliers();
+    to.bound_multipliers() = from.bound_multipliers();
+    for (int i = 0; i < dims.rows; ++i)
+      to.active.set_row(i, from.active.row(i));
+    for (int j = 0; j < dims.variables; ++j)
+      to.active.set_bound(j, from.active.bound(j));
+    to.status = from.status;
+    to.iterations = from.iterations;
+    to.objective = from.objective;
+    to.primal_residual = from.primal_residual;
+    to.dual_residual = from.dual_residual;
+  }
+
   static void fail(const QpProblem& p, QpSolution& s, QpStatus status) {
     s.status = status;
     project_onto_bounds(p, s.x());
@@ -259,16 +279,23 @@ struct ActiveSetSolver::Impl {
 
     exact_bands = false;
     attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
-    if (!is_usable(s.status) && narrowed) {
+    if (s.status != QpStatus::solved && narrowed) {
       // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
       // their band edges with large multipliers (Fig. 5, rho = 0) can be infeasible at the
-      // midpoints, or solvable there only with residuals the original bands reject. A failed
-      // verdict is only given for the problem's own bands: solve again (same warm start and
-      // first proximal centre) with the bands two-sided. Only this failure path pays for it;
+      // midpoints, or solvable there only with residuals the original bands reject (Table II
+      // level 3: solved_inaccurate with |y| ~ 8e5 on bands 2e-9 wide, solved two-sided with
+      // |y| ~ 5). A verdict short of solved is only given for the problem's own bands: solve
+      // again (same warm start and first proximal centre) with the bands two-sided, and keep
+      // a usable first answer unless the retry is solved. Only this path pays for it;
       // exact_bands never narrows, so it happens at most once.
+      const bool keep = is_usable(s.status);
+      if (keep)
+        copy_solution(s, first, p.dims());
       exact_bands = true;
       dual.clear();  // its equality sides belong to the midpoints
       attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
+      if (keep && s.status != QpStatus::solved)
+        copy_solution(first, s, p.dims());
     }
     if (is_usable(s.status)) {
       last_x.head(n) = s.x();

@@ -1,6 +1,6 @@
 // Copyright (c) hitask contributors. BSD-3-Clause.
-// QPs the robustness runs found that active_set does not solve although they are well posed.
-// Disabled while open (docs/robustness.md, open findings); enable once fixed.
+// QPs the robustness runs found that active_set did not solve although they are well posed
+// (docs/robustness.md, findings). A test is disabled while its finding is open.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -30,16 +30,36 @@ QpProblem soak_level0_problem() {
   return p;
 }
 
-TEST(SolverRegression, DISABLED_SoakLevel0ForceBandQpIsSolved) {
-  const QpProblem p = soak_level0_problem();
+// The same level at soak seed 7, cycle 9175: the worst of the 170 such QPs of that run (20,000
+// cycles) that ended above a scaled KKT residual of 1e-8. Full working set (the row and 7
+// joint bounds); multipliers ~3e5 in u-space left x with ~5e-9 of rounding, the slack (= the
+// row multiplier) off by 1.9e-5 and complementarity at 1e-2 (scaled 6.3e-6).
+QpProblem soak_level0_worst_problem() {
+  QpProblem p = soak_level0_problem();
+  const double v = 0.3490658503988659;
+  p.C() << -74.71162436936538, 434.2141944638605, -2.6149187212013203, 1004.9674097954359,
+      -2.6147943528485484, 585.9837724859652, -85.8400027756943, -1.0;
+  p.lbC() << 1274.590058263459;
+  p.ubC() << 1528.5392612399912;
+  p.lb()(5) = -v;
+  return p;
+}
+
+void expect_solved(const QpProblem& p) {
   ASSERT_FALSE(find_defect(p));
   auto backend = make_backend("active_set");
   backend->setup(p.dims(), QpOptions{});
   QpSolution s(p.dims());
   const QpStatus status = backend->solve(p, s);
-  EXPECT_TRUE(is_usable(status)) << to_string(status);
+  EXPECT_EQ(status, QpStatus::solved) << to_string(status);
   const KktResiduals r = kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers());
-  EXPECT_LE(r.scaled(), 1e-8);
+  EXPECT_LE(r.scaled(), 1e-8) << "primal " << r.primal << " stationarity " << r.stationarity
+                              << " complementarity " << r.complementarity;
+}
+
+TEST(SolverRegression, SoakLevel0ForceBandQpIsSolved) {
+  expect_solved(soak_level0_problem());
+  expect_solved(soak_level0_worst_problem());
 }
 
 TEST(SolverRegression, SoakLevel0ForceBandQpReportsADocumentedStatus) {

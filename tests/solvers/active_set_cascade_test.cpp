@@ -50,7 +50,9 @@ const char* const kKnownWarmReloadFailure[] = {"cascade_hard.jsonl:34", "cascade
 // QPs solved only with a candidate left out (dependent on a nearly singular working set,
 // violated by < 1e3 tolerances): solved_inaccurate, KKT residuals within kInaccurateKkt, but
 // the left-out constraint stays violated (up to 1e-6 relative to its row) and the objective
-// comes out 4e-6..9e-3 below Ipopt's. Open; reported, not asserted.
+// comes out 4e-6..9e-3 below Ipopt's. table2_level4_hard lines 11 and 12 are now solved with
+// the bands two-sided (|y| ~ 2e6), their objective 1e-4..3e-4 above Ipopt's. Open; reported,
+// not asserted.
 const char* const kKnownObjectiveGap[] = {
     "cascade_hard.jsonl:26",      "cascade_hard.jsonl:27",      "cascade_hard.jsonl:30",
     "cascade_hard.jsonl:31",      "table2_level4_hard.jsonl:9", "table2_level4_hard.jsonl:11",
@@ -186,8 +188,8 @@ TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
       expect_solved(r, warm, "warm from the recording");
     }
   }
-  // Of the 54 others, at least this many (32 now) are solved rather than solved_inaccurate.
-  EXPECT_GE(solved, 32) << "solved " << solved << ", still unsolved (known) " << known;
+  // Of the 54 others, at least this many (44 now) are solved rather than solved_inaccurate.
+  EXPECT_GE(solved, 44) << "solved " << solved << ", still unsolved (known) " << known;
   std::printf("cascade QPs: %d solved, %d solved_inaccurate, %d known unsolved\n", solved,
               static_cast<int>(problems.size()) - solved - known, known);
 }
