@@ -117,7 +117,6 @@ struct ActiveSetSolver::Impl {
   std::vector<std::uint8_t> equality;
   Eigen::VectorXd x, x_center, last_x, gradient;
   Eigen::VectorXd row_values;  // scaled C x, then x, of a projected x (judge())
-  QpSolution saved;            // a usable first attempt while the two-sided retry runs
   bool last_x_valid = false;
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
@@ -126,6 +125,8 @@ struct ActiveSetSolver::Impl {
   // it replaced a band (lbC < ubC) by its midpoint in the last prepare_bounds().
   bool exact_bands = false;
   bool narrowed = false;
+  // A solved_inaccurate verdict on midpoint bands, kept while the two-sided retry runs.
+  QpSolution first;
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -147,7 +148,7 @@ struct ActiveSetSolver::Impl {
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
     row_values.setZero(cap.rows + cap.variables);
-    saved.reserve(cap);
+    first.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -230,6 +231,23 @@ struct ActiveSetSolver::Impl {
     s.status = QpStatus::invalid_problem;
   }
 
+  // Copies the solution's entries for `dims` (no allocation: both hold at least dims).
+  static void copy_solution(const QpSolution& from, QpSolution& to, QpDims dims) {
+    to.resize(dims);
+    to.x() = from.x();
+    to.row_multipliers() = from.row_multipliers();
+    to.bound_multipliers() = from.bound_multipliers();
+    for (int i = 0; i < dims.rows; ++i)
+      to.active.set_row(i, from.active.row(i));
+    for (int j = 0; j < dims.variables; ++j)
+      to.active.set_bound(j, from.active.bound(j));
+    to.status = from.status;
+    to.iterations = from.iterations;
+    to.objective = from.objective;
+    to.primal_residual = from.primal_residual;
+    to.dual_residual = from.dual_residual;
+  }
+
   static void fail(const QpProblem& p, QpSolution& s, QpStatus status) {
     s.status = status;
     project_onto_bounds(p, s.x());
@@ -289,23 +307,25 @@ struct ActiveSetSolver::Impl {
 
     exact_bands = false;
     attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
-    // A usable midpoint solution whose multipliers say the bands' own edges may do better is
-    // kept in case the two-sided solve below fails.
-    const bool keep_first = narrowed && is_usable(s.status) && midpoints_move_optimum(p, s);
-    if (keep_first)
-      save_solution(s);
-    if (narrowed && (!is_usable(s.status) || keep_first)) {
+    if (narrowed && (s.status != QpStatus::solved || midpoints_move_optimum(p, s))) {
       // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
       // their band edges with large multipliers (Fig. 5, rho = 0) can be infeasible at the
-      // midpoints, or solvable there only with residuals the original bands reject. A failed
-      // verdict is only given for the problem's own bands: solve again (same warm start and
-      // first proximal centre) with the bands two-sided. Only this failure path pays for it;
-      // exact_bands never narrows, so it happens at most once.
+      // midpoints, or solvable there only with residuals the original bands reject (Table II
+      // level 3: solved_inaccurate with |y| ~ 8e5 on bands 2e-9 wide, solved two-sided with
+      // |y| ~ 5). A verdict short of solved is only given for the problem's own bands: solve
+      // again (same warm start and first proximal centre) with the bands two-sided, and keep
+      // a usable first answer unless the retry is solved. Only this path pays for it;
+      // exact_bands never narrows, so it happens at most once. A solved verdict is retried too
+      // when the multipliers say the bands' edges could give a lower objective (see
+      // midpoints_move_optimum()).
+      const bool keep = is_usable(s.status);
+      if (keep)
+        copy_solution(s, first, p.dims());
       exact_bands = true;
       dual.clear();  // its equality sides belong to the midpoints
       attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
-      if (keep_first && !is_usable(s.status))
-        restore_solution(s);
+      if (keep && s.status != QpStatus::solved)
+        copy_solution(first, s, p.dims());
     }
     if (is_usable(s.status)) {
       last_x.head(n) = s.x();
@@ -313,39 +333,6 @@ struct ActiveSetSolver::Impl {
       last_x_dims = p.dims();
     }
     return s.status;
-  }
-
-  void save_solution(const QpSolution& s) {
-    saved.resize(s.dims());
-    saved.x() = s.x();
-    saved.row_multipliers() = s.row_multipliers();
-    saved.bound_multipliers() = s.bound_multipliers();
-    copy_active(s.active, saved.active);
-    saved.status = s.status;
-    saved.iterations = s.iterations;
-    saved.objective = s.objective;
-    saved.primal_residual = s.primal_residual;
-    saved.dual_residual = s.dual_residual;
-  }
-
-  void restore_solution(QpSolution& s) const {
-    s.x() = saved.x();
-    s.row_multipliers() = saved.row_multipliers();
-    s.bound_multipliers() = saved.bound_multipliers();
-    copy_active(saved.active, s.active);
-    s.status = saved.status;
-    s.iterations = saved.iterations;
-    s.objective = saved.objective;
-    s.primal_residual = saved.primal_residual;
-    s.dual_residual = saved.dual_residual;
-  }
-
-  static void copy_active(const ActiveSet& from, ActiveSet& to) {
-    to.resize(from.dims());
-    for (int i = 0; i < from.dims().rows; ++i)
-      to.set_row(i, from.row(i));
-    for (int j = 0; j < from.dims().variables; ++j)
-      to.set_bound(j, from.bound(j));
   }
 
   // True if solving narrow bands at their midpoints may have cost more than rounding: moving
