@@ -25,9 +25,6 @@ constexpr double kInaccurateFactor = 1e3;
 // A row or bound whose band lbC..ubC is narrower than this many primal tolerances (in the
 // scaled units of the row) is solved as an equality at the band's midpoint.
 constexpr double kNarrowBand = 10.0;
-// A solve with midpoint equalities is repeated with the bands two-sided when their multipliers
-// say the optimal objective could be lower by more than this fraction of (1 + |objective|).
-constexpr double kMidpointObjectiveTolerance = 1e-7;
 
 // Fast whole-array checks by vectorized reductions. They may report a defect that is not there
 // (a sum of huge finite entries overflows), never miss one; the loops below then run to name
@@ -307,7 +304,7 @@ struct ActiveSetSolver::Impl {
 
     exact_bands = false;
     attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
-    if (narrowed && (s.status != QpStatus::solved || midpoints_move_optimum(p, s))) {
+    if (narrowed && s.status != QpStatus::solved) {
       // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
       // their band edges with large multipliers (Fig. 5, rho = 0) can be infeasible at the
       // midpoints, or solvable there only with residuals the original bands reject (Table II
@@ -315,9 +312,7 @@ struct ActiveSetSolver::Impl {
       // |y| ~ 5). A verdict short of solved is only given for the problem's own bands: solve
       // again (same warm start and first proximal centre) with the bands two-sided, and keep
       // a usable first answer unless the retry is solved. Only this path pays for it;
-      // exact_bands never narrows, so it happens at most once. A solved verdict is retried too
-      // when the multipliers say the bands' edges could give a lower objective (see
-      // midpoints_move_optimum()).
+      // exact_bands never narrows, so it happens at most once.
       const bool keep = is_usable(s.status);
       if (keep)
         copy_solution(s, first, p.dims());
@@ -333,24 +328,6 @@ struct ActiveSetSolver::Impl {
       last_x_dims = p.dims();
     }
     return s.status;
-  }
-
-  // True if solving narrow bands at their midpoints may have cost more than rounding: moving
-  // a narrowed row within its band changes the optimal objective by up to |multiplier| times
-  // the half-width, which is large when the rows held as equalities are nearly dependent (their
-  // multipliers grow like the inverse of the smallest singular value).
-  bool midpoints_move_optimum(const QpProblem& p, const QpSolution& s) const {
-    double bound = 0.0;
-    const int m = p.rows();
-    for (int i = 0; i < m; ++i) {
-      if (equality[static_cast<std::size_t>(i)] != 0)
-        bound += std::abs(s.row_multipliers()(i)) * 0.5 * (p.ubC()(i) - p.lbC()(i));
-    }
-    for (int j = 0; j < p.variables(); ++j) {
-      if (equality[static_cast<std::size_t>(m + j)] != 0)
-        bound += std::abs(s.bound_multipliers()(j)) * 0.5 * (p.ub()(j) - p.lb()(j));
-    }
-    return bound > kMidpointObjectiveTolerance * (1.0 + std::abs(s.objective));
   }
 
   // One solve from the current factors: the proximal outer loop (one pass for definite H)

@@ -176,10 +176,12 @@ TEST(TaskStackResolver, OneTaskPerLevelFileMatchesTheSpanConstructor) {
   expect_same_commands(by_levels, by_span, 300);
 }
 
-// The two resolvers freeze their own upper-level solutions, so their lower levels see frozen
-// bands that differ by rounding, db. To first order that moves a level's optimal objective by at
-// most sum |multiplier_i| |db_i| over its frozen rows (the paper form's multipliers), and as the
-// objective is rho-strongly convex in qd_v, the minimizer by at most sqrt(2 / rho) times the
+// A level's frozen rows hold the levels above within bands (their achieved values widened by the
+// primal tolerance), and the two resolvers' bands differ by rounding: the active-set solver
+// holds narrow bands at their midpoints unless it retries them two-sided, so either form may
+// end anywhere in a band. To first order that moves a level's optimal objective by at most
+// sum |y_i| (width_i + |db_i|) over its frozen rows (y: the paper form's multipliers), and as
+// the objective is rho-strongly convex in qd_v, the minimizer by at most sqrt(2 / rho) times the
 // square root of that. Rows of a level's QP: its own, then the levels above, nearest first.
 double frozen_band_sensitivity(const Resolver& a, const Resolver& b) {
   double sum = 0.0;
@@ -191,7 +193,7 @@ double frozen_band_sensitivity(const Resolver& a, const Resolver& b) {
       const auto hi_a = a.frozen_upper(above), hi_b = b.frozen_upper(above);
       for (Eigen::Index r = 0; r < lo_a.size() && row < y.size(); ++r, ++row) {
         const double shift = std::max(std::abs(lo_a(r) - lo_b(r)), std::abs(hi_a(r) - hi_b(r)));
-        sum += std::abs(y(row)) * shift;
+        sum += std::abs(y(row)) * (hi_a(r) - lo_a(r) + shift);
       }
     }
   }
@@ -247,8 +249,8 @@ void expect_eliminated_slacks_match(const std::string& scenario) {
     prev = qd_a;
   }
   EXPECT_GT(largest, 0.05);  // rad/s: the arm moves
-  // Table II nears a singular pose at the end of these 2 s: from cycle ~965 the multipliers of
-  // level 4's frozen rows reach 1e5 to 1e6 and the forms differ by up to ~1e-3 rad/s, within the
+  // Table II nears a singular pose at the end of these 2 s: from cycle ~964 the multipliers of
+  // level 4's frozen rows reach 1e5 to 4e6 and the forms differ by up to ~1e-2 rad/s, within the
   // bound above. Everywhere else they agree to rounding.
   EXPECT_GE(tight, cycles - 50) << scenario << ", largest difference " << worst;
 }
