@@ -39,15 +39,6 @@ QpBackend& checked(const std::unique_ptr<QpBackend>& backend) {
   return *backend;
 }
 
-// Copies `from` into `to` (same dims), without allocating.
-void copy_active(const ActiveSet& from, ActiveSet& to) {
-  to.resize(from.dims());
-  for (int i = 0; i < from.dims().rows; ++i)
-    to.set_row(i, from.row(i));
-  for (int j = 0; j < from.dims().variables; ++j)
-    to.set_bound(j, from.bound(j));
-}
-
 }  // namespace
 
 std::string_view to_string(ResolveOutcome outcome) {
@@ -225,10 +216,10 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   problems_.clear();
   problems_.resize(level_count);
   structure_rows_.assign(level_count, -1);
-  slack_rows_.assign(level_count, {});
+  keeps_slack_.assign(level_count, {});
   slack_count_.assign(level_count, 0);
   for (std::size_t i = 0; i < level_count; ++i)
-    slack_rows_[i].assign(static_cast<std::size_t>(level_capacity_[i]), -1);
+    keeps_slack_[i].assign(static_cast<std::size_t>(level_capacity_[i]), 1);
   solutions_.clear();
   solutions_.resize(level_count);
   for (std::size_t i = 0; i < level_count; ++i) {
@@ -305,14 +296,17 @@ bool Resolver::fill_tasks() noexcept {
 void Resolver::select_slack_rows(int level) noexcept {
   const auto i = static_cast<std::size_t>(level);
   const int m = level_rows_[i];
+  if (!options_.eliminate_equality_slacks) {
+    slack_count_[i] = m;  // every row keeps its slack (the flags stay set from setup)
+    return;
+  }
   const int offset = level_offset_[i];
-  std::vector<int>& rows = slack_rows_[i];
   int count = 0;
   for (int r = 0; r < m; ++r) {
     const double lo = sd_min_(offset + r);
-    const bool equality = lo == sd_max_(offset + r) && std::isfinite(lo);
-    if (!options_.eliminate_equality_slacks || !equality)
-      rows[static_cast<std::size_t>(count++)] = r;
+    const bool keeps = !(lo == sd_max_(offset + r) && std::isfinite(lo));
+    keeps_slack_[i][static_cast<std::size_t>(r)] = keeps ? 1 : 0;
+    count += keeps ? 1 : 0;
   }
   slack_count_[i] = count;
 }
@@ -347,13 +341,9 @@ void Resolver::write_condensed_objective(int level) noexcept {
   H.topLeftCorner(n_, n_).setZero();
   H.diagonal().head(n_).setConstant(options_.rho);
   g.head(n_).setZero();
-  const std::vector<int>& kept = slack_rows_[i];
-  int next_kept = 0;
   for (int r = 0; r < m; ++r) {
-    if (next_kept < slack_count_[i] && kept[static_cast<std::size_t>(next_kept)] == r) {
-      ++next_kept;
+    if (keeps_slack_[i][static_cast<std::size_t>(r)] != 0)
       continue;
-    }
     for (int c = 0; c < n_; ++c)
       a[c] = A_(offset + r, c);
     add_outer_product(a, sd_min_(offset + r), n_, &H.coeffRef(0, 0), H.outerStride(), g.data());
@@ -404,11 +394,14 @@ void Resolver::build_level(int level) noexcept {
     lbC.head(m) = sd_min_.segment(offset, m);
     ubC.head(m) = sd_max_.segment(offset, m);
   } else {
-    for (int p = 0; p < k; ++p) {
-      const int r = offset + slack_rows_[i][static_cast<std::size_t>(p)];
-      C.row(p).head(n_) = A_.row(r);
-      lbC(p) = sd_min_(r);
-      ubC(p) = sd_max_(r);
+    int p = 0;
+    for (int r = 0; r < m; ++r) {
+      if (keeps_slack_[i][static_cast<std::size_t>(r)] == 0)
+        continue;
+      C.row(p).head(n_) = A_.row(offset + r);
+      lbC(p) = sd_min_(offset + r);
+      ubC(p) = sd_max_(offset + r);
+      ++p;
     }
   }
   if (options_.eliminate_equality_slacks)
@@ -441,7 +434,7 @@ void Resolver::prepare_warm_start(int level) noexcept {
                 (options_.warm_start == WarmStartMode::previous_cycle_or_level_above && !previous));
   if (!use_above) {
     if (previous) {
-      copy_active(solutions_[i].active, warm_);
+      warm_.assign(solutions_[i].active);
       report.warm_start_source = 1;
     }
     return;
@@ -461,16 +454,14 @@ void Resolver::prepare_warm_start(int level) noexcept {
     for (int r = 0; r < k; ++r)
       warm_.set_row(r, solutions_[i].active.row(r));
   }
-  if (k_above < m_above) {
-    for (int r = 0; r < m_above && k + r < dims.rows; ++r)
-      warm_.set_row(k + r, ActiveSide::equality);
+  const std::vector<std::uint8_t>& keeps_above = keeps_slack_[i - 1];
+  int p = 0;  // the level above's QP row
+  for (int r = 0; r < m_above && k + r < dims.rows; ++r) {
+    const bool kept = keeps_above[static_cast<std::size_t>(r)] != 0;
+    warm_.set_row(k + r, kept ? from.row(p++) : ActiveSide::equality);
   }
-  for (int p = 0; p < from.dims().rows; ++p) {
-    const int r =
-        p < k_above ? slack_rows_[i - 1][static_cast<std::size_t>(p)] : m_above + (p - k_above);
-    if (k + r < dims.rows)
-      warm_.set_row(k + r, from.row(p));
-  }
+  for (int q = k_above; q < from.dims().rows && k + m_above + (q - k_above) < dims.rows; ++q)
+    warm_.set_row(k + m_above + (q - k_above), from.row(q));
   for (int j = 0; j < n_; ++j)
     warm_.set_bound(j, from.bound(j));
   report.warm_start_source = 2;
@@ -490,12 +481,10 @@ void Resolver::store_slack(int level) noexcept {
   }
   int p = 0;
   for (int r = 0; r < m; ++r) {
-    if (p < k && slack_rows_[i][static_cast<std::size_t>(p)] == r) {
-      slack(r) = x(n_ + p);
-      ++p;
-    } else {
+    if (keeps_slack_[i][static_cast<std::size_t>(r)] != 0)
+      slack(r) = x(n_ + p++);
+    else
       slack(r) = A_.row(offset + r).dot(x.head(n_)) - sd_min_(offset + r);
-    }
   }
 }
 

@@ -162,8 +162,7 @@ void DualActiveSet::remove(int position) {
 }
 
 double DualActiveSet::target(int p, const DualBounds& b) const {
-  const int k = index_[p];
-  return (side_[p] == Side::upper ? b.hi[k] : b.lo[k]) - offset_[p];
+  return bound_of(p, b) - offset_[p];
 }
 
 void DualActiveSet::solve_multipliers(const DualBounds& b) {

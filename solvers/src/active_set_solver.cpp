@@ -234,10 +234,7 @@ struct ActiveSetSolver::Impl {
     to.x() = from.x();
     to.row_multipliers() = from.row_multipliers();
     to.bound_multipliers() = from.bound_multipliers();
-    for (int i = 0; i < dims.rows; ++i)
-      to.active.set_row(i, from.active.row(i));
-    for (int j = 0; j < dims.variables; ++j)
-      to.active.set_bound(j, from.active.bound(j));
+    to.active.assign(from.active);
     to.status = from.status;
     to.iterations = from.iterations;
     to.objective = from.objective;

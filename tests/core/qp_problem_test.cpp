@@ -1,11 +1,13 @@
+#include "hitask/core/qp_problem.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include "allocation_counter.hpp"
+#include "hitask/core/active_set.hpp"
 #include "hitask/core/error.hpp"
 #include "hitask/core/qp_options.hpp"
-#include "hitask/core/qp_problem.hpp"
 #include "hitask/core/qp_solution.hpp"
 
 namespace hitask {
@@ -34,6 +36,24 @@ TEST(QpProblem, ResizeWithinCapacityDoesNotAllocate) {
     p.C().setOnes();
   }
   EXPECT_EQ(scope.count(), 0u);
+}
+
+TEST(ActiveSet, AssignCopiesDimsAndEntriesWithoutAllocating) {
+  ActiveSet from({3, 2});
+  from.set_row(1, ActiveSide::upper);
+  from.set_bound(0, ActiveSide::lower);
+  from.resize({2, 2});
+  ActiveSet to({5, 4});
+  to.set_row(0, ActiveSide::equality);
+  {
+    test::AllocationScope scope;
+    to.assign(from);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_TRUE(to == from);
+  EXPECT_EQ(to.capacity(), (QpDims{5, 4}));
+  ActiveSet small({1, 1});
+  EXPECT_THROW(small.assign(from), InvalidArgument);
 }
 
 TEST(QpProblem, ResizeBeyondCapacityNamesBothSizes) {

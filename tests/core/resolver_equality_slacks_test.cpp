@@ -65,17 +65,27 @@ ResolverOptions options_with(bool eliminate, double rho) {
   return options;
 }
 
+// The mixed stack on the LBR IV model (K = 200 I), in the paper's form or without the equality
+// rows' slacks. Owns what its resolver points to.
+struct MixedCascade {
+  MixedCascade(QpBackend& backend, bool eliminate, double rho)
+      : robot(test::lbr4_dh()),
+        resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), backend,
+                 options_with(eliminate, rho)) {}
+  test::DhRobot robot;
+  MixedStack stack;
+  Resolver resolver;
+};
+
 // Runs the paper's form and the eliminated form on the same states (the arm follows the paper
 // form's command) and compares commands and slacks cycle by cycle.
 void expect_same_cascade(double rho, double command_tolerance, int cycles) {
   REQUIRE_DEFAULT_BACKEND(backend_paper);
   REQUIRE_DEFAULT_BACKEND(backend_eliminated);
-  const test::DhRobot robot = test::lbr4_dh();
-  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(kDof, kDof);
-  MixedStack stack_paper, stack_eliminated;
-  Resolver paper(robot, K, stack_paper.levels(), *backend_paper, options_with(false, rho));
-  Resolver eliminated(robot, K, stack_eliminated.levels(), *backend_eliminated,
-                      options_with(true, rho));
+  MixedCascade paper_form(*backend_paper, false, rho);
+  MixedCascade eliminated_form(*backend_eliminated, true, rho);
+  Resolver& paper = paper_form.resolver;
+  Resolver& eliminated = eliminated_form.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
   Eigen::VectorXd q_v = q;
   Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
@@ -116,10 +126,8 @@ TEST(ResolverEqualitySlacks, SameSlacksWithoutRegularization) {
 
 TEST(ResolverEqualitySlacks, EqualityRowsLeaveTheLevelQp) {
   REQUIRE_DEFAULT_BACKEND(backend);
-  const test::DhRobot robot = test::lbr4_dh();
-  MixedStack stack;
-  Resolver resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), *backend,
-                    options_with(true, 0.01));
+  MixedCascade cascade(*backend, true, 0.01);
+  Resolver& resolver = cascade.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
   Eigen::VectorXd qd(kDof);
   const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
@@ -144,10 +152,8 @@ TEST(ResolverEqualitySlacks, EqualityRowsLeaveTheLevelQp) {
 
 TEST(ResolverEqualitySlacks, CyclesDoNotAllocate) {
   REQUIRE_DEFAULT_BACKEND(backend);
-  const test::DhRobot robot = test::lbr4_dh();
-  MixedStack stack;
-  Resolver resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), *backend,
-                    options_with(true, 0.01));
+  MixedCascade cascade(*backend, true, 0.01);
+  Resolver& resolver = cascade.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
   Eigen::VectorXd q_v = q;
   Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);

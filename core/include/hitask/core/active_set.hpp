@@ -31,6 +31,9 @@ class ActiveSet {
   void resize(QpDims dims);
   /// Marks everything inactive.
   void clear();
+  /// Takes `from`'s dims and entries without allocating. Throws InvalidArgument like resize()
+  /// if `from.dims()` exceeds this capacity.
+  void assign(const ActiveSet& from);
 
   QpDims dims() const { return dims_; }
   QpDims capacity() const { return capacity_; }

@@ -212,9 +212,9 @@ class Resolver {
   std::vector<QpBackend*> level_backend_;
   std::vector<QpProblem> problems_;
   std::vector<int> structure_rows_;  // the slack count each level's structure was written for
-  // With eliminate_equality_slacks: per level, the soft rows that keep a slack (inequality
-  // rows, in order; capacity level_capacity_) and their count this cycle.
-  std::vector<std::vector<int>> slack_rows_;
+  // Per level and soft row: 1 if the row keeps its slack in the QP (all of them unless
+  // eliminate_equality_slacks drops an equality row's), and the count of those this cycle.
+  std::vector<std::vector<std::uint8_t>> keeps_slack_;
   std::vector<int> slack_count_;
   Eigen::VectorXd condensed_row_;  // one equality row, contiguous, for the objective's updates
   std::vector<QpSolution> solutions_;
