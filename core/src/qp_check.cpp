@@ -16,8 +16,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Symmetry is judged relative to the largest entry of H so that scaled problems behave alike.
 constexpr double kSymmetryTolerance = 1e-10;
 
-bool valid_lower(double lo) { return !std::isnan(lo) && lo != kInf; }
-bool valid_upper(double hi) { return !std::isnan(hi) && hi != -kInf; }
+bool valid_lower(double lo) {
+  return !std::isnan(lo) && lo != kInf;
+}
+bool valid_upper(double hi) {
+  return !std::isnan(hi) && hi != -kInf;
+}
 
 // Contribution of one two-sided constraint value `v` in [lo, hi] with multiplier `mult`
 // (positive at the upper side) to the residuals.
@@ -38,23 +42,52 @@ void add_constraint_residuals(double v, double lo, double hi, double mult, KktRe
   }
 }
 
-double finite_abs(double v) { return std::isfinite(v) ? std::abs(v) : 0.0; }
+double finite_abs(double v) {
+  return std::isfinite(v) ? std::abs(v) : 0.0;
+}
 
 }  // namespace
 
-ProblemDefect find_defect(const QpProblem& p, QpDims capacity) {
-  if (!capacity.holds(p.dims())) return {DefectKind::dims_exceed_capacity, -1, -1};
-  return find_defect(p);
+// Each part has a fast check by vectorized reductions that may report a defect that is not
+// there (a sum of huge finite entries overflows) but never misses one; only then do the loops
+// run that name the first bad entry.
+namespace {
+
+bool all_finite(const double* a, Eigen::Index n) {
+  return n == 0 || std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
 }
 
-ProblemDefect find_defect(const QpProblem& p) {
+// hi - lo >= 0 exactly when lo <= hi, lo is not +inf, hi is not -inf and neither is NaN (every
+// other case gives a negative number or NaN, which the NaN-propagating minimum keeps).
+template <typename Lower, typename Upper>
+bool valid_bounds(const Lower& lo, const Upper& hi) {
+  return lo.size() == 0 || (hi - lo).template minCoeff<Eigen::PropagateNaN>() >= 0.0;
+}
+
+ProblemDefect hessian_defect(const QpProblem& p) {
   const int n = p.variables();
-  const int m = p.rows();
   const auto H = p.H();
+  bool finite = true;
+  for (int j = 0; j < n && finite; ++j)
+    finite = all_finite(&H.coeffRef(0, j), n);
   double h_max = 0.0;
+  if (finite) {
+    h_max = n == 0 ? 0.0 : H.cwiseAbs().maxCoeff();
+    const double tolerance = kSymmetryTolerance * (1.0 + h_max);
+    bool symmetric = true;
+    for (int j = 0; j + 1 < n && symmetric; ++j) {
+      // Column j below the diagonal against row j right of it.
+      symmetric =
+          (H.col(j).tail(n - j - 1) - H.row(j).tail(n - j - 1).transpose()).cwiseAbs().maxCoeff() <=
+          tolerance;
+    }
+    if (symmetric)
+      return {};
+  }
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
-      if (!std::isfinite(H(i, j))) return {DefectKind::nonfinite_H, i, j};
+      if (!std::isfinite(H(i, j)))
+        return {DefectKind::nonfinite_H, i, j};
       h_max = std::max(h_max, std::abs(H(i, j)));
     }
   }
@@ -65,28 +98,84 @@ ProblemDefect find_defect(const QpProblem& p) {
       }
     }
   }
-  for (int j = 0; j < n; ++j) {
-    if (!std::isfinite(p.g()(j))) return {DefectKind::nonfinite_g, j, -1};
-  }
-  const auto C = p.C();
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < m; ++i) {
-      if (!std::isfinite(C(i, j))) return {DefectKind::nonfinite_C, i, j};
-    }
-  }
-  for (int i = 0; i < m; ++i) {
-    const double lo = p.lbC()(i);
-    const double hi = p.ubC()(i);
-    if (!valid_lower(lo) || !valid_upper(hi)) return {DefectKind::invalid_row_bound, i, -1};
-    if (lo > hi) return {DefectKind::crossed_row_bounds, i, -1};
-  }
-  for (int j = 0; j < n; ++j) {
-    const double lo = p.lb()(j);
-    const double hi = p.ub()(j);
-    if (!valid_lower(lo) || !valid_upper(hi)) return {DefectKind::invalid_bound, j, -1};
-    if (lo > hi) return {DefectKind::crossed_bounds, j, -1};
+  return {};
+}
+
+ProblemDefect g_defect(const QpProblem& p) {
+  if (all_finite(p.g().data(), p.variables()))
+    return {};
+  for (int j = 0; j < p.variables(); ++j) {
+    if (!std::isfinite(p.g()(j)))
+      return {DefectKind::nonfinite_g, j, -1};
   }
   return {};
+}
+
+ProblemDefect c_defect(const QpProblem& p) {
+  const int n = p.variables();
+  const int m = p.rows();
+  const auto C = p.C();
+  bool finite = true;
+  for (int j = 0; j < n && finite; ++j)
+    finite = all_finite(&C.coeffRef(0, j), m);
+  if (finite)
+    return {};
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i) {
+      if (!std::isfinite(C(i, j)))
+        return {DefectKind::nonfinite_C, i, j};
+    }
+  }
+  return {};
+}
+
+ProblemDefect bounds_defect(const QpProblem& p) {
+  if (valid_bounds(p.lbC(), p.ubC()) && valid_bounds(p.lb(), p.ub()))
+    return {};
+  for (int i = 0; i < p.rows(); ++i) {
+    const double lo = p.lbC()(i);
+    const double hi = p.ubC()(i);
+    if (!valid_lower(lo) || !valid_upper(hi))
+      return {DefectKind::invalid_row_bound, i, -1};
+    if (lo > hi)
+      return {DefectKind::crossed_row_bounds, i, -1};
+  }
+  for (int j = 0; j < p.variables(); ++j) {
+    const double lo = p.lb()(j);
+    const double hi = p.ub()(j);
+    if (!valid_lower(lo) || !valid_upper(hi))
+      return {DefectKind::invalid_bound, j, -1};
+    if (lo > hi)
+      return {DefectKind::crossed_bounds, j, -1};
+  }
+  return {};
+}
+
+}  // namespace
+
+ProblemDefect find_defect(const QpProblem& p, QpDims capacity) {
+  if (!capacity.holds(p.dims()))
+    return {DefectKind::dims_exceed_capacity, -1, -1};
+  return find_defect(p);
+}
+
+ProblemDefect find_defect(const QpProblem& p) {
+  return find_defect(p, DefectScope::all);
+}
+
+ProblemDefect find_defect(const QpProblem& p, DefectScope scope) {
+  // The order of the checks is part of the contract: H, g, C, row bounds, bounds.
+  if (scope == DefectScope::all) {
+    if (const ProblemDefect d = hessian_defect(p))
+      return d;
+  }
+  if (const ProblemDefect d = g_defect(p))
+    return d;
+  if (scope != DefectScope::vectors) {
+    if (const ProblemDefect d = c_defect(p))
+      return d;
+  }
+  return bounds_defect(p);
 }
 
 std::string ProblemDefect::describe(const QpProblem& p) const {
@@ -106,8 +195,8 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
       out << "H(" << row << "," << col << ") = " << p.H()(row, col) << " is not finite";
       break;
     case DefectKind::asymmetric_H:
-      out << "H is not symmetric: H(" << row << "," << col << ") = " << p.H()(row, col)
-          << " but H(" << col << "," << row << ") = " << p.H()(col, row);
+      out << "H is not symmetric: H(" << row << "," << col << ") = " << p.H()(row, col) << " but H("
+          << col << "," << row << ") = " << p.H()(col, row);
       break;
     case DefectKind::nonfinite_g:
       out << at("g", row) << " = " << p.g()(row) << " is not finite";
@@ -124,12 +213,12 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
           << " = " << p.ubC()(row);
       break;
     case DefectKind::invalid_bound:
-      out << at("lb", row) << " = " << p.lb()(row) << ", " << at("ub", row) << " = "
-          << p.ub()(row) << ": expected lb < +inf, ub > -inf and no NaN";
+      out << at("lb", row) << " = " << p.lb()(row) << ", " << at("ub", row) << " = " << p.ub()(row)
+          << ": expected lb < +inf, ub > -inf and no NaN";
       break;
     case DefectKind::crossed_bounds:
-      out << at("lb", row) << " = " << p.lb()(row) << " is greater than " << at("ub", row)
-          << " = " << p.ub()(row);
+      out << at("lb", row) << " = " << p.lb()(row) << " is greater than " << at("ub", row) << " = "
+          << p.ub()(row);
       break;
   }
   return out.str();
@@ -137,7 +226,8 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
 
 void check_problem(const QpProblem& problem) {
   const ProblemDefect defect = find_defect(problem);
-  if (defect) throw InvalidArgument("invalid QP: " + defect.describe(problem));
+  if (defect)
+    throw InvalidArgument("invalid QP: " + defect.describe(problem));
 }
 
 double KktResiduals::worst() const {
@@ -163,8 +253,8 @@ KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::Vec
   for (int i = 0; i < m; ++i) {
     const double v = C.row(i).dot(x);
     add_constraint_residuals(v, p.lbC()(i), p.ubC()(i), y(i), r);
-    scale = std::max({scale, n > 0 ? C.row(i).cwiseAbs().maxCoeff() : 0.0,
-                      finite_abs(p.lbC()(i)), finite_abs(p.ubC()(i))});
+    scale = std::max({scale, n > 0 ? C.row(i).cwiseAbs().maxCoeff() : 0.0, finite_abs(p.lbC()(i)),
+                      finite_abs(p.ubC()(i))});
   }
   r.scale = 1.0 + scale;
   return r;
@@ -175,8 +265,10 @@ void project_onto_bounds(const QpProblem& p, Eigen::Ref<Eigen::VectorXd> x) {
     const double lo = p.lb()(j);
     const double hi = p.ub()(j);
     double v = std::isfinite(x(j)) ? x(j) : 0.0;
-    if (std::isfinite(lo) || lo == -kInf) v = std::max(v, lo);
-    if (std::isfinite(hi) || hi == kInf) v = std::min(v, hi);
+    if (std::isfinite(lo) || lo == -kInf)
+      v = std::max(v, lo);
+    if (std::isfinite(hi) || hi == kInf)
+      v = std::min(v, hi);
     x(j) = std::isfinite(v) ? v : 0.0;
   }
 }

@@ -65,13 +65,19 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
 
 void LeastDistanceForm::set_constraints(const QpProblem& p) {
   m_ = p.rows();
-  c_.topLeftCorner(m_, n_) = p.C();
+  // One pass: copy C and sum its rows' squares.
+  const auto C = p.C();
+  double* sum = row_scale_.data();
   for (int i = 0; i < m_; ++i)
-    row_scale_[i] = 0.0;
+    sum[i] = 0.0;
   for (int j = 0; j < n_; ++j) {
-    const double* cj = c_.col(j).data();
-    for (int i = 0; i < m_; ++i)
-      row_scale_[i] += cj[i] * cj[i];
+    const double* from = &C.coeffRef(0, j);
+    double* to = c_.col(j).data();
+    for (int i = 0; i < m_; ++i) {
+      const double v = from[i];
+      to[i] = v;
+      sum[i] += v * v;
+    }
   }
   for (int i = 0; i < m_; ++i) {
     row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));

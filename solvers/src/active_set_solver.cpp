@@ -26,71 +26,6 @@ constexpr double kInaccurateFactor = 1e3;
 // scaled units of the row) is solved as an equality at the band's midpoint.
 constexpr double kNarrowBand = 10.0;
 
-// Fast whole-array checks by vectorized reductions. They may report a defect that is not there
-// (a sum of huge finite entries overflows), never miss one; the loops below then run to name
-// the entry, in find_defect's order.
-bool all_finite(const double* a, int n) {
-  return n == 0 || std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
-}
-
-// hi - lo >= 0 exactly when lo <= hi, lo is not +inf, hi is not -inf and neither is NaN
-// (every other case gives a negative number or NaN, which the NaN-propagating minimum keeps).
-template <typename Lower, typename Upper>
-bool valid_bounds(const Lower& lo, const Upper& hi) {
-  return lo.size() == 0 || (hi - lo).template minCoeff<Eigen::PropagateNaN>() >= 0.0;
-}
-
-bool vectors_valid(const QpProblem& p) {
-  return all_finite(p.g().data(), p.variables()) & valid_bounds(p.lbC(), p.ubC()) &
-         valid_bounds(p.lb(), p.ub());
-}
-
-bool constraints_finite(const QpProblem& p) {
-  return p.rows() == 0 || p.variables() == 0 || std::isfinite(p.C().sum());
-}
-
-// find_defect's checks of g and the bounds, in its order, for H and C already validated.
-ProblemDefect find_vector_defect(const QpProblem& p) {
-  if (vectors_valid(p))
-    return {};
-  for (int j = 0; j < p.variables(); ++j) {
-    if (!std::isfinite(p.g()(j)))
-      return {DefectKind::nonfinite_g, j, -1};
-  }
-  const auto valid_lower = [](double lo) { return !std::isnan(lo) && lo != kInf; };
-  const auto valid_upper = [](double hi) { return !std::isnan(hi) && hi != -kInf; };
-  for (int i = 0; i < p.rows(); ++i) {
-    const double lo = p.lbC()(i);
-    const double hi = p.ubC()(i);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_row_bound, i, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_row_bounds, i, -1};
-  }
-  for (int j = 0; j < p.variables(); ++j) {
-    const double lo = p.lb()(j);
-    const double hi = p.ub()(j);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_bound, j, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_bounds, j, -1};
-  }
-  return {};
-}
-
-// find_defect's checks of g, C and the bounds, in its order, for an H already validated.
-ProblemDefect find_constraint_defect(const QpProblem& p) {
-  const auto C = p.C();
-  if (all_finite(p.g().data(), p.variables()) && !constraints_finite(p)) {
-    for (int j = 0; j < p.variables(); ++j) {
-      for (int i = 0; i < p.rows(); ++i) {
-        if (!std::isfinite(C(i, j)))
-          return {DefectKind::nonfinite_C, i, j};
-      }
-    }
-  }
-  return find_vector_defect(p);
-}
 }  // namespace
 
 struct ActiveSetSolver::Impl {
@@ -271,9 +206,9 @@ struct ActiveSetSolver::Impl {
     if (options.validate_problem) {
       ProblemDefect defect;
       if (info.reused_matrices && validated) {
-        defect = find_vector_defect(p);
+        defect = find_defect(p, DefectScope::vectors);
       } else if (same_hessian && validated) {
-        defect = find_constraint_defect(p);
+        defect = find_defect(p, DefectScope::without_hessian);
       } else {
         defect = find_defect(p, capacity);
       }

@@ -1,10 +1,12 @@
+#include "hitask/core/qp_check.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "hitask/core/error.hpp"
-#include "hitask/core/qp_check.hpp"
 
 namespace hitask {
 namespace {
@@ -86,6 +88,144 @@ TEST(FindDefect, NamesEachKindOfBadEntry) {
     p.ubC()(0) = kNaN;
     EXPECT_EQ(find_defect(p).kind, DefectKind::invalid_row_bound);
   }
+}
+
+// The first defect in the documented order (H entries column by column, then H's symmetry,
+// g, C column by column, row bounds, bounds), by plain loops: the oracle for the vectorized
+// fast checks.
+ProblemDefect first_defect(const QpProblem& p, DefectScope scope) {
+  const int n = p.variables();
+  const int m = p.rows();
+  const auto valid_lower = [](double lo) { return !std::isnan(lo) && lo != kInf; };
+  const auto valid_upper = [](double hi) { return !std::isnan(hi) && hi != -kInf; };
+  if (scope == DefectScope::all) {
+    double h_max = 0.0;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        if (!std::isfinite(p.H()(i, j)))
+          return {DefectKind::nonfinite_H, i, j};
+        h_max = std::max(h_max, std::abs(p.H()(i, j)));
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      for (int i = j + 1; i < n; ++i) {
+        if (std::abs(p.H()(i, j) - p.H()(j, i)) > 1e-10 * (1.0 + h_max))
+          return {DefectKind::asymmetric_H, i, j};
+      }
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (!std::isfinite(p.g()(j)))
+      return {DefectKind::nonfinite_g, j, -1};
+  }
+  if (scope != DefectScope::vectors) {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < m; ++i) {
+        if (!std::isfinite(p.C()(i, j)))
+          return {DefectKind::nonfinite_C, i, j};
+      }
+    }
+  }
+  for (int i = 0; i < m; ++i) {
+    const double lo = p.lbC()(i);
+    const double hi = p.ubC()(i);
+    if (!valid_lower(lo) || !valid_upper(hi))
+      return {DefectKind::invalid_row_bound, i, -1};
+    if (lo > hi)
+      return {DefectKind::crossed_row_bounds, i, -1};
+  }
+  for (int j = 0; j < n; ++j) {
+    const double lo = p.lb()(j);
+    const double hi = p.ub()(j);
+    if (!valid_lower(lo) || !valid_upper(hi))
+      return {DefectKind::invalid_bound, j, -1};
+    if (lo > hi)
+      return {DefectKind::crossed_bounds, j, -1};
+  }
+  return {};
+}
+
+TEST(FindDefect, FastChecksFindTheSameFirstDefectAsEntryByEntryLoops) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double bad_values[] = {kNaN, kInf, -kInf, 1e308};
+  int defects_seen = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int n = 1 + static_cast<int>(rng() % 16);
+    const int m = static_cast<int>(rng() % 21);
+    QpProblem p({n, m});
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i <= j; ++i)
+        p.H()(i, j) = p.H()(j, i) = unit(rng);
+    }
+    for (int j = 0; j < n; ++j) {
+      p.g()(j) = unit(rng);
+      p.lb()(j) = -1.0 - std::abs(unit(rng));
+      p.ub()(j) = 1.0 + std::abs(unit(rng));
+    }
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < n; ++j)
+        p.C()(i, j) = unit(rng);
+      p.lbC()(i) = rng() % 4 == 0 ? -kInf : -1.0;
+      p.ubC()(i) = rng() % 4 == 0 ? kInf : 1.0;
+    }
+    // Up to three defects (or huge finite entries, whose sums overflow but which are valid).
+    const int count = static_cast<int>(rng() % 4);
+    for (int d = 0; d < count; ++d) {
+      const double bad = bad_values[rng() % 4];
+      const int j = static_cast<int>(rng() % static_cast<unsigned>(n));
+      const int i = m > 0 ? static_cast<int>(rng() % static_cast<unsigned>(m)) : 0;
+      switch (rng() % 7) {
+        case 0:
+          p.H()(static_cast<int>(rng() % static_cast<unsigned>(n)), j) = bad;
+          break;
+        case 1:
+          p.g()(j) = bad;
+          break;
+        case 2:
+          if (m > 0)
+            p.C()(i, j) = bad;
+          break;
+        case 3:
+          if (m > 0)
+            p.lbC()(i) = rng() % 2 == 0 ? bad : 2.0;
+          break;
+        case 4:
+          if (m > 0)
+            p.ubC()(i) = rng() % 2 == 0 ? -bad : -2.0;
+          break;
+        case 5:
+          p.lb()(j) = rng() % 2 == 0 ? bad : 3.0;
+          break;
+        default:
+          p.ub()(j) = rng() % 2 == 0 ? -bad : -3.0;
+          break;
+      }
+    }
+    for (const DefectScope scope :
+         {DefectScope::all, DefectScope::without_hessian, DefectScope::vectors}) {
+      const ProblemDefect expected = first_defect(p, scope);
+      const ProblemDefect found = find_defect(p, scope);
+      ASSERT_EQ(found.kind, expected.kind) << "trial " << trial;
+      ASSERT_EQ(found.row, expected.row) << "trial " << trial;
+      ASSERT_EQ(found.col, expected.col) << "trial " << trial;
+      defects_seen += expected ? 1 : 0;
+    }
+    const ProblemDefect full = find_defect(p);
+    ASSERT_EQ(full.kind, first_defect(p, DefectScope::all).kind);
+  }
+  EXPECT_GT(defects_seen, 3000);  // most trials carry a defect in some scope
+}
+
+TEST(FindDefect, NarrowerScopesSkipTheMatricesOnly) {
+  QpProblem p = small_problem();
+  p.H()(0, 1) = 0.5;  // asymmetric
+  p.C()(0, 0) = kNaN;
+  EXPECT_EQ(find_defect(p).kind, DefectKind::asymmetric_H);
+  EXPECT_EQ(find_defect(p, DefectScope::without_hessian).kind, DefectKind::nonfinite_C);
+  EXPECT_FALSE(find_defect(p, DefectScope::vectors));
+  p.lb()(1) = 5.0;
+  EXPECT_EQ(find_defect(p, DefectScope::vectors).kind, DefectKind::crossed_bounds);
 }
 
 TEST(FindDefect, ReportsProblemsLargerThanTheCapacity) {

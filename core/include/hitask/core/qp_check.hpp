@@ -35,9 +35,20 @@ struct ProblemDefect {
   std::string describe(const QpProblem& problem) const;
 };
 
-/// First defect found, or kind none. No allocation.
+/// First defect found, or kind none, checking H, g, C, the row bounds and the bounds in that
+/// order. No allocation.
 ProblemDefect find_defect(const QpProblem& problem, QpDims capacity);
 ProblemDefect find_defect(const QpProblem& problem);
+
+/// Which parts find_defect checks: a backend that kept an H (and C) it validated before checks
+/// only the rest, with the same order and result as a full check of a problem whose H (and C)
+/// are valid.
+enum class DefectScope : std::uint8_t {
+  all,
+  without_hessian,  ///< g, C, row bounds, bounds
+  vectors,          ///< g, row bounds, bounds
+};
+ProblemDefect find_defect(const QpProblem& problem, DefectScope scope);
 
 /// Throws InvalidArgument with the defect's description if the problem is invalid.
 void check_problem(const QpProblem& problem);
