@@ -29,6 +29,8 @@ constexpr int kMaxRefinements = 3;
 // infeasibility only if its violation exceeds this many primal tolerances; below that it is
 // left out of the run (see run()).
 constexpr double kUnresolvableFactor = 1e3;
+// ... and only if it exceeds this many roundings (unit roundoff) of the terms it sums.
+constexpr double kCertificateRounding = 1e3;
 
 double sign_of(Side s) {
   return static_cast<double>(static_cast<int>(s));
@@ -394,13 +396,20 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
         form.gram_row(add, index_.data(), size, cross_.data());  // append() overwrote alpha
         ldl_.solve(cross_.data());
         double shift = 0.0;
+        double magnitude = std::abs(values_[add]);  // of the terms summed, for their rounding
         for (int p = 0; p < size; ++p) {
-          const int k = index_[p];
-          shift += cross_[p] * ((side_[p] == Side::upper ? b.hi[k] : b.lo[k]) - values_[k]);
+          const double term = cross_[p] * (bound_of(p, b) - values_[index_[p]]);
+          shift += term;
+          magnitude += std::abs(term);
         }
         const double exact = values_[add] + shift;
         const double certified = add_side == Side::upper ? exact - b.hi[add] : b.lo[add] - exact;
-        if (certified > kUnresolvableFactor * settings.primal_tolerance)
+        // A certificate must also exceed the rounding of its own sum: with H entries ~1e196
+        // (fuzz_infeasible_x2) the members are off by 1e82 and the "exact" violation of 1e67
+        // is noise.
+        const double noise =
+            kCertificateRounding * std::numeric_limits<double>::epsilon() * magnitude;
+        if (certified > std::max(kUnresolvableFactor * settings.primal_tolerance, noise))
           return DualOutcome::infeasible;
         skipped_[static_cast<std::size_t>(add)] = 1;
         left_out = true;

@@ -9,6 +9,20 @@ namespace hitask::detail {
 /// a . b. Eigen's reduction is vectorized; a plain loop is not (no reassociation without
 /// fast-math).
 inline double dot(const double* a, const double* b, int n) {
+  if (n < 8) {
+    // Shorter than the reduction's set-up is worth (callgrind, Table II cycle); two sums halve
+    // the chain of dependent additions.
+    double even = 0.0;
+    double odd = 0.0;
+    int i = 0;
+    for (; i + 1 < n; i += 2) {
+      even += a[i] * b[i];
+      odd += a[i + 1] * b[i + 1];
+    }
+    if (i < n)
+      even += a[i] * b[i];
+    return even + odd;
+  }
   return Eigen::Map<const Eigen::VectorXd>(a, n).dot(Eigen::Map<const Eigen::VectorXd>(b, n));
 }
 
