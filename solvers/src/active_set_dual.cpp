@@ -31,6 +31,12 @@ constexpr int kMaxRefinements = 3;
 constexpr double kUnresolvableFactor = 1e3;
 // ... and only if it exceeds this many roundings (unit roundoff) of the terms it sums.
 constexpr double kCertificateRounding = 1e3;
+// A constraint may enter the working set this many times in one run. In exact arithmetic the
+// dual objective rises with every non-degenerate step, so a working set never repeats; in a
+// full, nearly dependent one rounding can make two constraints displace each other forever
+// (Table II level 4 near the singular pose: a row violated by 2e-9 and a row violated by 6e-3,
+// 500 swaps until the iteration cap). The next entry leaves the candidate out of the run.
+constexpr std::uint8_t kMaxEntries = 4;
 
 double sign_of(Side s) {
   return static_cast<double>(static_cast<int>(s));
@@ -89,6 +95,7 @@ void DualActiveSet::reserve(QpDims capacity) {
   saved_values_.setZero(total);
   step_values_.setZero(total);
   skipped_.assign(static_cast<std::size_t>(total), 0);
+  entries_.assign(static_cast<std::size_t>(total), 0);
 }
 
 void DualActiveSet::clear() {
@@ -286,8 +293,10 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   bool bland = false;  // smallest-index choices once a degenerate step was seen
   int refinements = 0;
   bool values_current = false;  // values_ already hold the current point (after refine())
-  for (int k = 0; k < total; ++k)
+  for (int k = 0; k < total; ++k) {
     skipped_[static_cast<std::size_t>(k)] = 0;
+    entries_[static_cast<std::size_t>(k)] = 0;
+  }
 
   // The bounds and x_unc are new: start from y = 0 with fresh shifts.
   for (int p = 0; p < ldl_.size(); ++p) {
@@ -346,6 +355,12 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       if (!refine(form, b, settings, refinements))
         return DualOutcome::optimal;
       values_current = true;  // refine() moved the values with the multipliers
+      continue;
+    }
+    if (++entries_[static_cast<std::size_t>(add)] > kMaxEntries) {
+      // Rounding cycles it in and out (see kMaxEntries): left out; the residual check judges.
+      skipped_[static_cast<std::size_t>(add)] = 1;
+      values_current = true;
       continue;
     }
     const Side side = b.equality[add] != 0 ? Side::equality : add_side;

@@ -104,8 +104,9 @@ class DualActiveSet {
   Eigen::VectorXd saved_values_;  // values_ before a refinement step (to undo it)
   Eigen::VectorXd step_values_;   // the step's change of values_
   // Candidates left out of the current run: dependent on the working set, unblocked, and
-  // violated by less than the resolvable limit.
+  // violated by less than the resolvable limit; or entering once too often (see run()).
   std::vector<std::uint8_t> skipped_;
+  std::vector<std::uint8_t> entries_;  // how often each constraint entered in the current run
 };
 
 }  // namespace hitask::detail

@@ -57,8 +57,10 @@ struct ActiveSetSolver::Impl {
   // it replaced a band (lbC < ubC) by its midpoint in the last prepare_bounds().
   bool exact_bands = false;
   bool narrowed = false;
-  // A solved_inaccurate verdict on midpoint bands, kept while the two-sided retry runs.
+  // A solved_inaccurate verdict on midpoint bands, kept while the two-sided retry runs, and
+  // the retry's warm start made from it.
   QpSolution first;
+  ActiveSet retry_start;
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -81,6 +83,7 @@ struct ActiveSetSolver::Impl {
     gradient.setZero(cap.variables);
     row_values.setZero(cap.rows + cap.variables);
     first.reserve(cap);
+    retry_start.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
   }
@@ -246,11 +249,15 @@ struct ActiveSetSolver::Impl {
       // a usable first answer unless the retry is solved. Only this path pays for it;
       // exact_bands never narrows, so it happens at most once.
       const bool keep = is_usable(s.status);
-      if (keep)
+      const ActiveSet* start = warm_usable ? warm : nullptr;
+      if (keep) {
         copy_solution(s, first, p.dims());
+        start_from_multipliers(p, s);
+        start = &retry_start;
+      }
       exact_bands = true;
       dual.clear();  // its equality sides belong to the midpoints
-      attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
+      attempt(p, s, start, warm_centre, eps);
       if (keep && s.status != QpStatus::solved)
         copy_solution(first, s, p.dims());
     }
@@ -260,6 +267,27 @@ struct ActiveSetSolver::Impl {
       last_x_dims = p.dims();
     }
     return s.status;
+  }
+
+  // The retry's warm start from a usable midpoint answer: its working set, each midpoint
+  // equality on the band edge its multiplier pushes against (a two-sided band drops an
+  // `equality` guess, and re-adding the frozen rows one by one cost Table II's level 4 about 14
+  // iterations near the singular pose).
+  void start_from_multipliers(const QpProblem& p, const QpSolution& s) {
+    retry_start.assign(s.active);
+    const auto side_of = [](double multiplier) {
+      return multiplier > 0.0   ? ActiveSide::upper
+             : multiplier < 0.0 ? ActiveSide::lower
+                                : ActiveSide::inactive;
+    };
+    for (int i = 0; i < p.rows(); ++i) {
+      if (retry_start.row(i) == ActiveSide::equality && p.lbC()(i) < p.ubC()(i))
+        retry_start.set_row(i, side_of(s.row_multipliers()(i)));
+    }
+    for (int j = 0; j < p.variables(); ++j) {
+      if (retry_start.bound(j) == ActiveSide::equality && p.lb()(j) < p.ub()(j))
+        retry_start.set_bound(j, side_of(s.bound_multipliers()(j)));
+    }
   }
 
   // One solve from the current factors: the proximal outer loop (one pass for definite H)
@@ -311,6 +339,7 @@ struct ActiveSetSolver::Impl {
       }
     }
 
+    info.total_iterations += iterations;
     fill_solution(p, s, iterations);
     if (outcome == detail::DualOutcome::infeasible) {
       fail(p, s, QpStatus::infeasible);

@@ -194,6 +194,24 @@ TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
               static_cast<int>(problems.size()) - solved - known, known);
 }
 
+// Level 4 of the resolver benchmark's Table II replay at cycle 964, with the resolver's warm
+// start: its working set is full (14 of 14) and nearly dependent, and rounding made a frozen row
+// (violated by 2e-9) and a bound (violated by 6e-3) displace each other until the iteration cap,
+// about 1000 working-set changes (600 us) before the two-sided retry solved it.
+TEST(ActiveSetCascade, RoundingCycleNearTheSingularPoseEndsQuickly) {
+  const auto records = load("table2_level4_cycle.jsonl");
+  ASSERT_EQ(records.size(), 1u);
+  const Recorded& r = records.front();
+  ASSERT_TRUE(r.has_warm);
+  ActiveSetSolver solver;
+  solver.setup(r.problem.dims(), QpOptions{});
+  QpSolution s(r.problem.dims());
+  solver.solve(r.problem, s, &r.warm);
+  expect_solved(r, s, "warm from the recording");
+  const int constraints = r.problem.rows() + r.problem.variables();
+  EXPECT_LE(solver.last_solve().total_iterations, 3 * constraints);
+}
+
 TEST(ActiveSetCascade, ObjectiveAgreesWithIpopt) {
   const auto problems = all_problems();
   std::unique_ptr<QpBackend> ipopt;

@@ -24,6 +24,9 @@ class ActiveSetSolver final : public QpBackend {
     bool proximal = false;
     /// Outer iterations (1 unless proximal).
     int outer_iterations = 0;
+    /// Working-set changes over every attempt of the solve, the two-sided retry of a narrowed
+    /// band included (QpSolution::iterations counts those of the attempt returned).
+    int total_iterations = 0;
   };
 
   ActiveSetSolver();
