@@ -6,7 +6,7 @@
 // lag (q += 0.3 (q_v - q) per cycle), so the QPs drift like control ticks and the warm starts
 // are those of a real loop. Each benchmark iteration is one cycle of that replay.
 // Counters (from the resolver's own steady_clock timing): median and p99 of the full cycle and
-// of its QP part, and the rest (cycle - QP), in ns.
+// of its QP part, and the rest (cycle - QP), and the slowest cycle, in ns.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -136,6 +136,9 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   }
   state.counters["cycle_median_ns"] = percentile(total, 0.5);
   state.counters["cycle_p99_ns"] = percentile(total, 0.99);
+  // The worst cycle: a solve that runs to its cap shows here long before it moves the p99 (it
+  // includes the machine's own interruptions, so read it across repetitions).
+  state.counters["cycle_max_ns"] = percentile(total, 1.0);
   state.counters["qp_median_ns"] = percentile(qp, 0.5);
   state.counters["qp_p99_ns"] = percentile(qp, 0.99);
   state.counters["rest_median_ns"] = percentile(rest, 0.5);
