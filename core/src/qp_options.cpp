@@ -10,8 +10,8 @@ namespace hitask {
 namespace {
 void require_positive(double value, const char* field) {
   if (!(std::isfinite(value) && value > 0.0)) {
-    throw InvalidArgument(std::string("QpOptions.") + field +
-                          " must be a finite number > 0, got " + std::to_string(value));
+    throw InvalidArgument(std::string("QpOptions.") + field + " must be a finite number > 0, got " +
+                          std::to_string(value));
   }
 }
 void require_at_least_one(int value, const char* field) {

@@ -15,7 +15,9 @@ std::string dims_text(QpDims d) {
 }
 }  // namespace
 
-QpProblem::QpProblem(QpDims capacity) { reserve(capacity); }
+QpProblem::QpProblem(QpDims capacity) {
+  reserve(capacity);
+}
 
 void QpProblem::reserve(QpDims capacity) {
   if (capacity.variables < 0 || capacity.rows < 0) {

@@ -36,14 +36,14 @@ void JointLimits::validate(int n, const std::string& what) const {
       throw InvalidArgument(what + ": position limit" + joint + " is NaN");
     }
     if (position_min(j) > position_max(j)) {
-      throw InvalidArgument(what + ": position_min" + joint + " (" +
-                            std::to_string(position_min(j)) + " rad) is greater than position_max (" +
-                            std::to_string(position_max(j)) + " rad)");
+      throw InvalidArgument(
+          what + ": position_min" + joint + " (" + std::to_string(position_min(j)) +
+          " rad) is greater than position_max (" + std::to_string(position_max(j)) + " rad)");
     }
     const auto check_positive = [&](double v, const char* field) {
       if (!(v > 0.0)) {
-        throw InvalidArgument(what + ": " + field + joint + " must be > 0 (use infinity for none), got " +
-                              std::to_string(v));
+        throw InvalidArgument(what + ": " + field + joint +
+                              " must be > 0 (use infinity for none), got " + std::to_string(v));
       }
     };
     check_positive(velocity_max(j), "velocity_max");

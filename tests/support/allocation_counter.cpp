@@ -18,7 +18,8 @@ thread_local std::size_t t_allocations = 0;
 thread_local int t_armed = 0;
 
 inline void note_allocation() {
-  if (t_armed > 0) ++t_allocations;
+  if (t_armed > 0)
+    ++t_allocations;
 }
 }  // namespace
 
@@ -60,10 +61,13 @@ void* operator new(std::size_t size) {
 #if defined(HITASK_SANITIZED)
   note_allocation();
 #endif
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (void* p = std::malloc(size == 0 ? 1 : size))
+    return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return ::operator new(size); }
+void* operator new[](std::size_t size) {
+  return ::operator new(size);
+}
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
 #if defined(HITASK_SANITIZED)
   note_allocation();
@@ -73,14 +77,24 @@ void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
 void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
   return ::operator new(size, tag);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace hitask::test {
 
-std::size_t allocation_count() { return t_allocations; }
+std::size_t allocation_count() {
+  return t_allocations;
+}
 
 bool counts_malloc() {
 #if defined(HITASK_SANITIZED)
@@ -105,6 +119,8 @@ AllocationScope::~AllocationScope() {
 #endif
 }
 
-std::size_t AllocationScope::count() const { return t_allocations - start_; }
+std::size_t AllocationScope::count() const {
+  return t_allocations - start_;
+}
 
 }  // namespace hitask::test

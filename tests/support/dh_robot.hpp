@@ -24,7 +24,8 @@ class DhRobot : public RobotModel {
  public:
   DhRobot(std::vector<DhJoint> joints, JointLimits limits)
       : joints_(std::move(joints)), limits_(std::move(limits)), frames_(joints_.size() + 1) {
-    for (std::size_t i = 0; i < joints_.size(); ++i) names_.push_back("joint" + std::to_string(i + 1));
+    for (std::size_t i = 0; i < joints_.size(); ++i)
+      names_.push_back("joint" + std::to_string(i + 1));
   }
 
   int dof() const override { return static_cast<int>(joints_.size()); }
@@ -70,14 +71,15 @@ class DhRobot : public RobotModel {
   mutable std::vector<Eigen::Isometry3d> frames_;
 };
 
-inline double deg(double degrees) { return degrees * std::numbers::pi / 180.0; }
+inline double deg(double degrees) {
+  return degrees * std::numbers::pi / 180.0;
+}
 
 /// The KUKA LBR IV of the design brief (standard DH, a = 0) with its datasheet limits.
 inline DhRobot lbr4_dh() {
   const double h = std::numbers::pi / 2;
-  std::vector<DhJoint> joints{{0, h, 0.3105, 0}, {0, -h, 0, 0},    {0, -h, 0.400, 0},
-                              {0, h, 0, 0},      {0, h, 0.390, 0}, {0, -h, 0, 0},
-                              {0, 0, 0.078, 0}};
+  std::vector<DhJoint> joints{{0, h, 0.3105, 0}, {0, -h, 0, 0}, {0, -h, 0.400, 0}, {0, h, 0, 0},
+                              {0, h, 0.390, 0},  {0, -h, 0, 0}, {0, 0, 0.078, 0}};
   JointLimits limits = JointLimits::unlimited(7);
   const double qmax[] = {170, 120, 170, 120, 170, 120, 170};
   const double vmax[] = {110, 110, 128, 128, 204, 184, 184};

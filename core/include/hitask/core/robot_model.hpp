@@ -9,7 +9,7 @@ namespace hitask {
 
 /// Tool pose in base axes.
 struct Pose {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();     ///< m
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< m
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< tool axes in base axes
 };
 
@@ -46,8 +46,7 @@ class RobotModel {
   virtual const JointLimits& limits() const = 0;
 
   /// Tool pose at joint positions q (size n, finite; not checked here).
-  virtual void forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                  Pose& tool) const = 0;
+  virtual void forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, Pose& tool) const = 0;
   /// Jacobian at q; `jacobian` must have n columns.
   virtual void jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Jacobian& jacobian) const = 0;
 

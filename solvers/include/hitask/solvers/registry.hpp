@@ -11,17 +11,19 @@
 namespace hitask {
 
 struct BackendInfo {
-  std::string_view name;         ///< e.g. "active_set"
-  std::string_view description;  ///< one line for `hitask solvers`
-  std::string_view cmake_option; ///< the option that compiles it in ("" if always built)
-  bool available;                ///< compiled into this build
+  std::string_view name;          ///< e.g. "active_set"
+  std::string_view description;   ///< one line for `hitask solvers`
+  std::string_view cmake_option;  ///< the option that compiles it in ("" if always built)
+  bool available;                 ///< compiled into this build
 };
 
 /// All backends, the default ("active_set") first.
 std::span<const BackendInfo> backends();
 
 /// The default backend's name.
-constexpr std::string_view default_backend_name() { return "active_set"; }
+constexpr std::string_view default_backend_name() {
+  return "active_set";
+}
 
 /// A new, not yet set up backend. Throws InvalidArgument for an unknown name (listing the known
 /// ones) and NotAvailable for a known one that was not compiled in (naming its CMake option).
