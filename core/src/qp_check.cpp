@@ -69,7 +69,7 @@ ProblemDefect hessian_defect(const QpProblem& p) {
   const auto H = p.H();
   bool finite = true;
   for (int j = 0; j < n && finite; ++j)
-    finite = all_finite(&H.coeffRef(0, j), n);
+    finite = all_finite(H.col(j).data(), n);
   double h_max = 0.0;
   if (finite) {
     h_max = n == 0 ? 0.0 : H.cwiseAbs().maxCoeff();
@@ -117,7 +117,7 @@ ProblemDefect c_defect(const QpProblem& p) {
   const auto C = p.C();
   bool finite = true;
   for (int j = 0; j < n && finite; ++j)
-    finite = all_finite(&C.coeffRef(0, j), m);
+    finite = all_finite(C.col(j).data(), m);
   if (finite)
     return {};
   for (int j = 0; j < n; ++j) {

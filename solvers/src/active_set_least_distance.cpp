@@ -71,7 +71,7 @@ void LeastDistanceForm::set_constraints(const QpProblem& p) {
   for (int i = 0; i < m_; ++i)
     sum[i] = 0.0;
   for (int j = 0; j < n_; ++j) {
-    const double* from = &C.coeffRef(0, j);
+    const double* from = C.col(j).data();  // no reference to element 0: C may have no rows
     double* to = c_.col(j).data();
     for (int i = 0; i < m_; ++i) {
       const double v = from[i];
