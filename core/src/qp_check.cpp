@@ -46,13 +46,9 @@ double finite_abs(double v) {
   return std::isfinite(v) ? std::abs(v) : 0.0;
 }
 
-}  // namespace
-
-// Each part has a fast check by vectorized reductions that may report a defect that is not
-// there (a sum of huge finite entries overflows) but never misses one; only then do the loops
-// run that name the first bad entry.
-namespace {
-
+// Each part of a problem has a fast check by vectorized reductions that may report a defect that
+// is not there (a sum of huge finite entries overflows) but never misses one; only then do the
+// loops run that name the first bad entry.
 bool all_finite(const double* a, Eigen::Index n) {
   return n == 0 || std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
 }
@@ -129,26 +125,26 @@ ProblemDefect c_defect(const QpProblem& p) {
   return {};
 }
 
+// The first entry of lo/hi that is not a valid band, as `invalid` or `crossed`.
+template <typename Lower, typename Upper>
+ProblemDefect band_defect(const Lower& lo, const Upper& hi, DefectKind invalid,
+                          DefectKind crossed) {
+  for (int i = 0; i < static_cast<int>(lo.size()); ++i) {
+    if (!valid_lower(lo(i)) || !valid_upper(hi(i)))
+      return {invalid, i, -1};
+    if (lo(i) > hi(i))
+      return {crossed, i, -1};
+  }
+  return {};
+}
+
 ProblemDefect bounds_defect(const QpProblem& p) {
   if (valid_bounds(p.lbC(), p.ubC()) && valid_bounds(p.lb(), p.ub()))
     return {};
-  for (int i = 0; i < p.rows(); ++i) {
-    const double lo = p.lbC()(i);
-    const double hi = p.ubC()(i);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_row_bound, i, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_row_bounds, i, -1};
-  }
-  for (int j = 0; j < p.variables(); ++j) {
-    const double lo = p.lb()(j);
-    const double hi = p.ub()(j);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_bound, j, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_bounds, j, -1};
-  }
-  return {};
+  if (const ProblemDefect d = band_defect(p.lbC(), p.ubC(), DefectKind::invalid_row_bound,
+                                          DefectKind::crossed_row_bounds))
+    return d;
+  return band_defect(p.lb(), p.ub(), DefectKind::invalid_bound, DefectKind::crossed_bounds);
 }
 
 }  // namespace

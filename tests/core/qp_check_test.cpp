@@ -96,8 +96,6 @@ TEST(FindDefect, NamesEachKindOfBadEntry) {
 ProblemDefect first_defect(const QpProblem& p, DefectScope scope) {
   const int n = p.variables();
   const int m = p.rows();
-  const auto valid_lower = [](double lo) { return !std::isnan(lo) && lo != kInf; };
-  const auto valid_upper = [](double hi) { return !std::isnan(hi) && hi != -kInf; };
   if (scope == DefectScope::all) {
     double h_max = 0.0;
     for (int j = 0; j < n; ++j) {
@@ -126,21 +124,17 @@ ProblemDefect first_defect(const QpProblem& p, DefectScope scope) {
       }
     }
   }
-  for (int i = 0; i < m; ++i) {
-    const double lo = p.lbC()(i);
-    const double hi = p.ubC()(i);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_row_bound, i, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_row_bounds, i, -1};
-  }
-  for (int j = 0; j < n; ++j) {
-    const double lo = p.lb()(j);
-    const double hi = p.ub()(j);
-    if (!valid_lower(lo) || !valid_upper(hi))
-      return {DefectKind::invalid_bound, j, -1};
-    if (lo > hi)
-      return {DefectKind::crossed_bounds, j, -1};
+  // Row bands, then variable bands: the first band that is NaN, starts at +inf, ends at -inf
+  // or is crossed.
+  for (const bool rows : {true, false}) {
+    for (int i = 0; i < (rows ? m : n); ++i) {
+      const double lo = rows ? p.lbC()(i) : p.lb()(i);
+      const double hi = rows ? p.ubC()(i) : p.ub()(i);
+      if (std::isnan(lo) || std::isnan(hi) || lo == kInf || hi == -kInf)
+        return {rows ? DefectKind::invalid_row_bound : DefectKind::invalid_bound, i, -1};
+      if (lo > hi)
+        return {rows ? DefectKind::crossed_row_bounds : DefectKind::crossed_bounds, i, -1};
+    }
   }
   return {};
 }
