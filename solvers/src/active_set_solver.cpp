@@ -9,6 +9,7 @@
 #include "active_set_dual.hpp"
 #include "active_set_kernels.hpp"
 #include "active_set_least_distance.hpp"
+#include "active_set_slack_elimination.hpp"
 #include "hitask/core/error.hpp"
 #include "hitask/core/qp_check.hpp"
 #include "hitask/solvers/active_set.hpp"
@@ -62,6 +63,13 @@ struct ActiveSetSolver::Impl {
   QpSolution first;
   ActiveSet retry_start;
 
+  // With options.eliminate_equality_slacks: the reduced QP's own solver (its options without
+  // validation and elimination) and its solution.
+  detail::SlackElimination elimination;
+  std::unique_ptr<Impl> reduced_solver;
+  QpSolution reduced_solution;
+  bool hessian_validated = false;  // elimination's copy of H passed find_defect
+
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
     if (cap.variables < 0 || cap.rows < 0) {
@@ -86,6 +94,41 @@ struct ActiveSetSolver::Impl {
     retry_start.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
+    hessian_validated = false;
+    if (opts.eliminate_equality_slacks) {
+      elimination.reserve(cap);
+      QpOptions inner = opts;
+      inner.validate_problem = false;  // the whole QP is validated before it is reduced
+      inner.eliminate_equality_slacks = false;
+      reduced_solver = std::make_unique<Impl>();
+      reduced_solver->setup(cap, inner);
+      reduced_solution.reserve(cap);
+    } else {
+      reduced_solver.reset();
+    }
+  }
+
+  // Solves p without its equality slacks if it has any; false if it has none or the reduced QP
+  // was not solved (then s is untouched and p is solved as given). `warm` is read before s is
+  // written, so it may be s.active.
+  bool solve_reduced(const QpProblem& p, QpSolution& s, const ActiveSet* warm, bool same_hessian) {
+    if (elimination.find(p, same_hessian) == 0)
+      return false;
+    const QpProblem& reduced = elimination.reduce(p);
+    const ActiveSet* reduced_warm = warm != nullptr && warm->dims() == p.dims()
+                                        ? &elimination.reduce_warm_start(*warm)
+                                        : nullptr;
+    if (reduced_solver->solve(reduced, reduced_solution, reduced_warm) != QpStatus::solved)
+      return false;
+    elimination.expand(p, reduced_solution, s);
+    if (!s.x().allFinite() || !s.row_multipliers().allFinite()) {
+      s.status = QpStatus::not_run;
+      return false;
+    }
+    const int eliminated = p.variables() - reduced.variables();
+    info = reduced_solver->info;
+    info.eliminated_slacks = eliminated;
+    return true;
   }
 
   // Factors H, adding the proximal weight if H is only semi-definite. Returns false if even
@@ -202,24 +245,35 @@ struct ActiveSetSolver::Impl {
     }
     // Compare H and C with the factored copies rather than trusting any flag. An unchanged H
     // keeps its factor (and its validation) even when C changed, as in a control loop where
-    // only the constraint rows move.
+    // only the constraint rows move. The elimination keeps its own copy of H (the whole QP's
+    // form is not factored while its reduced QPs are solved).
     const bool same_hessian = factors_valid && form.same_hessian(p);
-    info.reused_hessian = same_hessian;
-    info.reused_matrices = same_hessian && form.same_constraints(p);
+    const bool same_matrices = same_hessian && form.same_constraints(p);
+    const bool elimination_same_hessian = reduced_solver != nullptr && elimination.same_hessian(p);
     if (options.validate_problem) {
-      ProblemDefect defect;
-      if (info.reused_matrices && validated) {
-        defect = find_defect(p, DefectScope::vectors);
-      } else if (same_hessian && validated) {
-        defect = find_defect(p, DefectScope::without_hessian);
-      } else {
-        defect = find_defect(p, capacity);
+      DefectScope scope = DefectScope::all;
+      if (same_matrices && validated) {
+        scope = DefectScope::vectors;
+      } else if ((same_hessian && validated) || (elimination_same_hessian && hessian_validated)) {
+        scope = DefectScope::without_hessian;
       }
+      const ProblemDefect defect =
+          scope == DefectScope::all ? find_defect(p, capacity) : find_defect(p, scope);
       if (defect) {
         invalid(s, defect);
         return s.status;
       }
+      hessian_validated = true;  // the elimination's copy of H is updated only to a valid one
     }
+    if (reduced_solver != nullptr) {
+      if (solve_reduced(p, s, warm, elimination_same_hessian))
+        return s.status;
+      const int spent = reduced_solver->info.total_iterations;
+      info = SolveInfo{};
+      info.total_iterations = spent;
+    }
+    info.reused_hessian = same_hessian;
+    info.reused_matrices = same_matrices;
     const int n = p.variables();
     if (!same_hessian) {
       if (!refactor(p)) {
@@ -452,6 +506,24 @@ struct ActiveSetSolver::Impl {
     residuals(p, s, row_values.data());
   }
 
+  // max |multiplier| * half width over the working set's midpoint equalities (0 unless
+  // narrowed).
+  double midpoint_complementarity(const QpProblem& p, const QpSolution& s) const {
+    if (!narrowed)
+      return 0.0;
+    const int m = p.rows();
+    double worst = 0.0;
+    for (int q = 0; q < dual.size(); ++q) {
+      const int k = dual.constraint(q);
+      if (equality[static_cast<std::size_t>(k)] == 0)
+        continue;
+      const double width = k < m ? p.ubC()(k) - p.lbC()(k) : p.ub()(k - m) - p.lb()(k - m);
+      const double multiplier = k < m ? s.row_multipliers()(k) : s.bound_multipliers()(k - m);
+      worst = std::max(worst, 0.5 * width * std::abs(multiplier));
+    }
+    return worst;
+  }
+
   void judge(const QpProblem& p, QpSolution& s, bool converged) {
     const bool finite =
         s.x().allFinite() && std::isfinite(s.dual_residual) && std::isfinite(s.objective);
@@ -464,7 +536,13 @@ struct ActiveSetSolver::Impl {
     const double dt = options.dual_tolerance;
     const double primal = scaled_primal_residual;
     if (primal <= pt && s.dual_residual <= dt) {
-      s.status = QpStatus::solved;
+      // A midpoint equality is a point strictly inside its band, where the band's own KKT
+      // conditions want no multiplier: |y| times the half width is how far the answer is from
+      // complementary for the problem as given (Table II level 4 near the singular pose: y ~ 4e6
+      // on bands 2e-9 wide, while the two-sided retry finds |y| < 6).
+      s.status = midpoint_complementarity(p, s) <= kInaccurateFactor * dt
+                     ? QpStatus::solved
+                     : QpStatus::solved_inaccurate;
     } else if (primal <= kInaccurateFactor * pt && s.dual_residual <= kInaccurateFactor * dt) {
       s.status = QpStatus::solved_inaccurate;
     } else {

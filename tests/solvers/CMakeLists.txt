@@ -10,6 +10,7 @@ hitask_add_test(hitask_qp_catalogue_tests
 
 hitask_add_test(hitask_active_set_tests
   SOURCES active_set_solver_test.cpp active_set_allocation_test.cpp active_set_cycling_test.cpp
+    active_set_elimination_test.cpp
   LIBS hitask_qp_catalogue hitask::solvers)
 include(${CMAKE_CURRENT_SOURCE_DIR}/optional_backends.cmake)
 find_package(nlohmann_json REQUIRED)

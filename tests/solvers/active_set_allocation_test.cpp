@@ -1,5 +1,6 @@
 // solve() after setup() never allocates: counted over many cold and warm solves of varied
-// sizes, including semi-definite and infeasible problems.
+// sizes, including semi-definite and infeasible problems and QPs solved without their equality
+// slacks.
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
@@ -35,6 +36,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   int solved = 0;
   int infeasible = 0;
   int proximal = 0;
+  int eliminated = 0;
   {
     AllocationScope scope;
     for (int round = 0; solves < 10000; ++round) {
@@ -43,6 +45,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
         solved += st == QpStatus::solved ? 1 : 0;
         infeasible += st == QpStatus::infeasible ? 1 : 0;
         proximal += solver.last_solve().proximal ? 1 : 0;
+        eliminated += solver.last_solve().eliminated_slacks > 0 ? 1 : 0;
         ++solves;
       }
       for (int tick = 0; tick < 100; ++tick) {
@@ -57,6 +60,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   EXPECT_GT(solved, 5000);
   EXPECT_GT(infeasible, 100);
   EXPECT_GT(proximal, 100);
+  EXPECT_GT(eliminated, 100);  // the reduced QPs of equality slacks were solved too
 }
 
 }  // namespace

@@ -272,6 +272,74 @@ CatalogueProblem paper_level(int joints, int soft_rows, int hard_rows, double rh
   return c;
 }
 
+CatalogueProblem joint_task_level(int joints, int soft_rows, int hard_rows, double rho,
+                                  std::uint32_t seed) {
+  Random rnd(seed);
+  const int nj = joints;
+  const int ms = soft_rows;
+  const int n = nj + ms;
+  const int m = ms + hard_rows;
+  CatalogueProblem c;
+  c.name = "joint task level joints=" + std::to_string(nj) + " soft=" + std::to_string(ms) +
+           " hard=" + std::to_string(hard_rows) + " rho=" + std::to_string(rho) +
+           " seed=" + std::to_string(seed);
+  c.unique = rho > 0.0;
+  c.problem.reserve({n, m});
+  QpProblem& p = c.problem;
+  p.H().setZero();
+  p.C().setZero();
+  p.g().setZero();
+  Eigen::VectorXd qd(nj);
+  for (int j = 0; j < nj; ++j) {
+    p.H()(j, j) = rho;
+    qd(j) = rnd.uniform(-1.0, 1.0);
+  }
+  // Soft row i: a_i qd_joint(i) + c_i s_i = b_i, an equality, with a slack weight h_i and a
+  // linear term g_i on the slack; y_i follows from s_i's stationarity h_i s_i + g_i + c_i y_i = 0.
+  Eigen::VectorXd s(ms);
+  Eigen::VectorXd y_soft(ms);
+  for (int i = 0; i < ms; ++i) {
+    const int joint = i % nj;
+    const int slack = nj + i;
+    const double a = rnd.uniform(0.2, 3.0) * (rnd.chance(0.5) ? 1.0 : -1.0);
+    const double coefficient = rnd.uniform(0.5, 2.0) * (rnd.chance(0.7) ? -1.0 : 1.0);
+    p.C()(i, joint) = a;
+    p.C()(i, slack) = coefficient;
+    p.H()(slack, slack) = rnd.uniform(0.5, 2.0);
+    s(i) = rnd.uniform(-1.0, 1.0);
+    y_soft(i) = multiplier_for(Role::equality, rnd);
+    p.g()(slack) = -p.H()(slack, slack) * s(i) - coefficient * y_soft(i);
+    p.lbC()(i) = p.ubC()(i) = a * qd(joint) + coefficient * s(i);
+  }
+  const Eigen::MatrixXd Abar = rnd.normal_matrix(hard_rows, nj);
+  p.C().bottomLeftCorner(hard_rows, nj) = Abar;
+  Eigen::VectorXd y_hard = Eigen::VectorXd::Zero(hard_rows);
+  const Eigen::VectorXd hard_value = Abar * qd;
+  for (int i = 0; i < hard_rows; ++i) {
+    const Role role =
+        rnd.chance(0.4) ? (rnd.chance(0.5) ? Role::upper : Role::lower) : Role::inactive;
+    y_hard(i) = multiplier_for(role, rnd);
+    bounds_for(role, hard_value(i), rnd, p.lbC()(ms + i), p.ubC()(ms + i));
+  }
+  // Stationarity in qd: rho qd + g_qd + C_qd' y + z = 0.
+  const Eigen::VectorXd rest =
+      rho * qd + p.C().topLeftCorner(ms, nj).transpose() * y_soft + Abar.transpose() * y_hard;
+  Eigen::VectorXd z(nj);
+  for (int j = 0; j < nj; ++j) {
+    const Role role =
+        rnd.chance(0.3) ? (rnd.chance(0.5) ? Role::upper : Role::lower) : Role::inactive;
+    z(j) = multiplier_for(role, rnd);
+    bounds_for(role, qd(j), rnd, p.lb()(j), p.ub()(j));
+  }
+  p.g().head(nj) = -(rest + z);
+  p.lb().tail(ms).setConstant(-kInf);
+  p.ub().tail(ms).setConstant(kInf);
+  c.x_star.resize(n);
+  c.x_star << qd, s;
+  finish(c);
+  return c;
+}
+
 CatalogueProblem infeasible_problem(int n, int kind, std::uint32_t seed) {
   Random rnd(seed);
   CatalogueProblem c;
@@ -457,6 +525,12 @@ std::vector<CatalogueProblem> qp_catalogue() {
                               s % 2 == 0, 2000 + s));
     out.push_back(paper_level(joints, 2 + static_cast<int>(s), 1 + static_cast<int>(s % 3), 0.0,
                               s % 2 == 0, 3000 + s));
+  }
+  for (std::uint32_t s = 0; s < 6; ++s) {
+    const int joints = 2 + static_cast<int>(s);
+    const int soft = joints + static_cast<int>(s % 3) - 1;  // fewer, as many and more rows
+    out.push_back(joint_task_level(joints, soft, static_cast<int>(s % 4), 0.01, 5000 + s));
+    out.push_back(joint_task_level(joints, soft, 1 + static_cast<int>(s % 3), 0.0, 6000 + s));
   }
   for (int kind = 0; kind < 4; ++kind) {
     for (int n : {2, 7, 20})

@@ -24,6 +24,12 @@ struct QpOptions {
   /// Check every problem for NaN, infinity, crossed bounds and asymmetric H before solving
   /// (no allocation). Turning it off saves time on trusted input.
   bool validate_problem = true;
+  /// Solve without the equality slacks (in-house solver): a free variable that appears in one
+  /// equality row only and in H only on its diagonal, like the slacks of the paper's equality
+  /// tasks, is a function of the other variables. It and its row leave the QP, which is solved
+  /// smaller and expanded back; the answer is that of the whole QP, which is solved as given
+  /// if the smaller one is not solved. See docs/solvers.md.
+  bool eliminate_equality_slacks = true;
 
   /// Throws InvalidArgument naming the first field that is out of range.
   void validate() const;

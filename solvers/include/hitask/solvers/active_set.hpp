@@ -27,6 +27,9 @@ class ActiveSetSolver final : public QpBackend {
     /// Working-set changes over every attempt of the solve, the two-sided retry of a narrowed
     /// band included (QpSolution::iterations counts those of the attempt returned).
     int total_iterations = 0;
+    /// Equality slacks eliminated (QpOptions::eliminate_equality_slacks): the flags above then
+    /// describe the solve of the reduced QP. 0 if the QP was solved as given.
+    int eliminated_slacks = 0;
   };
 
   ActiveSetSolver();

@@ -1,0 +1,69 @@
+// Elimination of equality slacks: a free variable s_e that appears in exactly one row i, an
+// equality c_r . x_r + c s_e = b, and in H only on its own diagonal h, is a function of the
+// other variables, s_e = (b - c_r . x_r) / c. Substituting it leaves a smaller QP in x_r with
+//
+//   H_r = H_rr + sum_e (h / c^2) c_r c_r',   g_r = g_r - sum_e (h b / c^2 + g_e / c) c_r,
+//
+// without row i, whose KKT points map one to one onto those of the original: s_e from the line
+// above, y_i = -(h s_e + g_e) / c from s_e's stationarity, s_e's bound multiplier 0. The paper's
+// levels are of this shape (w = [qd; s], H = diag(rho I, I), the equality tasks' rows
+// a qd - s = sd), and eliminating their slacks halves the working set of a joint task. Only
+// rows with at most one other variable are eliminated, and only when H is diagonal, so that H_r
+// stays diagonal: a dense row (a Cartesian task's) would trade the diagonal least-distance form
+// for a dense one and cost more than the smaller working set saves.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "hitask/core/active_set.hpp"
+#include "hitask/core/qp_problem.hpp"
+#include "hitask/core/qp_solution.hpp"
+
+namespace hitask::detail {
+
+class SlackElimination {
+ public:
+  void reserve(QpDims capacity);
+
+  /// True if p's H equals, entry by entry, the one the last find() scanned.
+  bool same_hessian(const QpProblem& p) const;
+  /// Finds the slacks of p that can be eliminated and returns their count. With
+  /// `same_hessian` (the result of same_hessian(p)) H's columns are not scanned again.
+  int find(const QpProblem& p, bool same_hessian);
+  /// The reduced QP of the slacks found last (call find() first).
+  const QpProblem& reduce(const QpProblem& p);
+  /// The warm start of p restricted to the reduced QP's rows and variables.
+  const ActiveSet& reduce_warm_start(const ActiveSet& full);
+  /// Expands a solution of the reduced QP into one of p: x with the slacks, the eliminated
+  /// rows' multipliers and `equality` sides, status, iterations and residuals (the primal one
+  /// including the eliminated rows), the objective of p.
+  void expand(const QpProblem& p, const QpSolution& reduced, QpSolution& full) const;
+
+ private:
+  // The row of p that free variable j is an eliminable slack of, or -1: j appears in that row
+  // only, the row is an equality, and holds at most one other variable.
+  int equality_row_of(const QpProblem& p, int j) const;
+
+  // The H last scanned and whether it is diagonal (only then are slacks eliminated: the
+  // reduced H stays diagonal too).
+  Eigen::VectorXd hessian_;  // packed column by column
+  int hessian_size_ = -1;
+  bool hessian_diagonal_ = false;
+  // Per variable: the row it is the slack of, or -1. Per row: 1 if eliminated.
+  std::vector<int> slack_row_;
+  std::vector<std::uint8_t> row_eliminated_;
+  // Kept variables and rows of p, in order (reduced index -> original index), and the
+  // eliminated slacks.
+  std::vector<int> kept_variables_;
+  std::vector<int> kept_rows_;
+  std::vector<int> slacks_;
+  QpProblem reduced_;
+  Eigen::VectorXd row_;  // v = sqrt(h) / |c| c_r of one slack's row
+  ActiveSet warm_;
+  // The objective's constant: the sum over the slacks of 1/2 h b^2 / c^2 + g_e b / c.
+  double constant_ = 0.0;
+};
+
+}  // namespace hitask::detail
