@@ -64,8 +64,12 @@ ProblemDefect hessian_defect(const QpProblem& p) {
   const int n = p.variables();
   const auto H = p.H();
   bool finite = true;
-  for (int j = 0; j < n && finite; ++j)
-    finite = all_finite(H.col(j).data(), n);
+  if (H.outerStride() == n) {
+    finite = all_finite(H.data(), static_cast<Eigen::Index>(n) * n);
+  } else {
+    for (int j = 0; j < n && finite; ++j)
+      finite = all_finite(H.col(j).data(), n);
+  }
   double h_max = 0.0;
   if (finite) {
     h_max = n == 0 ? 0.0 : H.cwiseAbs().maxCoeff();
@@ -112,8 +116,12 @@ ProblemDefect c_defect(const QpProblem& p) {
   const int m = p.rows();
   const auto C = p.C();
   bool finite = true;
-  for (int j = 0; j < n && finite; ++j)
-    finite = all_finite(C.col(j).data(), m);
+  if (C.outerStride() == m) {  // one block of memory: one reduction
+    finite = all_finite(C.data(), static_cast<Eigen::Index>(m) * n);
+  } else {
+    for (int j = 0; j < n && finite; ++j)
+      finite = all_finite(C.col(j).data(), m);
+  }
   if (finite)
     return {};
   for (int j = 0; j < n; ++j) {

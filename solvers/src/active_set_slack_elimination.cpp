@@ -18,11 +18,12 @@ void SlackElimination::reserve(QpDims capacity) {
   const auto n = static_cast<std::size_t>(capacity.variables);
   const auto m = static_cast<std::size_t>(capacity.rows);
   slack_row_.assign(n, -1);
+  other_variable_.assign(n, -1);
+  reduced_index_.assign(n, -1);
   row_eliminated_.assign(m, 0);
   kept_variables_.reserve(n);
   kept_rows_.reserve(m);
   slacks_.reserve(n);
-  row_.setZero(capacity.variables);
   hessian_.setZero(static_cast<Eigen::Index>(capacity.variables) * capacity.variables);
   hessian_size_ = -1;
   reduced_.reserve(capacity);
@@ -79,7 +80,7 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
     int& row = slack_row_[static_cast<std::size_t>(j)];
     row = -1;
     if (p.lb()(j) == -kInf && p.ub()(j) == kInf)
-      row = equality_row_of(p, j);
+      row = equality_row_of(p, j, other_variable_[static_cast<std::size_t>(j)]);
     if (row >= 0) {
       row_eliminated_[static_cast<std::size_t>(row)] = 1;
       slacks_.push_back(j);
@@ -89,6 +90,10 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   }
   if (slacks_.empty())
     return 0;
+  // The reduced index of each kept variable; a slack's other variable, if any, is kept: a
+  // slack's column has its single entry in its own row, so it is no other slack's partner.
+  for (std::size_t b = 0; b < kept_variables_.size(); ++b)
+    reduced_index_[static_cast<std::size_t>(kept_variables_[b])] = static_cast<int>(b);
   for (int i = 0; i < m; ++i) {
     if (row_eliminated_[static_cast<std::size_t>(i)] == 0)
       kept_rows_.push_back(i);
@@ -96,7 +101,7 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   return static_cast<int>(slacks_.size());
 }
 
-int SlackElimination::equality_row_of(const QpProblem& p, int j) const {
+int SlackElimination::equality_row_of(const QpProblem& p, int j, int& other_column) const {
   const int m = p.rows();
   const int n = p.variables();
   const auto C = p.C();
@@ -113,15 +118,21 @@ int SlackElimination::equality_row_of(const QpProblem& p, int j) const {
       p.lbC()(row) != p.ubC()(row) || !std::isfinite(p.lbC()(row)))
     return -1;
   // At most one other variable in the row keeps H_r diagonal (and the reduced QP as cheap as
-  // the original); a dense row would make H_r dense.
+  // the original); a dense row would make H_r dense. The scan stops at a second other one.
+  double other = 0.0;
   int others = 0;
-  double largest = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double entry = std::abs(C(row, k));
-    largest = std::max(largest, entry);
-    others += k != j && entry != 0.0 ? 1 : 0;
+  other_column = -1;
+  const double* row_entries = C.data() + row;  // C(row, k) = row_entries[k * stride]
+  const Eigen::Index stride = C.outerStride();
+  for (int k = 0; k < n && others < 2; ++k) {
+    const double entry = row_entries[k * stride];
+    if (k != j && entry != 0.0) {
+      other = entry;
+      other_column = k;
+      ++others;
+    }
   }
-  if (others > 1 || std::abs(column[row]) < kSmallestCoefficient * largest)
+  if (others > 1 || std::abs(column[row]) < kSmallestCoefficient * std::abs(other))
     return -1;
   return row;
 }
@@ -137,16 +148,14 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
   double* gr = reduced_.g().data();
   const int* kv = kept_variables_.data();
   const int* kr = kept_rows_.data();
+  Hr.setZero();  // H is diagonal, and each slack adds to one diagonal entry only
   for (int b = 0; b < nr; ++b) {
     const int kb = kv[b];
-    const double* h = H.col(kb).data();
     const double* c = C.col(kb).data();
-    double* hr = Hr.col(b).data();
     double* cr = Cr.col(b).data();
-    for (int a = 0; a < nr; ++a)
-      hr[a] = h[kv[a]];
     for (int a = 0; a < mr; ++a)
       cr[a] = c[kr[a]];
+    Hr(b, b) = H(kb, kb);
     gr[b] = p.g()(kb);
     reduced_.lb()(b) = p.lb()(kb);
     reduced_.ub()(b) = p.ub()(kb);
@@ -155,32 +164,24 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
     reduced_.lbC()(a) = p.lbC()(kr[a]);
     reduced_.ubC()(a) = p.ubC()(kr[a]);
   }
-  // The substitution's rank-one terms: with v = sqrt(h) / |c| c_r, H_r += v v' adds the same
-  // product v_a v_b to (a, b) and (b, a), so H_r stays exactly symmetric.
+  // The substitution: with the row's other entry a (at reduced index k; none if the row holds
+  // the slack alone), H_r(k, k) += (h / c^2) a^2 and g_r(k) -= (h b / c^2 + g_s / c) a.
   constant_ = 0.0;
-  double* v = row_.data();
   for (const int j : slacks_) {
-    const int i = slack_row_[static_cast<std::size_t>(j)];
+    const auto js = static_cast<std::size_t>(j);
+    const int i = slack_row_[js];
     const double c = C(i, j);
     const double h = H(j, j);
     const double b = p.lbC()(i);
     const double ge = p.g()(j);
     const double weight = h / (c * c);
-    const double scale = std::sqrt(h) / std::abs(c);
-    const double pull = weight * b + ge / c;
     constant_ += 0.5 * weight * b * b + ge * b / c;
-    for (int a = 0; a < nr; ++a) {
-      const double entry = C(i, kv[a]);
-      v[a] = scale * entry;
-      gr[a] -= pull * entry;
-    }
-    for (int col = 0; col < nr; ++col) {
-      const double vb = v[col];
-      if (vb == 0.0)
-        continue;
-      double* hr = Hr.col(col).data();
-      for (int a = 0; a < nr; ++a)
-        hr[a] += v[a] * vb;
+    const int other = other_variable_[js];
+    if (other >= 0) {
+      const int k = reduced_index_[static_cast<std::size_t>(other)];
+      const double a = C(i, other);
+      Hr(k, k) += weight * a * a;
+      gr[k] -= (weight * b + ge / c) * a;
     }
   }
   return reduced_;
@@ -221,11 +222,8 @@ void SlackElimination::expand(const QpProblem& p, const QpSolution& reduced,
     const int i = slack_row_[static_cast<std::size_t>(j)];
     const double c = C(i, j);
     const double b = p.lbC()(i);
-    double cx = 0.0;
-    for (int col = 0; col < nr; ++col) {
-      const int k = kept_variables_[static_cast<std::size_t>(col)];
-      cx += C(i, k) * x[k];
-    }
+    const int other = other_variable_[static_cast<std::size_t>(j)];
+    const double cx = other >= 0 ? C(i, other) * x[other] : 0.0;
     const double s = (b - cx) / c;
     x[j] = s;
     z[j] = 0.0;

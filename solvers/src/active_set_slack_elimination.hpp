@@ -44,7 +44,8 @@ class SlackElimination {
  private:
   // The row of p that free variable j is an eliminable slack of, or -1: j appears in that row
   // only, the row is an equality, and holds at most one other variable.
-  int equality_row_of(const QpProblem& p, int j) const;
+  // other_column: the row's other variable, or -1 if the row holds j alone.
+  int equality_row_of(const QpProblem& p, int j, int& other_column) const;
 
   // The H last scanned and whether it is diagonal (only then are slacks eliminated: the
   // reduced H stays diagonal too).
@@ -53,6 +54,8 @@ class SlackElimination {
   bool hessian_diagonal_ = false;
   // Per variable: the row it is the slack of, or -1. Per row: 1 if eliminated.
   std::vector<int> slack_row_;
+  std::vector<int> other_variable_;  // per slack: its row's other variable or -1
+  std::vector<int> reduced_index_;   // per kept variable: its index in the reduced QP
   std::vector<std::uint8_t> row_eliminated_;
   // Kept variables and rows of p, in order (reduced index -> original index), and the
   // eliminated slacks.
@@ -60,7 +63,6 @@ class SlackElimination {
   std::vector<int> kept_rows_;
   std::vector<int> slacks_;
   QpProblem reduced_;
-  Eigen::VectorXd row_;  // v = sqrt(h) / |c| c_r of one slack's row
   ActiveSet warm_;
   // The objective's constant: the sum over the slacks of 1/2 h b^2 / c^2 + g_e b / c.
   double constant_ = 0.0;

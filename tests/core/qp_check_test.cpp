@@ -147,7 +147,10 @@ TEST(FindDefect, FastChecksFindTheSameFirstDefectAsEntryByEntryLoops) {
   for (int trial = 0; trial < 3000; ++trial) {
     const int n = 1 + static_cast<int>(rng() % 16);
     const int m = static_cast<int>(rng() % 21);
-    QpProblem p({n, m});
+    // Storage of exactly the problem's size (H and C one block each: one reduction) or larger
+    // (column by column).
+    QpProblem p(trial % 2 == 0 ? QpDims{n, m} : QpDims{n + 3, m + 2});
+    p.resize({n, m});
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i <= j; ++i)
         p.H()(i, j) = p.H()(j, i) = unit(rng);
