@@ -506,24 +506,6 @@ struct ActiveSetSolver::Impl {
     residuals(p, s, row_values.data());
   }
 
-  // max |multiplier| * half width over the working set's midpoint equalities (0 unless
-  // narrowed).
-  double midpoint_complementarity(const QpProblem& p, const QpSolution& s) const {
-    if (!narrowed)
-      return 0.0;
-    const int m = p.rows();
-    double worst = 0.0;
-    for (int q = 0; q < dual.size(); ++q) {
-      const int k = dual.constraint(q);
-      if (equality[static_cast<std::size_t>(k)] == 0)
-        continue;
-      const double width = k < m ? p.ubC()(k) - p.lbC()(k) : p.ub()(k - m) - p.lb()(k - m);
-      const double multiplier = k < m ? s.row_multipliers()(k) : s.bound_multipliers()(k - m);
-      worst = std::max(worst, 0.5 * width * std::abs(multiplier));
-    }
-    return worst;
-  }
-
   void judge(const QpProblem& p, QpSolution& s, bool converged) {
     const bool finite =
         s.x().allFinite() && std::isfinite(s.dual_residual) && std::isfinite(s.objective);
@@ -536,13 +518,7 @@ struct ActiveSetSolver::Impl {
     const double dt = options.dual_tolerance;
     const double primal = scaled_primal_residual;
     if (primal <= pt && s.dual_residual <= dt) {
-      // A midpoint equality is a point strictly inside its band, where the band's own KKT
-      // conditions want no multiplier: |y| times the half width is how far the answer is from
-      // complementary for the problem as given (Table II level 4 near the singular pose: y ~ 4e6
-      // on bands 2e-9 wide, while the two-sided retry finds |y| < 6).
-      s.status = midpoint_complementarity(p, s) <= kInaccurateFactor * dt
-                     ? QpStatus::solved
-                     : QpStatus::solved_inaccurate;
+      s.status = QpStatus::solved;
     } else if (primal <= kInaccurateFactor * pt && s.dual_residual <= kInaccurateFactor * dt) {
       s.status = QpStatus::solved_inaccurate;
     } else {

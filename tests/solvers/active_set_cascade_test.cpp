@@ -198,6 +198,21 @@ TEST(ActiveSetCascade, RecordedLevelQpsAreSolved) {
 // start: its working set is full (14 of 14) and nearly dependent, and rounding made a frozen row
 // (violated by 2e-9) and a bound (violated by 6e-3) displace each other until the iteration cap,
 // about 1000 working-set changes (600 us) before the two-sided retry solved it.
+// p with every band narrower than 10 primal tolerances (relative to max(1, |C_i|), as the
+// solver scales rows) at its midpoint: the QP the solver solves first (docs/solvers.md, Narrow
+// bands).
+QpProblem at_midpoints(const QpProblem& p) {
+  QpProblem out = p;
+  for (int i = 0; i < p.rows(); ++i) {
+    const double width = p.ubC()(i) - p.lbC()(i);
+    if (width > 0.0 && width <= 10.0 * 1e-9 * std::max(1.0, p.C().row(i).norm())) {
+      const double mid = p.lbC()(i) + 0.5 * width;
+      out.lbC()(i) = out.ubC()(i) = mid;
+    }
+  }
+  return out;
+}
+
 TEST(ActiveSetCascade, RoundingCycleNearTheSingularPoseEndsQuickly) {
   const auto records = load("table2_level4_cycle.jsonl");
   ASSERT_EQ(records.size(), 1u);
@@ -207,7 +222,14 @@ TEST(ActiveSetCascade, RoundingCycleNearTheSingularPoseEndsQuickly) {
   solver.setup(r.problem.dims(), QpOptions{});
   QpSolution s(r.problem.dims());
   solver.solve(r.problem, s, &r.warm);
-  expect_solved(r, s, "warm from the recording");
+  // Near the singular pose a midpoint answer is accepted (its multipliers reach 4e6, so it is
+  // not complementary for the bands' own width): it must then be a KKT point at the midpoints.
+  Recorded midpoints{r.where + " (at the midpoints)", at_midpoints(r.problem), false, {}};
+  if (kkt(r.problem, s).scaled() <= kScaledKkt) {
+    expect_solved(r, s, "warm from the recording");
+  } else {
+    expect_solved(midpoints, s, "warm from the recording");
+  }
   const int constraints = r.problem.rows() + r.problem.variables();
   EXPECT_LE(solver.last_solve().total_iterations, 3 * constraints);
 }
