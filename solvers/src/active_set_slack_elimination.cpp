@@ -63,6 +63,7 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
       std::memcpy(hessian_.data() + static_cast<std::ptrdiff_t>(j) * n, H.col(j).data(),
                   sizeof(double) * static_cast<std::size_t>(n));
     hessian_size_ = n;
+    ++hessian_version_;
     hessian_diagonal_ = true;
     for (int j = 0; j < n && hessian_diagonal_; ++j) {
       for (int k = 0; k < n; ++k) {

@@ -29,6 +29,9 @@ class SlackElimination {
 
   /// True if p's H equals, entry by entry, the one the last find() scanned.
   bool same_hessian(const QpProblem& p) const;
+  /// Changes whenever find() takes a new H (so a caller can tell the copy is still the one it
+  /// compared with).
+  int hessian_version() const { return hessian_version_; }
   /// Finds the slacks of p that can be eliminated and returns their count. With
   /// `same_hessian` (the result of same_hessian(p)) H's columns are not scanned again.
   int find(const QpProblem& p, bool same_hessian);
@@ -51,6 +54,7 @@ class SlackElimination {
   // reduced H stays diagonal too).
   Eigen::VectorXd hessian_;  // packed column by column
   int hessian_size_ = -1;
+  int hessian_version_ = 0;
   bool hessian_diagonal_ = false;
   // Per variable: the row it is the slack of, or -1. Per row: 1 if eliminated.
   std::vector<int> slack_row_;

@@ -69,6 +69,7 @@ struct ActiveSetSolver::Impl {
   std::unique_ptr<Impl> reduced_solver;
   QpSolution reduced_solution;
   bool hessian_validated = false;  // elimination's copy of H passed find_defect
+  int factored_version = -1;       // elimination.hessian_version() of the H factored, or -1
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -247,9 +248,14 @@ struct ActiveSetSolver::Impl {
     // keeps its factor (and its validation) even when C changed, as in a control loop where
     // only the constraint rows move. The elimination keeps its own copy of H (the whole QP's
     // form is not factored while its reduced QPs are solved).
-    const bool same_hessian = factors_valid && form.same_hessian(p);
-    const bool same_matrices = same_hessian && form.same_constraints(p);
     const bool elimination_same_hessian = reduced_solver != nullptr && elimination.same_hessian(p);
+    // The factored H is the elimination's copy when both were taken from the same H: then one
+    // comparison answers for both.
+    const bool same_hessian =
+        factors_valid &&
+        ((elimination_same_hessian && factored_version == elimination.hessian_version()) ||
+         form.same_hessian(p));
+    const bool same_matrices = same_hessian && form.same_constraints(p);
     if (options.validate_problem) {
       DefectScope scope = DefectScope::all;
       if (same_matrices && validated) {
@@ -276,6 +282,9 @@ struct ActiveSetSolver::Impl {
     info.reused_matrices = same_matrices;
     const int n = p.variables();
     if (!same_hessian) {
+      factored_version = reduced_solver != nullptr && elimination.same_hessian(p)
+                             ? elimination.hessian_version()
+                             : -1;
       if (!refactor(p)) {
         invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
         fail(p, s, QpStatus::numerical_error);

@@ -138,5 +138,27 @@ TEST(ActiveSetElimination, AFailedReducedSolveFallsBackToTheWholeQp) {
   EXPECT_EQ(c.problem.ub()(6), kInf);  // the slacks stay free
 }
 
+TEST(ActiveSetElimination, AQpItCannotReduceStillSeesEveryChangeOfH) {
+  // The paper's Cartesian level: free slacks, none eliminated. One copy of H answers for the
+  // elimination and the factor while H stays the same; a changed entry must be seen.
+  const CatalogueProblem c = paper_level(7, 3, 4, 0.01, false, 8);
+  QpProblem p = c.problem;
+  ActiveSetSolver solver;
+  solver.setup(p.dims(), with_elimination(true));
+  QpSolution s(p.dims());
+  ASSERT_EQ(solver.solve(p, s), QpStatus::solved);
+  EXPECT_EQ(solver.last_solve().eliminated_slacks, 0);
+  EXPECT_FALSE(solver.last_solve().reused_hessian);
+  ASSERT_EQ(solver.solve(p, s, &s.active), QpStatus::solved);
+  EXPECT_TRUE(solver.last_solve().reused_hessian);
+  p.H()(0, 0) *= 2.0;
+  ASSERT_EQ(solver.solve(p, s, &s.active), QpStatus::solved);
+  EXPECT_FALSE(solver.last_solve().reused_hessian);
+  EXPECT_LE(kkt_scaled(p, s), 1e-8);
+  ASSERT_EQ(solver.solve(p, s, &s.active), QpStatus::solved);
+  EXPECT_TRUE(solver.last_solve().reused_hessian);
+  EXPECT_LE(kkt_scaled(p, s), 1e-8);
+}
+
 }  // namespace
 }  // namespace hitask::test
