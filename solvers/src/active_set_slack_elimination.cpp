@@ -18,6 +18,8 @@ void SlackElimination::reserve(QpDims capacity) {
   const auto n = static_cast<std::size_t>(capacity.variables);
   const auto m = static_cast<std::size_t>(capacity.rows);
   slack_row_.assign(n, -1);
+  witness_.assign(n, Witness{});
+  witness_dims_ = QpDims{-1, -1};
   other_variable_.assign(n, -1);
   reduced_index_.assign(n, -1);
   row_eliminated_.assign(m, 0);
@@ -76,11 +78,15 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   }
   if (!hessian_diagonal_)
     return 0;
+  if (p.dims() != witness_dims_) {  // the witnesses' indices belong to the old size
+    std::fill(witness_.begin(), witness_.end(), Witness{});
+    witness_dims_ = p.dims();
+  }
   std::fill_n(row_eliminated_.begin(), m, std::uint8_t{0});
   for (int j = 0; j < n; ++j) {
     int& row = slack_row_[static_cast<std::size_t>(j)];
     row = -1;
-    if (p.lb()(j) == -kInf && p.ub()(j) == kInf)
+    if (p.lb()(j) == -kInf && p.ub()(j) == kInf && !still_rejected(p, j))
       row = equality_row_of(p, j, other_variable_[static_cast<std::size_t>(j)]);
     if (row >= 0) {
       row_eliminated_[static_cast<std::size_t>(row)] = 1;
@@ -102,40 +108,67 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   return static_cast<int>(slacks_.size());
 }
 
-int SlackElimination::equality_row_of(const QpProblem& p, int j, int& other_column) const {
+int SlackElimination::equality_row_of(const QpProblem& p, int j, int& other_column) {
   const int m = p.rows();
   const int n = p.variables();
   const auto C = p.C();
   const double* column = C.col(j).data();
+  Witness& witness = witness_[static_cast<std::size_t>(j)];
+  witness = Witness{};
   int row = -1;
   for (int i = 0; i < m; ++i) {
     if (column[i] != 0.0) {
-      if (row >= 0)
-        return -1;  // in two rows
+      if (row >= 0) {
+        witness = Witness{Witness::two_rows, row, i, -1};
+        return -1;
+      }
       row = i;
     }
   }
-  if (row < 0 || row_eliminated_[static_cast<std::size_t>(row)] != 0 ||
-      p.lbC()(row) != p.ubC()(row) || !std::isfinite(p.lbC()(row)))
+  if (row < 0 || row_eliminated_[static_cast<std::size_t>(row)] != 0)
     return -1;
+  if (p.lbC()(row) != p.ubC()(row) || !std::isfinite(p.lbC()(row))) {
+    witness = Witness{Witness::not_an_equality, row, -1, -1};
+    return -1;
+  }
   // At most one other variable in the row keeps H_r diagonal (and the reduced QP as cheap as
   // the original); a dense row would make H_r dense. The scan stops at a second other one.
-  double other = 0.0;
   int others = 0;
+  int first = -1;
   other_column = -1;
   const double* row_entries = C.data() + row;  // C(row, k) = row_entries[k * stride]
   const Eigen::Index stride = C.outerStride();
   for (int k = 0; k < n && others < 2; ++k) {
-    const double entry = row_entries[k * stride];
-    if (k != j && entry != 0.0) {
-      other = entry;
+    if (k != j && row_entries[k * stride] != 0.0) {
+      first = other_column;
       other_column = k;
       ++others;
     }
   }
-  if (others > 1 || std::abs(column[row]) < kSmallestCoefficient * std::abs(other))
+  if (others > 1) {
+    witness = Witness{Witness::dense_row, row, first, other_column};
+    return -1;
+  }
+  const double other = other_column >= 0 ? row_entries[other_column * stride] : 0.0;
+  if (std::abs(column[row]) < kSmallestCoefficient * std::abs(other))
     return -1;
   return row;
+}
+
+bool SlackElimination::still_rejected(const QpProblem& p, int j) const {
+  const Witness& w = witness_[static_cast<std::size_t>(j)];
+  const auto C = p.C();
+  switch (w.kind) {
+    case Witness::two_rows:
+      return C(w.row, j) != 0.0 && C(w.a, j) != 0.0;
+    case Witness::not_an_equality:
+      return C(w.row, j) != 0.0 &&
+             (p.lbC()(w.row) != p.ubC()(w.row) || !std::isfinite(p.lbC()(w.row)));
+    case Witness::dense_row:
+      return C(w.row, j) != 0.0 && C(w.row, w.a) != 0.0 && C(w.row, w.b) != 0.0;
+    default:
+      return false;
+  }
 }
 
 const QpProblem& SlackElimination::reduce(const QpProblem& p) {

@@ -47,8 +47,25 @@ class SlackElimination {
  private:
   // The row of p that free variable j is an eliminable slack of, or -1: j appears in that row
   // only, the row is an equality, and holds at most one other variable.
-  // other_column: the row's other variable, or -1 if the row holds j alone.
-  int equality_row_of(const QpProblem& p, int j, int& other_column) const;
+  // other_column: the row's other variable, or -1 if the row holds j alone. A rejection
+  // leaves a witness for j.
+  int equality_row_of(const QpProblem& p, int j, int& other_column);
+  // True if j's witness still proves it is no eliminable slack: two or three entries looked up
+  // instead of scanning its column and row (a control loop's QPs keep their structure).
+  bool still_rejected(const QpProblem& p, int j) const;
+
+  // Why a free variable was no slack last time, by the entries that showed it: in two rows
+  // (C(row, j), C(a, j) nonzero), in a row that is no finite equality, or in a row with two
+  // other variables (C(row, a), C(row, b) nonzero).
+  struct Witness {
+    enum Kind : std::uint8_t { none, two_rows, not_an_equality, dense_row };
+    Kind kind = none;
+    int row = -1;
+    int a = -1;
+    int b = -1;
+  };
+  std::vector<Witness> witness_;
+  QpDims witness_dims_{-1, -1};
 
   // The H last scanned and whether it is diagonal (only then are slacks eliminated: the
   // reduced H stays diagonal too).

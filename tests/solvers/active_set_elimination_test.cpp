@@ -138,6 +138,33 @@ TEST(ActiveSetElimination, AFailedReducedSolveFallsBackToTheWholeQp) {
   EXPECT_EQ(c.problem.ub()(6), kInf);  // the slacks stay free
 }
 
+TEST(ActiveSetElimination, ASlackKeptOnceIsEliminatedWhenItsRowAllowsItAgain) {
+  // The same solver over a changing structure: what kept a slack in one solve (a second row,
+  // a band, two other variables) must not keep it in the next once it is gone.
+  const CatalogueProblem base = joint_task_level(4, 4, 2, 0.01, 23);
+  ActiveSetSolver solver;
+  solver.setup(base.problem.dims(), with_elimination(true));
+  QpSolution s(base.problem.dims());
+  const auto eliminated_in = [&](const QpProblem& p) {
+    EXPECT_EQ(solver.solve(p, s), QpStatus::solved);
+    EXPECT_LE(kkt_scaled(p, s), 1e-8);
+    return solver.last_solve().eliminated_slacks;
+  };
+  QpProblem p = base.problem;
+  p.C()(4, 4) = 0.3;                // slack of row 0 also in hard row 4
+  p.ubC()(1) = p.lbC()(1) + 0.5;    // row 1 a band
+  p.C()(2, 0) = p.C()(2, 1) = 0.7;  // row 2 holds joints 0, 1 and 2
+  EXPECT_EQ(eliminated_in(p), 1);
+  EXPECT_EQ(eliminated_in(p), 1);  // the same structure again
+  p.C()(4, 4) = 0.0;
+  EXPECT_EQ(eliminated_in(p), 2);
+  p.ubC()(1) = p.lbC()(1);
+  EXPECT_EQ(eliminated_in(p), 3);
+  p.C()(2, 0) = 0.0;
+  p.C()(2, 1) = 0.0;
+  EXPECT_EQ(eliminated_in(p), 4);
+}
+
 TEST(ActiveSetElimination, AQpItCannotReduceStillSeesEveryChangeOfH) {
   // The paper's Cartesian level: free slacks, none eliminated. One copy of H answers for the
   // elimination and the factor while H stays the same; a changed entry must be seen.
