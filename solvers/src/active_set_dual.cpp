@@ -139,6 +139,7 @@ void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
       append(form, k, side, 0.0, b, kDependenceTolerance);
     }
   }
+  offsets_fresh_ = true;  // append() took them from this x_unc
 }
 
 bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y,
@@ -298,11 +299,14 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     entries_[static_cast<std::size_t>(k)] = 0;
   }
 
-  // The bounds and x_unc are new: start from y = 0 with fresh shifts.
+  // The bounds and x_unc are new: start from y = 0 with fresh shifts (those of a working set
+  // just loaded are).
   for (int p = 0; p < ldl_.size(); ++p) {
     y_[p] = 0.0;
-    offset_[p] = form.unconstrained_offset(index_[p], b.x_unc);
+    if (!offsets_fresh_)
+      offset_[p] = form.unconstrained_offset(index_[p], b.x_unc);
   }
+  offsets_fresh_ = false;
   // A warm start may hold constraints whose multipliers have the wrong sign. With y = 0 every
   // subset is dual feasible, so they can all go at once.
   for (;;) {

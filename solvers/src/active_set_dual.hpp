@@ -91,13 +91,14 @@ class DualActiveSet {
   double target(int p, const DualBounds& bounds) const;
 
   LdlWorkingSet ldl_;
-  std::vector<int> index_;     // constraint of each working-set position
-  std::vector<Side> side_;     // its side
-  std::vector<int> position_;  // working-set position of each constraint, -1 if not in W
-  Eigen::VectorXd y_;          // current multipliers (dual feasible)
-  Eigen::VectorXd y_target_;   // multipliers optimal for the working set
-  Eigen::VectorXd offset_;     // c_k x_unc of each working-set member
-  Eigen::VectorXd cross_;      // Gram entries of a candidate with W
+  std::vector<int> index_;      // constraint of each working-set position
+  std::vector<Side> side_;      // its side
+  std::vector<int> position_;   // working-set position of each constraint, -1 if not in W
+  Eigen::VectorXd y_;           // current multipliers (dual feasible)
+  Eigen::VectorXd y_target_;    // multipliers optimal for the working set
+  Eigen::VectorXd offset_;      // c_k x_unc of each working-set member
+  bool offsets_fresh_ = false;  // load() just took offset_ from the x_unc run() is given
+  Eigen::VectorXd cross_;       // Gram entries of a candidate with W
   Eigen::VectorXd u_;
   Eigen::VectorXd du_;  // a refinement step in u-space
   Eigen::VectorXd values_;
