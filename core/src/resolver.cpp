@@ -326,6 +326,16 @@ void add_outer_product(const double* __restrict a, double target, int n, double*
 }
 }  // namespace
 
+namespace {
+// rows [first, first + count) of A into rows [to, to + count) of C, column by column: both are
+// column-major, so each column is one contiguous copy (Eigen's block assignment of these few
+// short columns costs several times more).
+void copy_rows(const Eigen::MatrixXd& A, int first, int count, QpProblem::MatrixView& C, int to) {
+  for (Eigen::Index c = 0; c < A.cols(); ++c)
+    std::copy_n(A.col(c).data() + first, count, C.col(c).data() + to);
+}
+}  // namespace
+
 void Resolver::write_condensed_objective(int level) noexcept {
   // H_qq = rho I + sum_E a_r' a_r and g_q = -sum_E sd_r a_r' over the equality rows E: the
   // expansion of 1/2 |a_r qd_v - sd_r|^2 without its constant. Rank-one updates of H's
@@ -390,7 +400,7 @@ void Resolver::build_level(int level) noexcept {
   auto lbC = problem.lbC();
   auto ubC = problem.ubC();
   if (k == m) {
-    C.topLeftCorner(m, n_) = A_.middleRows(offset, m);
+    copy_rows(A_, offset, m, C, 0);
     lbC.head(m) = sd_min_.segment(offset, m);
     ubC.head(m) = sd_max_.segment(offset, m);
   } else {
@@ -407,7 +417,7 @@ void Resolver::build_level(int level) noexcept {
   if (options_.eliminate_equality_slacks)
     write_condensed_objective(level);
   if (frozen > 0) {
-    C.block(k, 0, frozen, n_) = A_.middleRows(offset + m, frozen);
+    copy_rows(A_, offset + m, frozen, C, k);
     lbC.segment(k, frozen) = frozen_min_.segment(offset + m, frozen);
     ubC.segment(k, frozen) = frozen_max_.segment(offset + m, frozen);
   }
@@ -518,13 +528,14 @@ void Resolver::freeze_level(int level) noexcept {
   const double margin = options_.qp.primal_tolerance;
   const int used = level_offset_[0] + level_rows_[0];
   auto achieved = achieved_.segment(offset, used - offset);
-  achieved.noalias() = A_.middleRows(offset, used - offset) * command_;
+  // Coefficient-based: a few rows of 7 entries, far too small for the GEMV kernel.
+  achieved.noalias() = A_.middleRows(offset, used - offset).lazyProduct(command_);
   for (int r = 0; r < used - offset; ++r) {
     frozen_min_(offset + r) = std::min(frozen_min_(offset + r), achieved(r) - margin);
     frozen_max_(offset + r) = std::max(frozen_max_(offset + r), achieved(r) + margin);
   }
   if (shaper_.has_torque_rows()) {
-    torque_product_.noalias() = shaper_.torque_matrix() * command_;
+    torque_product_.noalias() = shaper_.torque_matrix().lazyProduct(command_);
     for (int r = 0; r < n_; ++r) {
       torque_min_(r) = std::min(torque_min_(r), torque_product_(r) - margin);
       torque_max_(r) = std::max(torque_max_(r), torque_product_(r) + margin);
