@@ -27,7 +27,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Compiler flags every hitask target gets (linked PRIVATE, never exported).
 add_library(hitask_build_flags INTERFACE)
 target_compile_options(hitask_build_flags INTERFACE -Wall -Wextra -Wpedantic
-  $<$<BOOL:${HITASK_WERROR}>:-Werror>)
+  $<$<BOOL:${HITASK_WERROR}>:-Werror>
+  # Nothing in hitask is meant to be interposed: lets GCC inline and call directly within a
+  # shared library (the solver's small kernels), as Clang does by default. Table II cycle -4 %.
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-semantic-interposition>)
 if(HITASK_SANITIZE)
   set(HITASK_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_compile_options(${HITASK_SANITIZER_FLAGS})
