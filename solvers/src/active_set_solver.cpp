@@ -68,8 +68,7 @@ struct ActiveSetSolver::Impl {
   detail::SlackElimination elimination;
   std::unique_ptr<Impl> reduced_solver;
   QpSolution reduced_solution;
-  bool hessian_validated = false;  // elimination's copy of H passed find_defect
-  int factored_version = -1;       // elimination.hessian_version() of the H factored, or -1
+  int factored_version = -1;  // elimination.hessian_version() of the H factored, or -1
 
   void setup(QpDims cap, const QpOptions& opts) {
     opts.validate();
@@ -95,7 +94,6 @@ struct ActiveSetSolver::Impl {
     retry_start.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
-    hessian_validated = false;
     if (opts.eliminate_equality_slacks) {
       elimination.reserve(cap);
       QpOptions inner = opts;
@@ -110,7 +108,7 @@ struct ActiveSetSolver::Impl {
   }
 
   // Solves p without its equality slacks if it has any; false if it has none or the reduced QP
-  // was not solved (then s is untouched and p is solved as given). `warm` is read before s is
+  // was not solved (then p is solved as given, which overwrites s). `warm` is read before s is
   // written, so it may be s.active.
   bool solve_reduced(const QpProblem& p, QpSolution& s, const ActiveSet* warm, bool same_hessian) {
     if (elimination.find(p, same_hessian) == 0)
@@ -122,10 +120,8 @@ struct ActiveSetSolver::Impl {
     if (reduced_solver->solve(reduced, reduced_solution, reduced_warm) != QpStatus::solved)
       return false;
     elimination.expand(p, reduced_solution, s);
-    if (!s.x().allFinite() || !s.row_multipliers().allFinite()) {
-      s.status = QpStatus::not_run;
+    if (!s.x().allFinite() || !s.row_multipliers().allFinite())
       return false;
-    }
     const int eliminated = p.variables() - reduced.variables();
     info = reduced_solver->info;
     info.eliminated_slacks = eliminated;
@@ -260,7 +256,9 @@ struct ActiveSetSolver::Impl {
       DefectScope scope = DefectScope::all;
       if (same_matrices && validated) {
         scope = DefectScope::vectors;
-      } else if ((same_hessian && validated) || (elimination_same_hessian && hessian_validated)) {
+      } else if ((same_hessian && validated) || elimination_same_hessian) {
+        // The elimination copies H only after it passed this check (validation is fixed at
+        // setup), so a copy equal to H is a validated one.
         scope = DefectScope::without_hessian;
       }
       const ProblemDefect defect =
@@ -269,7 +267,6 @@ struct ActiveSetSolver::Impl {
         invalid(s, defect);
         return s.status;
       }
-      hessian_validated = true;  // the elimination's copy of H is updated only to a valid one
     }
     if (reduced_solver != nullptr) {
       if (solve_reduced(p, s, warm, elimination_same_hessian))
