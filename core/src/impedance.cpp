@@ -96,18 +96,43 @@ bool is_diagonal(const Eigen::MatrixXd& K) {
   return true;
 }
 
-// A^-1 = L^-T L^-1 for A = L L^T, L the lower triangle of `l` (the rest is ignored). Plain
-// fixed-size loops: Eigen's triangular solve with a matrix right-hand side goes through its
-// blocked kernels, which cost more than the arithmetic at this size.
+// The lower Cholesky factor L of a symmetric 6 x 6 matrix A = L L^T; false if a pivot is not
+// positive (or NaN), as for Eigen::LLT. Plain fixed-size loops, like the inverse below: Eigen's
+// LLT goes through its general unblocked kernel, which costs several times the arithmetic here.
+bool cholesky_factor(const Matrix6d& a, Matrix6d& l) {
+  l.setZero();
+  for (int j = 0; j < 6; ++j) {
+    double pivot = a(j, j);
+    for (int k = 0; k < j; ++k)
+      pivot -= l(j, k) * l(j, k);
+    if (!(pivot > 0.0))
+      return false;
+    const double diagonal = std::sqrt(pivot);
+    const double diagonal_inverse = 1.0 / diagonal;  // one division per column, not per entry
+    l(j, j) = diagonal;
+    for (int i = j + 1; i < 6; ++i) {
+      double s = a(i, j);
+      for (int k = 0; k < j; ++k)
+        s -= l(i, k) * l(j, k);
+      l(i, j) = s * diagonal_inverse;
+    }
+  }
+  return true;
+}
+
+// A^-1 = L^-T L^-1 for A = L L^T, L lower triangular. Plain fixed-size loops: Eigen's triangular
+// solve with a matrix right-hand side goes through its blocked kernels, which cost more than the
+// arithmetic at this size.
 Matrix6d inverse_from_cholesky(const Matrix6d& l) {
   Matrix6d l_inv = Matrix6d::Zero();
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < 6; ++j)  // independent divisions first, so that they overlap
     l_inv(j, j) = 1.0 / l(j, j);
+  for (int j = 0; j < 6; ++j) {
     for (int i = j + 1; i < 6; ++i) {
       double s = 0.0;
       for (int k = j; k < i; ++k)
         s += l(i, k) * l_inv(k, j);
-      l_inv(i, j) = -s / l(i, i);
+      l_inv(i, j) = -s * l_inv(i, i);
     }
   }
   return l_inv.transpose().lazyProduct(l_inv);
@@ -136,16 +161,23 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
                              const Eigen::Ref<const Eigen::VectorXd>& q) {
   eigen_assert(jacobian_at_q.cols() == dof_ && K.rows() == dof_ && K.cols() == dof_);
   eigen_assert(q_v.size() == dof_ && q.size() == dof_);
-  jjt_.noalias() = jacobian_at_q.lazyProduct(jacobian_at_q.transpose());
+  // Column by column with fixed-size 6-vectors throughout: Eigen's lazy products with the
+  // dynamic inner dimension n evaluate each entry as its own short dot product.
+  const Eigen::Index n = dof_;
+  jjt_.setZero();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Vector6d column = jacobian_at_q.col(j);
+    jjt_.noalias() += column * column.transpose();
+  }
   const double lambda2 = damping_ * damping_;
 
   // (J J^T + lambda^2 I)^-1 from its Cholesky factor when it is safely positive definite.
-  Eigen::Matrix<double, 6, 6> damped = jjt_;
+  Matrix6d damped = jjt_;
   damped.diagonal().array() += lambda2;
-  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(damped);  // fixed size: on the stack
+  Matrix6d factor;
   bool cholesky = false;
-  if (llt.info() == Eigen::Success) {
-    inverse_ = inverse_from_cholesky(llt.matrixLLT());
+  if (cholesky_factor(damped, factor)) {
+    inverse_ = inverse_from_cholesky(factor);
     const double bound = damped.trace() * inverse_.norm();
     cholesky = bound <= kCholeskyConditionLimit;  // false for NaN as well
   }
@@ -167,16 +199,22 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
     }
     inverse_.noalias() = U.lazyProduct(gain.asDiagonal() * U.transpose());
   }
-  pinv_transpose_.noalias() = inverse_.lazyProduct(jacobian_at_q);
   deflection_ = q_v - q;
-  if (is_diagonal(K)) {  // the usual joint stiffness: scale columns instead of a product
-    map_.noalias() = pinv_transpose_ * K.diagonal().asDiagonal();
+  const bool diagonal_stiffness = is_diagonal(K);  // the usual case: scale columns, no product
+  if (diagonal_stiffness)
     torque_ = K.diagonal().cwiseProduct(deflection_);
-  } else {
-    map_.noalias() = pinv_transpose_.lazyProduct(K);
+  else
     torque_.noalias() = K.lazyProduct(deflection_);
+  wrench_.setZero();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Vector6d column = inverse_.lazyProduct(jacobian_at_q.col(j));
+    pinv_transpose_.col(j) = column;
+    wrench_ += column * torque_(j);
+    if (diagonal_stiffness)
+      map_.col(j) = column * K(j, j);
   }
-  wrench_.noalias() = pinv_transpose_.lazyProduct(torque_);
+  if (!diagonal_stiffness)
+    map_.noalias() = pinv_transpose_.lazyProduct(K);
 }
 
 }  // namespace hitask

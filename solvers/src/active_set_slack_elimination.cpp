@@ -115,15 +115,17 @@ int SlackElimination::equality_row_of(const QpProblem& p, int j, int& other_colu
   const double* column = C.col(j).data();
   Witness& witness = witness_[static_cast<std::size_t>(j)];
   witness = Witness{};
+  // Both scans test the entries only; the rare nonzero does the rest (a control loop's slack
+  // columns and rows are almost all zeros).
   int row = -1;
   for (int i = 0; i < m; ++i) {
-    if (column[i] != 0.0) {
-      if (row >= 0) {
-        witness = Witness{Witness::two_rows, row, i, -1};
-        return -1;
-      }
-      row = i;
+    if (column[i] == 0.0)
+      continue;
+    if (row >= 0) {
+      witness = Witness{Witness::two_rows, row, i, -1};
+      return -1;
     }
+    row = i;
   }
   if (row < 0 || row_eliminated_[static_cast<std::size_t>(row)] != 0)
     return -1;
@@ -133,23 +135,19 @@ int SlackElimination::equality_row_of(const QpProblem& p, int j, int& other_colu
   }
   // At most one other variable in the row keeps H_r diagonal (and the reduced QP as cheap as
   // the original); a dense row would make H_r dense. The scan stops at a second other one.
-  int others = 0;
-  int first = -1;
   other_column = -1;
-  const double* row_entries = C.data() + row;  // C(row, k) = row_entries[k * stride]
   const Eigen::Index stride = C.outerStride();
-  for (int k = 0; k < n && others < 2; ++k) {
-    if (k != j && row_entries[k * stride] != 0.0) {
-      first = other_column;
-      other_column = k;
-      ++others;
+  const double* entry = C.data() + row;  // C(row, k), stepping by the stride
+  for (int k = 0; k < n; ++k, entry += stride) {
+    if (*entry == 0.0 || k == j)
+      continue;
+    if (other_column >= 0) {
+      witness = Witness{Witness::dense_row, row, other_column, k};
+      return -1;
     }
+    other_column = k;
   }
-  if (others > 1) {
-    witness = Witness{Witness::dense_row, row, first, other_column};
-    return -1;
-  }
-  const double other = other_column >= 0 ? row_entries[other_column * stride] : 0.0;
+  const double other = other_column >= 0 ? C(row, other_column) : 0.0;
   if (std::abs(column[row]) < kSmallestCoefficient * std::abs(other))
     return -1;
   return row;
@@ -182,6 +180,13 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
   double* gr = reduced_.g().data();
   const int* kv = kept_variables_.data();
   const int* kr = kept_rows_.data();
+  // Raw pointers into the copies: Eigen's per-entry segment accessors are not folded away in
+  // these short loops.
+  const double* g = p.g().data();
+  const double* lb = p.lb().data();
+  const double* ub = p.ub().data();
+  double* lbr = reduced_.lb().data();
+  double* ubr = reduced_.ub().data();
   Hr.setZero();  // H is diagonal, and each slack adds to one diagonal entry only
   for (int b = 0; b < nr; ++b) {
     const int kb = kv[b];
@@ -190,13 +195,17 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
     for (int a = 0; a < mr; ++a)
       cr[a] = c[kr[a]];
     Hr(b, b) = H(kb, kb);
-    gr[b] = p.g()(kb);
-    reduced_.lb()(b) = p.lb()(kb);
-    reduced_.ub()(b) = p.ub()(kb);
+    gr[b] = g[kb];
+    lbr[b] = lb[kb];
+    ubr[b] = ub[kb];
   }
+  const double* lbc = p.lbC().data();
+  const double* ubc = p.ubC().data();
+  double* lbcr = reduced_.lbC().data();
+  double* ubcr = reduced_.ubC().data();
   for (int a = 0; a < mr; ++a) {
-    reduced_.lbC()(a) = p.lbC()(kr[a]);
-    reduced_.ubC()(a) = p.ubC()(kr[a]);
+    lbcr[a] = lbc[kr[a]];
+    ubcr[a] = ubc[kr[a]];
   }
   // The substitution: with the row's other entry a (at reduced index k; none if the row holds
   // the slack alone), H_r(k, k) += (h / c^2) a^2 and g_r(k) -= (h b / c^2 + g_s / c) a.

@@ -102,6 +102,15 @@ TEST(WrenchEstimator, RecoversAnAppliedWrench) {
       (JJt + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * J * K;
   EXPECT_LE((damped.map() - map).cwiseAbs().maxCoeff(), 1e-9 * map.cwiseAbs().maxCoeff());
   EXPECT_LE((damped.wrench() - h).norm(), 1e-3 * h.norm());
+  // A diagonal K takes the column-scaling path: the same closed form.
+  const Eigen::MatrixXd K_diagonal = K.diagonal().asDiagonal();
+  damped.update(J, K_diagonal, q_v, q);
+  const Eigen::Matrix<double, 6, 7> map_diagonal =
+      (JJt + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * J * K_diagonal;
+  EXPECT_LE((damped.map() - map_diagonal).cwiseAbs().maxCoeff(),
+            1e-9 * map_diagonal.cwiseAbs().maxCoeff());
+  EXPECT_LE((damped.wrench() - map_diagonal * (q_v - q)).cwiseAbs().maxCoeff(),
+            1e-9 * damped.wrench().cwiseAbs().maxCoeff());
 
   // Singular values against an independent SVD.
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
