@@ -65,22 +65,21 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
 
 void LeastDistanceForm::set_constraints(const QpProblem& p) {
   m_ = p.rows();
-  // One pass: copy C and sum its rows' squares.
+  // Copy C by columns, then take each row's sum of squares in a register: summing into an
+  // array column by column makes every entry wait for its own previous store.
   const auto C = p.C();
-  double* sum = row_scale_.data();
-  for (int i = 0; i < m_; ++i)
-    sum[i] = 0.0;
   for (int j = 0; j < n_; ++j) {
     const double* from = C.col(j).data();  // no reference to element 0: C may have no rows
-    double* to = c_.col(j).data();
-    for (int i = 0; i < m_; ++i) {
-      const double v = from[i];
-      to[i] = v;
-      sum[i] += v * v;
-    }
+    std::copy(from, from + m_, c_.col(j).data());
   }
+  const double* copy = c_.data();
+  const Eigen::Index stride = c_.outerStride();
   for (int i = 0; i < m_; ++i) {
-    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));
+    double sum = 0.0;
+    const double* entry = copy + i;
+    for (int j = 0; j < n_; ++j, entry += stride)
+      sum += *entry * *entry;
+    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(sum));
     m_ready_[static_cast<std::size_t>(i)] = 0;
   }
 }
