@@ -6,10 +6,13 @@
 // lag (q += 0.3 (q_v - q) per cycle), so the QPs drift like control ticks and the warm starts
 // are those of a real loop. Each benchmark iteration is one cycle of that replay.
 // Counters (from the resolver's own steady_clock timing): median and p99 of the full cycle and
-// of its QP part, and the rest (cycle - QP), and the slowest cycle, in ns.
+// of its QP part, and the rest (cycle - QP), and the slowest cycle, in ns. The `untimed`
+// variant turns the resolver's clock reads off and times the cycle around resolve(): the
+// cycle a loop pays that does not read the per-level times, without the QP part.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -100,10 +103,19 @@ double percentile(std::vector<double>& values, double p) {
   return values[k];
 }
 
+// The variants of the default backend: the QP form, and a cycle without the resolver's own
+// clock reads (ResolverOptions::measure_time off), timed here around resolve() instead, so
+// without the QP part.
+struct Variant {
+  bool eliminate_equality_slacks = false;
+  bool untimed = false;
+};
+
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
-                const Recorded* rec, bool eliminate_equality_slacks) {
+                const Recorded* rec, Variant variant) {
   Setup setup = load(file);
-  setup.options.eliminate_equality_slacks = eliminate_equality_slacks;
+  setup.options.eliminate_equality_slacks = variant.eliminate_equality_slacks;
+  setup.options.measure_time = !variant.untimed;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
@@ -116,9 +128,12 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   std::size_t k = 0;
   int failures = 0;
   for (auto _ : state) {
+    using Clock = std::chrono::steady_clock;
+    const auto start = variant.untimed ? Clock::now() : Clock::time_point{};
     const hitask::ResolverReport& report =
         resolver.resolve(rec->q[k], rec->q_v[k], rec->qd_prev[k], qd);
     benchmark::DoNotOptimize(qd.data());
+    const auto end = variant.untimed ? Clock::now() : Clock::time_point{};
     if (report.outcome != hitask::ResolveOutcome::ok) {
       ++failures;
       if (failures == 1) {
@@ -126,7 +141,9 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
                      backend_name.c_str(), k, report.summary().c_str());
       }
     }
-    if (total.size() < total.capacity()) {
+    if (variant.untimed && total.size() < total.capacity()) {
+      total.push_back(std::chrono::duration<double, std::nano>(end - start).count());
+    } else if (total.size() < total.capacity()) {
       total.push_back(static_cast<double>(report.total_time_ns));
       qp.push_back(static_cast<double>(report.qp_time_ns));
       rest.push_back(static_cast<double>(report.total_time_ns - report.qp_time_ns));
@@ -139,10 +156,12 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   // The worst cycle: a solve that runs to its cap shows here long before it moves the p99 (it
   // includes the machine's own interruptions, so read it across repetitions).
   state.counters["cycle_max_ns"] = percentile(total, 1.0);
-  state.counters["qp_median_ns"] = percentile(qp, 0.5);
-  state.counters["qp_p99_ns"] = percentile(qp, 0.99);
-  state.counters["rest_median_ns"] = percentile(rest, 0.5);
-  state.counters["rest_p99_ns"] = percentile(rest, 0.99);
+  if (!variant.untimed) {
+    state.counters["qp_median_ns"] = percentile(qp, 0.5);
+    state.counters["qp_p99_ns"] = percentile(qp, 0.99);
+    state.counters["rest_median_ns"] = percentile(rest, 0.5);
+    state.counters["rest_p99_ns"] = percentile(rest, 0.99);
+  }
   state.counters["failed_cycles"] = failures;
 }
 
@@ -159,16 +178,19 @@ int main(int argc, char** argv) {
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
         continue;
-      for (const bool eliminate : {false, true}) {
-        if (eliminate && info.name != "active_set")
-          continue;  // the QP form is compared on the default backend only
-        const std::string name = "full_cycle/" + stacks[s].first + "/" + std::string(info.name) +
-                                 (eliminate ? "/eliminated_equality_slacks" : "");
+      const std::pair<const char*, Variant> variants[] = {
+          {"", {}}, {"/eliminated_equality_slacks", {true, false}}, {"/untimed", {false, true}}};
+      for (const auto& [suffix, variant] : variants) {
+        const bool is_default = suffix[0] == '\0';
+        if (!is_default && info.name != "active_set")
+          continue;  // the variants are compared on the default backend only
+        const std::string name =
+            "full_cycle/" + stacks[s].first + "/" + std::string(info.name) + suffix;
         const bool slow = info.name != "active_set";
         auto* bench = benchmark::RegisterBenchmark(
             name.c_str(),
             [file = stacks[s].second, backend = std::string(info.name), rec = &recordings[s],
-             eliminate](benchmark::State& st) { full_cycle(st, file, backend, rec, eliminate); });
+             variant](benchmark::State& st) { full_cycle(st, file, backend, rec, variant); });
         bench->Unit(benchmark::kMicrosecond);
         if (slow)
           bench->Iterations(400);

@@ -15,10 +15,17 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::int64_t elapsed_ns(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
-                                                              since)
-      .count();
+using Clock = std::chrono::steady_clock;
+
+// The clock is read only when the options ask for times (ResolverOptions::measure_time).
+Clock::time_point now_if(bool timed) {
+  return timed ? Clock::now() : Clock::time_point{};
+}
+
+std::int64_t elapsed_ns_if(bool timed, Clock::time_point since) {
+  if (!timed)
+    return 0;
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - since).count();
 }
 
 std::vector<TaskLevel> one_task_per_level(std::span<Task* const> stack) {
@@ -551,7 +558,8 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
                                         const Eigen::Ref<const Eigen::VectorXd>& q_v,
                                         const Eigen::Ref<const Eigen::VectorXd>& qd_v_prev,
                                         Eigen::Ref<Eigen::VectorXd> qd_v) noexcept {
-  const auto start = std::chrono::steady_clock::now();
+  const bool timed = options_.measure_time;
+  const auto start = now_if(timed);
   report_.outcome = ResolveOutcome::ok;
   report_.failed_level = -1;
   report_.command_level = -1;
@@ -568,7 +576,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
 
   const auto invalid = [&]() -> const ResolverReport& {
     report_.outcome = ResolveOutcome::invalid_input;
-    report_.total_time_ns = elapsed_ns(start);
+    report_.total_time_ns = elapsed_ns_if(timed, start);
     return report_;
   };
   if (qd_v.size() != n_)
@@ -607,7 +615,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     QpBackend& backend = *level_backend_[i];
     solution.resize(problem.dims());
     const ActiveSet* warm = report.warm_start_source != 0 ? &warm_ : nullptr;
-    const auto solve_start = std::chrono::steady_clock::now();
+    const auto solve_start = now_if(timed);
     QpStatus status = backend.solve(problem, solution, warm);
     if (!is_usable(status) && warm != nullptr) {
       // A warm start never decides the outcome: a failed warm-started solve is repeated cold.
@@ -618,7 +626,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     // never become the command.
     if (is_usable(status) && !solution.x().allFinite())
       status = QpStatus::numerical_error;
-    report.solve_time_ns = elapsed_ns(solve_start);
+    report.solve_time_ns = elapsed_ns_if(timed, solve_start);
     report_.qp_time_ns += report.solve_time_ns;
     report.status = status;
     report.rows = level_rows_[i];
@@ -648,7 +656,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
   } else if (report_.failed_level > 0) {
     report_.outcome = ResolveOutcome::level_failed;
   }
-  report_.total_time_ns = elapsed_ns(start);
+  report_.total_time_ns = elapsed_ns_if(timed, start);
   return report_;
 }
 

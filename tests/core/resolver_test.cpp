@@ -159,6 +159,46 @@ TEST(Resolver, SingleEqualityTaskReachesItsRate) {
   EXPECT_FALSE(report.summary().empty());
 }
 
+// measure_time off: no times in the report, and the same cycle otherwise (command and levels).
+TEST(Resolver, UntimedCyclesReportNoTimesAndTheSameCommand) {
+  REQUIRE_DEFAULT_BACKEND(timed_backend);
+  REQUIRE_DEFAULT_BACKEND(untimed_backend);
+  const int n = 3;
+  FreeModel model(test::box_limits(n, 10.0, 10.0));
+  LinearTask first("first", Eigen::MatrixXd::Identity(2, n));
+  LinearTask second("second", Eigen::MatrixXd::Identity(n, n));
+  first.set_target(Eigen::Vector2d(0.3, -0.2));
+  second.set_target(Eigen::Vector3d(-0.1, 0.4, 0.2));
+  std::vector<Task*> stack{&first, &second};
+  ResolverOptions options = test_options();
+  const Eigen::MatrixXd K = Eigen::MatrixXd::Identity(n, n) * 200.0;
+  Resolver timed(model, K, stack, *timed_backend, options);
+  options.measure_time = false;
+  Resolver untimed(model, K, stack, *untimed_backend, options);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd_timed = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd_untimed = Eigen::VectorXd::Zero(n);
+  std::int64_t timed_total = 0;
+  for (int cycle = 0; cycle < 20; ++cycle) {
+    const Eigen::VectorXd previous = qd_timed;
+    const ResolverReport& a = timed.resolve(q, q, previous, qd_timed);
+    timed_total += a.total_time_ns;
+    const ResolverReport& b = untimed.resolve(q, q, previous, qd_untimed);
+    ASSERT_EQ(a.outcome, ResolveOutcome::ok);
+    ASSERT_EQ(b.outcome, a.outcome);
+    EXPECT_EQ(qd_untimed, qd_timed) << "cycle " << cycle;
+    EXPECT_EQ(b.total_time_ns, 0);
+    EXPECT_EQ(b.qp_time_ns, 0);
+    for (std::size_t level = 0; level < b.levels.size(); ++level) {
+      EXPECT_EQ(b.levels[level].solve_time_ns, 0);
+      EXPECT_EQ(b.levels[level].iterations, a.levels[level].iterations);
+      EXPECT_EQ(b.levels[level].slack_norm, a.levels[level].slack_norm);
+    }
+    q += 0.002 * qd_timed;
+  }
+  EXPECT_GT(timed_total, 0);
+}
+
 // Level QP layout: own rows, then frozen rows of the levels above; torque rows for a coupled K.
 TEST(Resolver, LevelQpsStackFrozenRowsAndTorqueRows) {
   REQUIRE_DEFAULT_BACKEND(backend);

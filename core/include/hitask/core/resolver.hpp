@@ -75,6 +75,11 @@ struct ResolverOptions {
   /// form, on a smaller QP (the Table II joint-centring level: 7 instead of 14 variables and 7
   /// fewer rows). Default off: the level QPs are exactly the paper's.
   bool eliminate_equality_slacks = false;
+  /// Read the clock for ResolverReport::total_time_ns and qp_time_ns and each level's
+  /// solve_time_ns: two reads per level and two per cycle (a read costs about 30 ns where the
+  /// clock is a virtual machine's kvm-clock, 0.3 us of a four-level cycle). Off, those times
+  /// stay 0 and the cycle is otherwise the same. Default on.
+  bool measure_time = true;
   /// Damping lambda of the wrench estimator's pseudo-inverse, >= 0 (units of J's singular
   /// values). Default 1e-3.
   double wrench_damping = 1e-3;

@@ -26,7 +26,8 @@ struct LevelReport {
   int active_constraints = 0;
   /// Backend iterations.
   int iterations = 0;
-  /// Wall time of the backend's solve() call, ns (std::chrono::steady_clock).
+  /// Wall time of the backend's solve() call, ns (std::chrono::steady_clock); 0 unless
+  /// ResolverOptions::measure_time.
   std::int64_t solve_time_ns = 0;
   /// The warm start given to the backend: 0 none, 1 this level's previous cycle, 2 the level
   /// above in this cycle.
@@ -62,7 +63,7 @@ struct ResolverReport {
   std::vector<LevelReport> levels;
   /// OR of the joint-limit shaping flags (JointShapingFlag) of this cycle.
   std::uint8_t shaping_flags = 0;
-  /// Wall time of the whole cycle, ns.
+  /// Wall time of the whole cycle, ns; 0 unless ResolverOptions::measure_time.
   std::int64_t total_time_ns = 0;
   /// Sum of the levels' solve_time_ns.
   std::int64_t qp_time_ns = 0;
