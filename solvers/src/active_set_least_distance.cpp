@@ -65,21 +65,47 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
 
 void LeastDistanceForm::set_constraints(const QpProblem& p) {
   m_ = p.rows();
-  // Copy C by columns, then take each row's sum of squares in a register: summing into an
-  // array column by column makes every entry wait for its own previous store.
+  // Copy C and sum its rows' squares, four rows at a time across the columns so that the sums
+  // stay in registers (summing into the row array column by column makes each entry wait on
+  // its own previous store). Each row's sum runs over the columns in order.
   const auto C = p.C();
-  for (int j = 0; j < n_; ++j) {
-    const double* from = C.col(j).data();  // no reference to element 0: C may have no rows
-    std::copy(from, from + m_, c_.col(j).data());
+  const int n = n_;
+  const int m = m_;
+  const Eigen::Index from_stride = C.outerStride();
+  const Eigen::Index to_stride = c_.outerStride();
+  const double* from = C.data();  // read only for m > 0: C may have no rows
+  double* to = c_.data();
+  int i = 0;
+  for (; i + 4 <= m; i += 4) {
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double* f = from + j * from_stride + i;
+      double* t = to + j * to_stride + i;
+      t[0] = f[0];
+      t[1] = f[1];
+      t[2] = f[2];
+      t[3] = f[3];
+      s0 += f[0] * f[0];
+      s1 += f[1] * f[1];
+      s2 += f[2] * f[2];
+      s3 += f[3] * f[3];
+    }
+    row_scale_[i] = s0;
+    row_scale_[i + 1] = s1;
+    row_scale_[i + 2] = s2;
+    row_scale_[i + 3] = s3;
   }
-  const double* copy = c_.data();
-  const Eigen::Index stride = c_.outerStride();
-  for (int i = 0; i < m_; ++i) {
+  for (; i < m; ++i) {
     double sum = 0.0;
-    const double* entry = copy + i;
-    for (int j = 0; j < n_; ++j, entry += stride)
-      sum += *entry * *entry;
-    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(sum));
+    for (int j = 0; j < n; ++j) {
+      const double v = from[j * from_stride + i];
+      to[j * to_stride + i] = v;
+      sum += v * v;
+    }
+    row_scale_[i] = sum;
+  }
+  for (i = 0; i < m; ++i) {
+    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));
     m_ready_[static_cast<std::size_t>(i)] = 0;
   }
 }
