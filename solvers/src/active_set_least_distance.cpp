@@ -282,13 +282,34 @@ double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
-  // Column by column: contiguous axpys in C's column-major storage.
-  for (int i = 0; i < m_; ++i)
-    out[i] = 0.0;
-  for (int j = 0; j < n_; ++j)
-    axpy(x[j], c_.col(j).data(), out, m_);
-  for (int i = 0; i < m_; ++i)
-    out[i] *= row_scale_[i];
+  // Four rows at a time across the columns, the sums in registers (axpys of the columns into
+  // out made each entry wait on its own previous store); each row sums over j in order.
+  const int n = n_;
+  const int m = m_;
+  const Eigen::Index stride = c_.outerStride();
+  const double* c = c_.data();
+  int i = 0;
+  for (; i + 4 <= m; i += 4) {
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double* cj = c + j * stride + i;
+      const double xj = x[j];
+      s0 += xj * cj[0];
+      s1 += xj * cj[1];
+      s2 += xj * cj[2];
+      s3 += xj * cj[3];
+    }
+    out[i] = s0 * row_scale_[i];
+    out[i + 1] = s1 * row_scale_[i + 1];
+    out[i + 2] = s2 * row_scale_[i + 2];
+    out[i + 3] = s3 * row_scale_[i + 3];
+  }
+  for (; i < m; ++i) {
+    double sum = 0.0;
+    for (int j = 0; j < n; ++j)
+      sum += x[j] * c[j * stride + i];
+    out[i] = sum * row_scale_[i];
+  }
 }
 
 void LeastDistanceForm::add_c_row(int i, double a, double* out) const {
