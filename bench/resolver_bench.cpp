@@ -107,14 +107,14 @@ double percentile(std::vector<double>& values, double p) {
 // clock reads (ResolverOptions::measure_time off), timed here around resolve() instead, so
 // without the QP part.
 struct Variant {
-  bool eliminate_equality_slacks = false;
+  hitask::EqualitySlacks equality_slacks = hitask::EqualitySlacks::keep;
   bool untimed = false;
 };
 
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
                 const Recorded* rec, Variant variant) {
   Setup setup = load(file);
-  setup.options.eliminate_equality_slacks = variant.eliminate_equality_slacks;
+  setup.options.equality_slacks = variant.equality_slacks;
   setup.options.measure_time = !variant.untimed;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
@@ -178,8 +178,13 @@ int main(int argc, char** argv) {
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
         continue;
+      using hitask::EqualitySlacks;
       const std::pair<const char*, Variant> variants[] = {
-          {"", {}}, {"/eliminated_equality_slacks", {true, false}}, {"/untimed", {false, true}}};
+          {"", {}},
+          {"/equality_slacks:single_joint", {EqualitySlacks::single_joint, false}},
+          {"/equality_slacks:all", {EqualitySlacks::all, false}},
+          {"/untimed", {EqualitySlacks::keep, true}},
+          {"/equality_slacks:single_joint/untimed", {EqualitySlacks::single_joint, true}}};
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         if (!is_default && info.name != "active_set")

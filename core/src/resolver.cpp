@@ -101,6 +101,14 @@ void ResolverOptions::validate() const {
     default:
       fail("freeze_mode", "shifted_band or relax_violated_side", static_cast<int>(freeze_mode));
   }
+  switch (equality_slacks) {
+    case EqualitySlacks::keep:
+    case EqualitySlacks::single_joint:
+    case EqualitySlacks::all:
+      break;
+    default:
+      fail("equality_slacks", "keep, single_joint or all", static_cast<int>(equality_slacks));
+  }
   switch (warm_start) {
     case WarmStartMode::none:
     case WarmStartMode::previous_cycle:
@@ -225,8 +233,12 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   structure_rows_.assign(level_count, -1);
   keeps_slack_.assign(level_count, {});
   slack_count_.assign(level_count, 0);
-  for (std::size_t i = 0; i < level_count; ++i)
+  eliminated_joint_.assign(level_count, {});
+  condensed_dense_.assign(level_count, 0);
+  for (std::size_t i = 0; i < level_count; ++i) {
     keeps_slack_[i].assign(static_cast<std::size_t>(level_capacity_[i]), 1);
+    eliminated_joint_[i].assign(static_cast<std::size_t>(level_capacity_[i]), -1);
+  }
   solutions_.clear();
   solutions_.resize(level_count);
   for (std::size_t i = 0; i < level_count; ++i) {
@@ -303,7 +315,7 @@ bool Resolver::fill_tasks() noexcept {
 void Resolver::select_slack_rows(int level) noexcept {
   const auto i = static_cast<std::size_t>(level);
   const int m = level_rows_[i];
-  if (!options_.eliminate_equality_slacks) {
+  if (options_.equality_slacks == EqualitySlacks::keep) {
     slack_count_[i] = m;  // every row keeps its slack (the flags stay set from setup)
     return;
   }
@@ -311,8 +323,17 @@ void Resolver::select_slack_rows(int level) noexcept {
   int count = 0;
   for (int r = 0; r < m; ++r) {
     const double lo = sd_min_(offset + r);
-    const bool keeps = !(lo == sd_max_(offset + r) && std::isfinite(lo));
+    bool keeps = !(lo == sd_max_(offset + r) && std::isfinite(lo));
+    // The row's joint: its only nonzero entry (-1: none, -2: more than one).
+    int joint = -1;
+    for (int c = 0; c < n_ && !keeps && joint != -2; ++c) {
+      if (A_(offset + r, c) != 0.0)
+        joint = joint == -1 ? c : -2;
+    }
+    if (options_.equality_slacks == EqualitySlacks::single_joint && joint == -2)
+      keeps = true;
     keeps_slack_[i][static_cast<std::size_t>(r)] = keeps ? 1 : 0;
+    eliminated_joint_[i][static_cast<std::size_t>(r)] = joint;
     count += keeps ? 1 : 0;
   }
   slack_count_[i] = count;
@@ -344,26 +365,43 @@ void copy_rows(const Eigen::MatrixXd& A, int first, int count, QpProblem::Matrix
 }  // namespace
 
 void Resolver::write_condensed_objective(int level) noexcept {
-  // H_qq = rho I + sum_E a_r' a_r and g_q = -sum_E sd_r a_r' over the equality rows E: the
-  // expansion of 1/2 |a_r qd_v - sd_r|^2 without its constant. Rank-one updates of H's
-  // contiguous columns; H(i, c) and H(c, i) sum the same products in the same order, so H is
-  // exactly symmetric.
+  // H_qq = rho I + sum_E a_r' a_r and g_q = -sum_E sd_r a_r' over the rows E that gave up their
+  // slack: the expansion of 1/2 |a_r qd_v - sd_r|^2 without its constant.
   const auto i = static_cast<std::size_t>(level);
   const int m = level_rows_[i];
   const int offset = level_offset_[i];
   QpProblem& problem = problems_[i];
   auto H = problem.H();
   auto g = problem.g();
-  double* a = condensed_row_.data();
-  H.topLeftCorner(n_, n_).setZero();
+  bool single_joints = true;
+  for (int r = 0; r < m && single_joints; ++r) {
+    single_joints = keeps_slack_[i][static_cast<std::size_t>(r)] != 0 ||
+                    eliminated_joint_[i][static_cast<std::size_t>(r)] != -2;
+  }
+  if (condensed_dense_[i] != 0 || !single_joints)
+    H.topLeftCorner(n_, n_).setZero();
   H.diagonal().head(n_).setConstant(options_.rho);
   g.head(n_).setZero();
+  condensed_dense_[i] = single_joints ? 0 : 1;
   for (int r = 0; r < m; ++r) {
     if (keeps_slack_[i][static_cast<std::size_t>(r)] != 0)
       continue;
+    const double target = sd_min_(offset + r);
+    if (single_joints) {  // one entry a on joint j: H_jj += a^2, g_j -= sd a
+      const int j = eliminated_joint_[i][static_cast<std::size_t>(r)];
+      if (j >= 0) {
+        const double a = A_(offset + r, j);
+        H(j, j) += a * a;
+        g(j) -= target * a;
+      }
+      continue;
+    }
+    // Rank-one updates of H's contiguous columns; H(i, c) and H(c, i) sum the same products in
+    // the same order, so H is exactly symmetric.
+    double* a = condensed_row_.data();
     for (int c = 0; c < n_; ++c)
       a[c] = A_(offset + r, c);
-    add_outer_product(a, sd_min_(offset + r), n_, &H.coeffRef(0, 0), H.outerStride(), g.data());
+    add_outer_product(a, target, n_, &H.coeffRef(0, 0), H.outerStride(), g.data());
   }
 }
 
@@ -421,7 +459,7 @@ void Resolver::build_level(int level) noexcept {
       ++p;
     }
   }
-  if (options_.eliminate_equality_slacks)
+  if (k < m)  // (with k == m the structure above is the paper's: dims change with k)
     write_condensed_objective(level);
   if (frozen > 0) {
     copy_rows(A_, offset + m, frozen, C, k);

@@ -1,6 +1,7 @@
-// ResolverOptions::eliminate_equality_slacks: a level's equality rows move into the objective
-// (their slack is a_r qd_v - sd_r), the rest of the level's QP is the paper's. The minimizer is
-// the same, so the command and every level's slack must match the paper's form, on a smaller QP.
+// ResolverOptions::equality_slacks: a level's equality rows (all of them, or those on a single
+// joint) move into the objective (their slack is a_r qd_v - sd_r), the rest of the level's QP is
+// the paper's. The minimizer is the same, so the command and every level's slack must match the
+// paper's form, on a smaller QP.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -58,20 +59,20 @@ struct MixedStack {
   LinearTask band, targets, mixed_target, mixed_band, posture;
 };
 
-ResolverOptions options_with(bool eliminate, double rho) {
+ResolverOptions options_with(EqualitySlacks mode, double rho) {
   ResolverOptions options;
   options.rho = rho;
-  options.eliminate_equality_slacks = eliminate;
+  options.equality_slacks = mode;
   return options;
 }
 
 // The mixed stack on the LBR IV model (K = 200 I), in the paper's form or without the equality
 // rows' slacks. Owns what its resolver points to.
 struct MixedCascade {
-  MixedCascade(QpBackend& backend, bool eliminate, double rho)
+  MixedCascade(QpBackend& backend, EqualitySlacks mode, double rho)
       : robot(test::lbr4_dh()),
         resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), backend,
-                 options_with(eliminate, rho)) {}
+                 options_with(mode, rho)) {}
   test::DhRobot robot;
   MixedStack stack;
   Resolver resolver;
@@ -79,11 +80,11 @@ struct MixedCascade {
 
 // Runs the paper's form and the eliminated form on the same states (the arm follows the paper
 // form's command) and compares commands and slacks cycle by cycle.
-void expect_same_cascade(double rho, double command_tolerance, int cycles) {
+void expect_same_cascade(EqualitySlacks mode, double rho, double command_tolerance, int cycles) {
   REQUIRE_DEFAULT_BACKEND(backend_paper);
   REQUIRE_DEFAULT_BACKEND(backend_eliminated);
-  MixedCascade paper_form(*backend_paper, false, rho);
-  MixedCascade eliminated_form(*backend_eliminated, true, rho);
+  MixedCascade paper_form(*backend_paper, EqualitySlacks::keep, rho);
+  MixedCascade eliminated_form(*backend_eliminated, mode, rho);
   Resolver& paper = paper_form.resolver;
   Resolver& eliminated = eliminated_form.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
@@ -116,17 +117,19 @@ void expect_same_cascade(double rho, double command_tolerance, int cycles) {
 }
 
 TEST(ResolverEqualitySlacks, SameCommandAndSlacksAsThePapersForm) {
-  expect_same_cascade(0.01, 1e-7, 500);
+  expect_same_cascade(EqualitySlacks::all, 0.01, 1e-7, 500);
+  expect_same_cascade(EqualitySlacks::single_joint, 0.01, 1e-7, 500);
 }
 
 TEST(ResolverEqualitySlacks, SameSlacksWithoutRegularization) {
   // rho = 0: both forms are only semi-definite (the proximal iterations); qd_v is not unique.
-  expect_same_cascade(0.0, 0.0, 200);
+  expect_same_cascade(EqualitySlacks::all, 0.0, 0.0, 200);
+  expect_same_cascade(EqualitySlacks::single_joint, 0.0, 0.0, 200);
 }
 
 TEST(ResolverEqualitySlacks, EqualityRowsLeaveTheLevelQp) {
   REQUIRE_DEFAULT_BACKEND(backend);
-  MixedCascade cascade(*backend, true, 0.01);
+  MixedCascade cascade(*backend, EqualitySlacks::all, 0.01);
   Resolver& resolver = cascade.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
   Eigen::VectorXd qd(kDof);
@@ -150,25 +153,48 @@ TEST(ResolverEqualitySlacks, EqualityRowsLeaveTheLevelQp) {
   EXPECT_GT(slack.norm(), 1e-3);  // posture conflicts with the levels above
 }
 
-TEST(ResolverEqualitySlacks, CyclesDoNotAllocate) {
+TEST(ResolverEqualitySlacks, SingleJointRowsAloneLeaveTheLevelQp) {
   REQUIRE_DEFAULT_BACKEND(backend);
-  MixedCascade cascade(*backend, true, 0.01);
+  MixedCascade cascade(*backend, EqualitySlacks::single_joint, 0.01);
   Resolver& resolver = cascade.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
-  Eigen::VectorXd q_v = q;
-  Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
   Eigen::VectorXd qd(kDof);
-  resolver.resolve(q, q_v, prev, qd);
-  int failures = 0;
-  test::AllocationScope scope;
-  for (int cycle = 0; cycle < 10000; ++cycle) {
-    failures += resolver.resolve(q, q_v, prev, qd).outcome == ResolveOutcome::ok ? 0 : 1;
-    q_v += 0.002 * qd;
-    q += 0.5 * (q_v - q);
-    prev = qd;
+  const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
+  ASSERT_EQ(report.outcome, ResolveOutcome::ok) << report.summary();
+  // The random rows are on every joint and keep their slacks, equality or not; the posture
+  // rows (one joint each) give theirs up.
+  EXPECT_EQ(resolver.level_solution(0).x().size(), kDof + 1);
+  EXPECT_EQ(resolver.level_solution(1).x().size(), kDof + 3);
+  EXPECT_EQ(resolver.level_solution(2).x().size(), kDof + 2);
+  EXPECT_EQ(resolver.level_solution(3).x().size(), kDof);
+  EXPECT_EQ(report.levels[3].qp_rows, 1 + 3 + 2);
+  const Eigen::VectorXd slack =
+      resolver.task_matrix(3) * resolver.level_solution(3).x().head(kDof) - resolver.rate_lower(3);
+  EXPECT_LE((report.levels[3].slack() - slack).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_GT(slack.norm(), 1e-3);
+}
+
+TEST(ResolverEqualitySlacks, CyclesDoNotAllocate) {
+  for (const EqualitySlacks mode : {EqualitySlacks::all, EqualitySlacks::single_joint}) {
+    REQUIRE_DEFAULT_BACKEND(backend);
+    MixedCascade cascade(*backend, mode, 0.01);
+    Resolver& resolver = cascade.resolver;
+    Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
+    Eigen::VectorXd q_v = q;
+    Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
+    Eigen::VectorXd qd(kDof);
+    resolver.resolve(q, q_v, prev, qd);
+    int failures = 0;
+    test::AllocationScope scope;
+    for (int cycle = 0; cycle < 10000; ++cycle) {
+      failures += resolver.resolve(q, q_v, prev, qd).outcome == ResolveOutcome::ok ? 0 : 1;
+      q_v += 0.002 * qd;
+      q += 0.5 * (q_v - q);
+      prev = qd;
+    }
+    EXPECT_EQ(scope.count(), 0u) << static_cast<int>(mode);
+    EXPECT_EQ(failures, 0) << static_cast<int>(mode);
   }
-  EXPECT_EQ(scope.count(), 0u);
-  EXPECT_EQ(failures, 0);
 }
 
 }  // namespace

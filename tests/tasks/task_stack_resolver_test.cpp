@@ -200,10 +200,10 @@ double frozen_band_sensitivity(const Resolver& a, const Resolver& b) {
   return sum;
 }
 
-// ResolverOptions::eliminate_equality_slacks on the paper's stacks and the LBR IV model: the same
+// ResolverOptions::equality_slacks on the paper's stacks and the LBR IV model: the same
 // commands and slacks as the paper's level QPs along a closed-loop run from the paper's start
 // pose (the arm follows q_v with a lag).
-void expect_eliminated_slacks_match(const std::string& scenario) {
+void expect_eliminated_slacks_match(const std::string& scenario, EqualitySlacks mode) {
   const TaskStackFile file =
       read_task_stack_file(std::string(HITASK_SOURCE_DIR) + "/scenarios/" + scenario);
   KdlRobot robot = KdlRobot::builtin(file.robot.value);
@@ -214,7 +214,7 @@ void expect_eliminated_slacks_match(const std::string& scenario) {
   ResolverOptions options = options_of(paper_stack);
   Resolver paper(robot, paper_stack.stiffness, paper_stack.levels, make_backend("active_set"),
                  options);
-  options.eliminate_equality_slacks = true;
+  options.equality_slacks = mode;
   Resolver eliminated(robot, eliminated_stack.stiffness, eliminated_stack.levels,
                       make_backend("active_set"), options);
   const double d = std::acos(-1.0) / 180.0;
@@ -256,11 +256,13 @@ void expect_eliminated_slacks_match(const std::string& scenario) {
 }
 
 TEST(TaskStackResolver, EliminatedEqualitySlacksMatchThePapersFormOnTableTwo) {
-  expect_eliminated_slacks_match("table2_point_to_point.yaml");
+  expect_eliminated_slacks_match("table2_point_to_point.yaml", EqualitySlacks::all);
+  expect_eliminated_slacks_match("table2_point_to_point.yaml", EqualitySlacks::single_joint);
 }
 
 TEST(TaskStackResolver, EliminatedEqualitySlacksMatchThePapersFormOnTableThree) {
-  expect_eliminated_slacks_match("table3_cup_holding.yaml");
+  expect_eliminated_slacks_match("table3_cup_holding.yaml", EqualitySlacks::all);
+  expect_eliminated_slacks_match("table3_cup_holding.yaml", EqualitySlacks::single_joint);
 }
 
 }  // namespace

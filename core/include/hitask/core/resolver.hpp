@@ -42,6 +42,20 @@ enum class FreezeMode : std::uint8_t {
   relax_violated_side,
 };
 
+/// Which soft rows keep their slack in a level's QP. An equality row's slack is a function of
+/// qd_v, s_r = a_r qd_v - sd_r, so it can move into the objective as 1/2 |a_r qd_v - sd_r|^2:
+/// the same minimizer on a smaller QP.
+enum class EqualitySlacks : std::uint8_t {
+  /// Every row keeps its slack: the paper's level QPs, w = [qd_v; s], H = diag(rho I, I).
+  keep,
+  /// The equality rows on at most one joint (a joint-position task's) give up their slack; H
+  /// stays diagonal (rho + a_rj^2 on that joint).
+  single_joint,
+  /// Every equality row gives up its slack; H's joint block becomes rho I + A_E' A_E (dense for
+  /// a Cartesian task).
+  all,
+};
+
 /// Where a level's warm start comes from.
 enum class WarmStartMode : std::uint8_t {
   /// Cold start every solve.
@@ -68,13 +82,13 @@ struct ResolverOptions {
   bool acceleration_step_bound = false;
   /// Default: previous cycle, else the level above.
   WarmStartMode warm_start = WarmStartMode::previous_cycle_or_level_above;
-  /// Solve each level without the slacks of its equality rows (sd_min == sd_max): such a row's
-  /// slack is s_r = a_r qd_v - sd_r, so it moves into the objective as 1/2 |a_r qd_v - sd_r|^2
-  /// and the level's QP is over w = [qd_v; s_I] (s_I: the slacks of its inequality rows) with
-  /// H = diag(rho I + A_E' A_E, I), g = [-A_E' sd_E; 0]. The same minimizer as the paper's
-  /// form, on a smaller QP (the Table II joint-centring level: 7 instead of 14 variables and 7
-  /// fewer rows). Default off: the level QPs are exactly the paper's.
-  bool eliminate_equality_slacks = false;
+  /// Which equality rows (sd_min == sd_max, finite) give up their slack (EqualitySlacks): such
+  /// a level's QP is over w = [qd_v; s_K] (s_K: the slacks of the rows that keep theirs, in
+  /// order) with H = diag(rho I + A_E' A_E, I), g = [-A_E' sd_E; 0] for the rows E that gave
+  /// theirs up. The same minimizer as the paper's form on a smaller QP (the Table II
+  /// joint-centring level: 7 instead of 14 variables and 7 fewer rows). Default keep: the level
+  /// QPs are exactly the paper's.
+  EqualitySlacks equality_slacks = EqualitySlacks::keep;
   /// Read the clock for ResolverReport::total_time_ns and qp_time_ns and each level's
   /// solve_time_ns: two reads per level and two per cycle (a read costs about 30 ns where the
   /// clock is a virtual machine's kvm-clock, 0.3 us of a four-level cycle). Off, those times
@@ -157,7 +171,7 @@ class Resolver {
   Eigen::VectorBlock<const Eigen::VectorXd> frozen_lower(int level) const;
   Eigen::VectorBlock<const Eigen::VectorXd> frozen_upper(int level) const;
   /// The optimal w = [qd_v; s] of level i this cycle (valid if its status is usable); with
-  /// eliminate_equality_slacks, w = [qd_v; s_I] (the slacks of the inequality rows, in order).
+  /// equality_slacks other than keep, w = [qd_v; s_K] (the slacks the level's rows kept).
   /// The whole slack vector is in report().levels[i].slack().
   const QpSolution& level_solution(int level) const {
     return solutions_[static_cast<std::size_t>(level)];
@@ -218,9 +232,14 @@ class Resolver {
   std::vector<QpProblem> problems_;
   std::vector<int> structure_rows_;  // the slack count each level's structure was written for
   // Per level and soft row: 1 if the row keeps its slack in the QP (all of them unless
-  // eliminate_equality_slacks drops an equality row's), and the count of those this cycle.
+  // equality_slacks drops an equality row's), and the count of those this cycle.
   std::vector<std::vector<std::uint8_t>> keeps_slack_;
   std::vector<int> slack_count_;
+  // Per level and soft row that gave up its slack: the joint of its single nonzero entry (-1 for
+  // a zero row, -2 for a row on several joints), and per level whether the last condensed H had
+  // entries off its diagonal.
+  std::vector<std::vector<int>> eliminated_joint_;
+  std::vector<std::uint8_t> condensed_dense_;
   Eigen::VectorXd condensed_row_;  // one equality row, contiguous, for the objective's updates
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
