@@ -536,8 +536,13 @@ void Resolver::store_slack(int level) noexcept {
   }
   int p = 0;
   for (int r = 0; r < m; ++r) {
+    const int joint = eliminated_joint_[i][static_cast<std::size_t>(r)];
     if (keeps_slack_[i][static_cast<std::size_t>(r)] != 0)
       slack(r) = x(n_ + p++);
+    else if (joint >= 0)  // a row on one joint: the product is one term
+      slack(r) = A_(offset + r, joint) * x(joint) - sd_min_(offset + r);
+    else if (joint == -1)  // a zero row
+      slack(r) = -sd_min_(offset + r);
     else
       slack(r) = A_.row(offset + r).dot(x.head(n_)) - sd_min_(offset + r);
   }
