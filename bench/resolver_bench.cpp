@@ -51,11 +51,7 @@ Setup load(const std::string& file) {
   setup.stack = hitask::build_task_stack(parsed, setup.robot->limits(),
                                          hitask::TaskRegistry::with_builtins());
   setup.robot->set_limits(setup.stack.limits);
-  setup.options.period = setup.stack.period;
-  setup.options.rho = setup.stack.rho;
-  setup.options.freeze_mode = setup.stack.freezing == "shifted_band"
-                                  ? hitask::FreezeMode::shifted_band
-                                  : hitask::FreezeMode::relax_violated_side;
+  setup.options = hitask::resolver_options(setup.stack);
   return setup;
 }
 

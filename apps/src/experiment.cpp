@@ -38,12 +38,6 @@ double RunLog::value(std::size_t row, const std::string& name) const {
 
 namespace {
 
-FreezeMode freeze_mode_from(const std::string& name) {
-  if (name == "relax_violated")
-    return FreezeMode::relax_violated_side;
-  return FreezeMode::shifted_band;
-}
-
 std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& levels) {
   std::vector<std::string> c{"t"};
   const auto joint_block = [&](const std::string& prefix) {
@@ -139,11 +133,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     sim_spec.duration = *overrides.duration;
   }
 
-  ResolverOptions options;
-  options.period = stack.period;
-  options.rho = stack.rho;
-  options.freeze_mode = freeze_mode_from(stack.freezing);
-  options.backend = stack.backend;
+  ResolverOptions options = resolver_options(stack);
   options.validate();
 
   std::unique_ptr<QpBackend> backend = make_backend(options.backend);

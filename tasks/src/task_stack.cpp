@@ -430,9 +430,9 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
            "a task-stack file must be a mapping with 'robot', 'stiffness', 'tasks', ...; got " +
                Reader::kind_of(root));
   }
-  static constexpr std::array<std::string_view, 9> kKnown{"robot",   "control_rate", "stiffness",
-                                                          "limits",  "rho",          "freezing",
-                                                          "backend", "tasks",        "simulation"};
+  static constexpr std::array<std::string_view, 10> kKnown{
+      "robot",    "control_rate",    "stiffness", "limits", "rho",
+      "freezing", "equality_slacks", "backend",   "tasks",  "simulation"};
   bool have_tasks = false;
   for_each_field(
       r, root, "the file",
@@ -474,6 +474,13 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
                    "unknown freezing mode '" + w + "', expected one of: " + join(names));
           }
           file.freezing = {w, r.at(value)};
+        } else if (key == "equality_slacks") {
+          const std::string w = r.word(value, key, key_at);
+          const auto names = equality_slacks_names();
+          if (std::find(names.begin(), names.end(), w) == names.end()) {
+            r.fail(r.at(value), key, "unknown value '" + w + "', expected one of: " + join(names));
+          }
+          file.equality_slacks = {w, r.at(value)};
         } else if (key == "backend") {
           file.backend = {r.word(value, key, key_at), r.at(value)};
         } else if (key == "tasks") {
@@ -568,6 +575,11 @@ std::span<const std::string_view> freezing_mode_names() {
   return kNames;
 }
 
+std::span<const std::string_view> equality_slacks_names() {
+  static constexpr std::array<std::string_view, 3> kNames{"keep", "single_joint", "all"};
+  return kNames;
+}
+
 TaskStackFile parse_task_stack(std::string_view yaml_text, const std::string& source_name) {
   YAML::Node root;
   try {
@@ -617,6 +629,7 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
   stack.period = 1.0 / file.control_rate.value;
   stack.rho = file.rho.value;
   stack.freezing = file.freezing.value;
+  stack.equality_slacks = file.equality_slacks.value;
   stack.backend = file.backend.value;
   if (!known_backends.empty() && std::find(known_backends.begin(), known_backends.end(),
                                            stack.backend) == known_backends.end()) {
@@ -665,6 +678,21 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
 
   build_levels(file, registry, TaskSetup{n}, stack);
   return stack;
+}
+
+ResolverOptions resolver_options(const TaskStack& stack) {
+  ResolverOptions options;
+  options.period = stack.period;
+  options.rho = stack.rho;
+  options.freeze_mode = stack.freezing == "relax_violated" ? FreezeMode::relax_violated_side
+                                                           : FreezeMode::shifted_band;
+  const auto names = equality_slacks_names();
+  const auto found = std::find(names.begin(), names.end(), stack.equality_slacks);
+  // The loader accepts only these names; anything else (a stack built by hand) keeps the default.
+  if (found != names.end())
+    options.equality_slacks = static_cast<EqualitySlacks>(found - names.begin());
+  options.backend = stack.backend;
+  return options;
 }
 
 }  // namespace hitask

@@ -92,10 +92,7 @@ TaskStack load(const std::string& text, const RobotModel& robot) {
 }
 
 ResolverOptions options_of(const TaskStack& stack) {
-  ResolverOptions options;
-  options.period = stack.period;
-  options.rho = stack.rho;
-  return options;
+  return resolver_options(stack);
 }
 
 // Runs both resolvers side by side on the same states (q follows q_v like a stiff arm) and

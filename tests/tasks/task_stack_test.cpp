@@ -176,11 +176,37 @@ TEST(TaskStackFile, DefaultsForOmittedFields) {
   EXPECT_DOUBLE_EQ(stack.control_rate, 500.0);
   EXPECT_DOUBLE_EQ(stack.rho, 0.01);
   EXPECT_EQ(stack.freezing, "shifted_band");
+  EXPECT_EQ(stack.equality_slacks, "keep");
+  EXPECT_EQ(resolver_options(stack).equality_slacks, EqualitySlacks::keep);
   EXPECT_EQ(stack.backend, "active_set");
   EXPECT_TRUE(stack.limits.position_max.isApprox(robot.limits().position_max));
   EXPECT_TRUE(stack.limits.torque_max.isApprox(robot.limits().torque_max));
   EXPECT_EQ(stack.tasks[0]->name(), "task1");
   EXPECT_TRUE(stack.tasks[0]->subspace().isIdentity());
+}
+
+TEST(TaskStackFile, ResolverOptionsFollowTheFile) {
+  const test::DhRobot robot = test::lbr4_dh();
+  const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";
+  const std::pair<const char*, EqualitySlacks> cases[] = {
+      {"keep", EqualitySlacks::keep},
+      {"single_joint", EqualitySlacks::single_joint},
+      {"all", EqualitySlacks::all}};
+  for (const auto& [word, mode] : cases) {
+    const TaskStackFile file = parse_task_stack(
+        "robot: lbr4\nstiffness: 200\ncontrol_rate: 250\nrho: 0.5\nfreezing: relax_violated\n"
+        "equality_slacks: " +
+            std::string(word) + "\ntasks:\n" + task,
+        "test.yaml");
+    EXPECT_EQ(file.equality_slacks.location.line, 6);
+    const ResolverOptions options =
+        resolver_options(build_task_stack(file, robot.limits(), TaskRegistry::with_builtins()));
+    EXPECT_EQ(options.equality_slacks, mode) << word;
+    EXPECT_DOUBLE_EQ(options.period, 1.0 / 250.0);
+    EXPECT_DOUBLE_EQ(options.rho, 0.5);
+    EXPECT_EQ(options.freeze_mode, FreezeMode::relax_violated_side);
+    EXPECT_EQ(options.backend, "active_set");
+  }
 }
 
 TEST(TaskStackFile, StiffnessForms) {
@@ -546,6 +572,8 @@ TEST(TaskStackErrors, OtherFieldErrors) {
   const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";
   expect_error("robot: lbr4\nstiffness: 200\nfreezing: relax\ntasks:\n" + task, 3,
                {"'freezing'", "shifted_band", "relax_violated"});
+  expect_error("robot: lbr4\nstiffness: 200\nequality_slacks: joints\ntasks:\n" + task, 3,
+               {"'equality_slacks'", "'joints'", "keep", "single_joint", "all"});
   expect_error("robot: lbr4\nstiffness: 200\ncontrol_rate: -500\ntasks:\n" + task, 3,
                {"'control_rate'", "positive"});
   expect_error("robot: lbr4\nstiffness: 200\nlimits:\n  velocity_deg: 200\ntasks:\n" + task, 4,

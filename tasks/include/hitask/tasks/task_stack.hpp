@@ -63,7 +63,10 @@ struct TaskStackFile {
 
   Located<double> rho{0.01, {}};                      ///< regularization; default 0.01
   Located<std::string> freezing{"shifted_band", {}};  ///< "shifted_band" | "relax_violated"
-  Located<std::string> backend{"active_set", {}};     ///< QP backend name
+  /// Which equality rows give up their slack: "keep" | "single_joint" | "all"
+  /// (ResolverOptions::equality_slacks).
+  Located<std::string> equality_slacks{"keep", {}};
+  Located<std::string> backend{"active_set", {}};  ///< QP backend name
   /// Priority levels, first = highest; each holds at least one task, in the order written (the
   /// order of the level's stacked rows). A plain `tasks:` entry is a level of one task.
   std::vector<std::vector<TaskParameters>> levels;
@@ -75,6 +78,8 @@ struct TaskStackFile {
 
 /// Freezing modes accepted in files (design brief section 2).
 std::span<const std::string_view> freezing_mode_names();
+/// Values of `equality_slacks` accepted in files, in the order of hitask::EqualitySlacks.
+std::span<const std::string_view> equality_slacks_names();
 
 /// Reads and parses a file. Throws FileError (unreadable file, YAML syntax error with its line,
 /// unknown top-level key, wrong field type, NaN, ...).
@@ -91,6 +96,7 @@ struct TaskStack {
   JointLimits limits;         ///< the file's limits where given, the robot's elsewhere
   double rho = 0.0;
   std::string freezing;
+  std::string equality_slacks;  ///< one of equality_slacks_names()
   std::string backend;
   std::vector<std::unique_ptr<Task>> tasks;  ///< priority order, each prepare()d for n
   /// The file's priority levels over `tasks` (not owning; the tasks stay where they are when the
@@ -107,5 +113,9 @@ struct TaskStack {
 TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
                            const TaskRegistry& registry,
                            std::span<const std::string_view> known_backends = {});
+
+/// The resolver options the stack's file sets: period, rho, freeze_mode, equality_slacks and the
+/// backend name; every other field keeps ResolverOptions' default.
+ResolverOptions resolver_options(const TaskStack& stack);
 
 }  // namespace hitask
