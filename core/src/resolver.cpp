@@ -234,7 +234,7 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   keeps_slack_.assign(level_count, {});
   slack_count_.assign(level_count, 0);
   eliminated_joint_.assign(level_count, {});
-  condensed_dense_.assign(level_count, 0);
+  condensed_.assign(level_count, kPaperForm);
   for (std::size_t i = 0; i < level_count; ++i) {
     keeps_slack_[i].assign(static_cast<std::size_t>(level_capacity_[i]), 1);
     eliminated_joint_[i].assign(static_cast<std::size_t>(level_capacity_[i]), -1);
@@ -374,15 +374,18 @@ void Resolver::write_condensed_objective(int level) noexcept {
   auto H = problem.H();
   auto g = problem.g();
   bool single_joints = true;
-  for (int r = 0; r < m && single_joints; ++r) {
-    single_joints = keeps_slack_[i][static_cast<std::size_t>(r)] != 0 ||
-                    eliminated_joint_[i][static_cast<std::size_t>(r)] != -2;
+  bool folded = false;
+  for (int r = 0; r < m; ++r) {
+    if (keeps_slack_[i][static_cast<std::size_t>(r)] != 0)
+      continue;
+    folded = true;
+    single_joints = single_joints && eliminated_joint_[i][static_cast<std::size_t>(r)] != -2;
   }
-  if (condensed_dense_[i] != 0 || !single_joints)
+  if (condensed_[i] == kFoldedDense || !single_joints)
     H.topLeftCorner(n_, n_).setZero();
   H.diagonal().head(n_).setConstant(options_.rho);
   g.head(n_).setZero();
-  condensed_dense_[i] = single_joints ? 0 : 1;
+  condensed_[i] = !folded ? kPaperForm : single_joints ? kFoldedDiagonal : kFoldedDense;
   for (int r = 0; r < m; ++r) {
     if (keeps_slack_[i][static_cast<std::size_t>(r)] != 0)
       continue;
@@ -436,6 +439,7 @@ void Resolver::build_level(int level) noexcept {
     problem.lb().tail(k).setConstant(-kInf);
     problem.ub().tail(k).setConstant(kInf);
     structure_rows_[i] = k;
+    condensed_[i] = kPaperForm;
   }
 
   // Views taken after any resize (an Eigen block cannot be re-pointed by assignment).
@@ -459,7 +463,9 @@ void Resolver::build_level(int level) noexcept {
       ++p;
     }
   }
-  if (k < m)  // (with k == m the structure above is the paper's: dims change with k)
+  // Also when no row gave up its slack this cycle but H still holds an earlier cycle's fold (a
+  // level whose row count changed can keep its dims): the loop then writes rho I back.
+  if (k < m || condensed_[i] != kPaperForm)
     write_condensed_objective(level);
   if (frozen > 0) {
     copy_rows(A_, offset + m, frozen, C, k);

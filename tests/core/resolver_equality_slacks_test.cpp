@@ -174,6 +174,54 @@ TEST(ResolverEqualitySlacks, SingleJointRowsAloneLeaveTheLevelQp) {
   EXPECT_GT(slack.norm(), 1e-3);
 }
 
+// A level whose equality row leaves its subspace keeps the same QP size (qd_v and the one band
+// row's slack): the folded objective of the earlier cycle must not stay in H.
+TEST(ResolverEqualitySlacks, AFoldedRowThatLeavesItsLevelLeavesHToo) {
+  REQUIRE_DEFAULT_BACKEND(backend_paper);
+  REQUIRE_DEFAULT_BACKEND(backend_folded);
+  const int n = 3;
+  test::FreeModel model(test::box_limits(n, 10.0, 10.0));
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(2, n);
+  B(0, 0) = 1.0;               // on joint 1 alone: folded with single_joint
+  B.row(1) << 0.5, -1.0, 0.3;  // a band on every joint
+  LinearTask paper_task("task", B);
+  LinearTask folded_task("task", B);
+  const Eigen::Vector2d lower(0.4, -0.1);
+  const Eigen::Vector2d upper(0.4, 0.1);
+  for (LinearTask* task : {&paper_task, &folded_task}) {
+    task->set_bounds(lower, upper);
+    task->set_gain(2.0);
+  }
+  std::vector<Task*> paper_stack{&paper_task};
+  std::vector<Task*> folded_stack{&folded_task};
+  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
+  Resolver paper(model, K, paper_stack, *backend_paper, options_with(EqualitySlacks::keep, 0.01));
+  Resolver folded(model, K, folded_stack, *backend_folded,
+                  options_with(EqualitySlacks::single_joint, 0.01));
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd_paper(n), qd_folded(n);
+  ASSERT_EQ(paper.resolve(q, q, none, qd_paper).outcome, ResolveOutcome::ok);
+  ASSERT_EQ(folded.resolve(q, q, none, qd_folded).outcome, ResolveOutcome::ok);
+  EXPECT_EQ(folded.level_solution(0).x().size(), n + 1);  // the target row was folded
+  EXPECT_LE((qd_paper - qd_folded).lpNorm<Eigen::Infinity>(), 1e-7);
+  EXPECT_GT(qd_paper(0), 0.1);  // the target pulls joint 1
+
+  // Only the band row is left: the same QP size, nothing to fold.
+  const Eigen::RowVector2d second(0.0, 1.0);
+  for (LinearTask* task : {&paper_task, &folded_task}) {
+    task->set_subspace(second);
+    task->set_bounds(Eigen::VectorXd::Constant(1, -0.1), Eigen::VectorXd::Constant(1, 0.1));
+    task->set_gain(2.0);
+  }
+  ASSERT_EQ(paper.resolve(q, q, none, qd_paper).outcome, ResolveOutcome::ok);
+  ASSERT_EQ(folded.resolve(q, q, none, qd_folded).outcome, ResolveOutcome::ok);
+  EXPECT_EQ(folded.level_solution(0).x().size(), n + 1);
+  EXPECT_LE((qd_paper - qd_folded).lpNorm<Eigen::Infinity>(), 1e-7)
+      << qd_paper.transpose() << " / " << qd_folded.transpose();
+  EXPECT_LT(qd_folded.norm(), 1e-6);  // the band holds at rest: nothing pulls any more
+}
+
 TEST(ResolverEqualitySlacks, CyclesDoNotAllocate) {
   for (const EqualitySlacks mode : {EqualitySlacks::all, EqualitySlacks::single_joint}) {
     REQUIRE_DEFAULT_BACKEND(backend);

@@ -236,10 +236,11 @@ class Resolver {
   std::vector<std::vector<std::uint8_t>> keeps_slack_;
   std::vector<int> slack_count_;
   // Per level and soft row that gave up its slack: the joint of its single nonzero entry (-1 for
-  // a zero row, -2 for a row on several joints), and per level whether the last condensed H had
-  // entries off its diagonal.
+  // a zero row, -2 for a row on several joints). Per level, what H's joint block holds now:
+  // kPaperForm (rho I, as the structure wrote it), kFoldedDiagonal or kFoldedDense.
   std::vector<std::vector<int>> eliminated_joint_;
-  std::vector<std::uint8_t> condensed_dense_;
+  enum Condensed : std::uint8_t { kPaperForm, kFoldedDiagonal, kFoldedDense };
+  std::vector<Condensed> condensed_;
   Eigen::VectorXd condensed_row_;  // one equality row, contiguous, for the objective's updates
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
