@@ -208,10 +208,11 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
   wrench_.setZero();
   for (Eigen::Index j = 0; j < n; ++j) {
     const Vector6d column = inverse_.lazyProduct(jacobian_at_q.col(j));
-    pinv_transpose_.col(j) = column;
     wrench_ += column * torque_(j);
     if (diagonal_stiffness)
       map_.col(j) = column * K(j, j);
+    else
+      pinv_transpose_.col(j) = column;  // kept only for the product with a coupled K
   }
   if (!diagonal_stiffness)
     map_.noalias() = pinv_transpose_.lazyProduct(K);

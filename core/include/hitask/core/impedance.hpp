@@ -67,7 +67,7 @@ class WrenchEstimator {
   int dof_;
   double damping_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> map_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> pinv_transpose_;  // (J^T)^+, 6 x n
+  Eigen::Matrix<double, 6, Eigen::Dynamic> pinv_transpose_;  // (J^T)^+, 6 x n; coupled K only
   Eigen::VectorXd deflection_;
   Eigen::VectorXd torque_;
   // (J^T)^+ = (J J^T + lambda^2 I)^-1 J. The inverse comes from the Cholesky factor of
