@@ -105,9 +105,24 @@ void LeastDistanceForm::set_constraints(const QpProblem& p) {
     row_scale_[i] = sum;
   }
   for (i = 0; i < m; ++i) {
-    row_scale_[i] = 1.0 / std::max(1.0, std::sqrt(row_scale_[i]));
+    // A row with an entry beyond ~1e154 overflows its sum of squares; its norm is then taken
+    // with the entries divided by the largest (a scale of 0 would erase the row).
+    const double sum = row_scale_[i];
+    row_scale_[i] = std::isfinite(sum) ? 1.0 / std::max(1.0, std::sqrt(sum)) : large_row_scale(i);
     m_ready_[static_cast<std::size_t>(i)] = 0;
   }
+}
+
+double LeastDistanceForm::large_row_scale(int i) const {
+  double largest = 0.0;
+  for (int j = 0; j < n_; ++j)
+    largest = std::max(largest, std::abs(c_(i, j)));
+  double sum = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    const double ratio = c_(i, j) / largest;
+    sum += ratio * ratio;
+  }
+  return (1.0 / largest) / std::sqrt(sum);  // largest > 1e154: the norm exceeds 1
 }
 
 bool LeastDistanceForm::refactor(double shift, double pivot_floor) {

@@ -75,6 +75,8 @@ class LeastDistanceForm {
     return m_ready_[static_cast<std::size_t>(i)] != 0 ? m_rows_.row(i).data() : form_m_row(i);
   }
   const double* form_m_row(int i) const;
+  /// row_scale(i) for a row whose sum of squares overflowed (C copied, entries finite).
+  double large_row_scale(int i) const;
   /// x = R^-1 u (n entries).
   void apply_r_inverse(const double* u, double* x) const;
 

@@ -403,11 +403,30 @@ struct ActiveSetSolver::Impl {
     fill_solution(p, s, iterations);
     if (outcome == detail::DualOutcome::infeasible) {
       fail(p, s, QpStatus::infeasible);
+      // The verdict rests on a rounded certificate; a returned point that satisfies every
+      // constraint refutes it (it is not optimal, so the solve failed numerically).
+      if (satisfies_constraints(p, s.x()))
+        s.status = QpStatus::numerical_error;
     } else if (outcome == detail::DualOutcome::iteration_limit) {
       fail(p, s, QpStatus::iteration_limit);
     } else {
       judge(p, s, converged);
     }
+  }
+
+  // True if x (inside [lb, ub]) meets every row of p to the primal tolerance, judged on the
+  // scaled rows as the status is.
+  bool satisfies_constraints(const QpProblem& p, Eigen::Ref<const Eigen::VectorXd> xs) {
+    const int m = p.rows();
+    form.row_products(xs.data(), row_values.data());  // scaled C x
+    for (int i = 0; i < m; ++i) {
+      const double scale = form.row_scale(i);
+      const double v = row_values[i];
+      const double violation = std::max(scale * p.lbC()(i) - v, v - scale * p.ubC()(i));
+      if (!(violation <= options.primal_tolerance))
+        return false;
+    }
+    return true;
   }
 
   void fill_solution(const QpProblem& p, QpSolution& s, int iterations) {

@@ -315,6 +315,32 @@ TEST(ActiveSetSolver, InfeasibleProblemsGiveAFiniteBoxedX) {
   }
 }
 
+TEST(ActiveSetSolver, RowsBeyondTheSquareRootOfTheLargestDoubleStillBind) {
+  // |C(i, :)|^2 overflows for entries above ~1e154; the row must keep its weight, not be
+  // scaled to zero and dropped.
+  for (const double big : {1e160, 1e200, 1e300}) {
+    QpProblem p({3, 2});
+    p.H().setIdentity();
+    p.g().setZero();
+    p.C() << big, big, 0.0, 0.0, -big, big;
+    p.lbC() << 2.0 * big, -std::numeric_limits<double>::infinity();
+    p.ubC() << 2.0 * big, -0.5 * big;  // x0 + x1 = 2 and x2 - x1 <= -0.5
+    p.lb().setConstant(-10.0);
+    p.ub().setConstant(10.0);
+    ActiveSetSolver solver;
+    solver.setup(p.dims(), QpOptions{});
+    QpSolution s(p.dims());
+    ASSERT_EQ(solver.solve(p, s), QpStatus::solved) << big;
+    // min |x|^2 with x0 + x1 = 2: x = (1, 1, 0), where the second row holds with room.
+    EXPECT_NEAR(s.x()(0), 1.0, 1e-12) << big;
+    EXPECT_NEAR(s.x()(1), 1.0, 1e-12) << big;
+    EXPECT_NEAR(s.x()(2), 0.0, 1e-12) << big;
+    EXPECT_EQ(s.active.row(0), ActiveSide::equality);
+    EXPECT_EQ(s.active.row(1), ActiveSide::inactive);
+    EXPECT_TRUE(s.row_multipliers().allFinite());
+  }
+}
+
 TEST(ActiveSetSolver, SemidefiniteHUsesProximalIterations) {
   for (bool zero_g : {true, false}) {
     const CatalogueProblem c = paper_level(7, 6, 3, 0.0, zero_g, 99);
