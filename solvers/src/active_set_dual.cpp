@@ -395,7 +395,8 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
         if (sign_of(side_[p]) * dy >= 0.0)
           continue;
         const double t = std::max(0.0, -y_[p] / dy);
-        if (t < step || (bland && t == step && index_[p] < index_[block])) {
+        // t overflows to infinity for a tiny dy: no block then (nor a tie with the initial step).
+        if (t < step || (bland && t == step && block >= 0 && index_[p] < index_[block])) {
           step = t;
           block = p;
         }
