@@ -218,14 +218,19 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   }
   const bool per_level = owned_level_backends_.size() + 1 == level_count;
   level_backend_.assign(level_count, backend_);
+  // Folded levels leave the solver's slack search nothing to find (a row with a slack and at
+  // most one joint is exactly a row single_joint folds); it would cost each solve a scan.
+  QpOptions backend_options = options_.qp;
+  if (options_.equality_slacks != EqualitySlacks::keep)
+    backend_options.eliminate_equality_slacks = false;
   if (per_level) {
     for (std::size_t i = 0; i < level_count; ++i) {
       if (i > 0)
         level_backend_[i] = owned_level_backends_[i - 1].get();
-      level_backend_[i]->setup(level_dims[i], options_.qp);
+      level_backend_[i]->setup(level_dims[i], backend_options);
     }
   } else {
-    backend_->setup(capacity, options_.qp);
+    backend_->setup(capacity, backend_options);
   }
 
   problems_.clear();

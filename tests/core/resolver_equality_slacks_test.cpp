@@ -174,6 +174,44 @@ TEST(ResolverEqualitySlacks, SingleJointRowsAloneLeaveTheLevelQp) {
   EXPECT_GT(slack.norm(), 1e-3);
 }
 
+// Forwards to a backend and keeps the options it was set up with (no fresh_instance(): the
+// resolver sets this one backend up for every level).
+class OptionsRecorder final : public QpBackend {
+ public:
+  explicit OptionsRecorder(QpBackend& inner) : inner_(inner) {}
+  std::string_view name() const noexcept override { return inner_.name(); }
+  void setup(QpDims capacity, const QpOptions& options) override {
+    options_ = options;
+    inner_.setup(capacity, options);
+  }
+  QpStatus solve(const QpProblem& problem, QpSolution& solution,
+                 const ActiveSet* warm_start) noexcept override {
+    return inner_.solve(problem, solution, warm_start);
+  }
+  QpDims capacity() const noexcept override { return inner_.capacity(); }
+  const QpOptions& options() const { return options_; }
+
+ private:
+  QpBackend& inner_;
+  QpOptions options_;
+};
+
+TEST(ResolverEqualitySlacks, FoldedLevelsSetTheBackendUpWithoutItsSlackSearch) {
+  REQUIRE_DEFAULT_BACKEND(backend);
+  for (const EqualitySlacks mode :
+       {EqualitySlacks::keep, EqualitySlacks::single_joint, EqualitySlacks::all}) {
+    OptionsRecorder recorder(*backend);
+    MixedCascade cascade(recorder, mode, 0.01);
+    // Only the backend's copy changes; the resolver's options stay as given.
+    EXPECT_TRUE(cascade.resolver.options().qp.eliminate_equality_slacks);
+    EXPECT_EQ(recorder.options().eliminate_equality_slacks, mode == EqualitySlacks::keep);
+    Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
+    Eigen::VectorXd qd(kDof);
+    const ResolverReport& report = cascade.resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
+    EXPECT_EQ(report.outcome, ResolveOutcome::ok) << report.summary();
+  }
+}
+
 // A level whose equality row leaves its subspace keeps the same QP size (qd_v and the one band
 // row's slack): the folded objective of the earlier cycle must not stay in H.
 TEST(ResolverEqualitySlacks, AFoldedRowThatLeavesItsLevelLeavesHToo) {

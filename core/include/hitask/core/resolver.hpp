@@ -87,7 +87,9 @@ struct ResolverOptions {
   /// order) with H = diag(rho I + A_E' A_E, I), g = [-A_E' sd_E; 0] for the rows E that gave
   /// theirs up. The same minimizer as the paper's form on a smaller QP (the Table II
   /// joint-centring level: 7 instead of 14 variables and 7 fewer rows). Default keep: the level
-  /// QPs are exactly the paper's.
+  /// QPs are exactly the paper's. With single_joint or all, the level QPs have no slack that
+  /// QpOptions::eliminate_equality_slacks could remove (the rows it would take are folded
+  /// already), so the backends are set up with that search off; `qp` itself is not changed.
   EqualitySlacks equality_slacks = EqualitySlacks::keep;
   /// Read the clock for ResolverReport::total_time_ns and qp_time_ns and each level's
   /// solve_time_ns: two reads per level and two per cycle (a read costs about 30 ns where the
