@@ -26,6 +26,9 @@ constexpr double kInaccurateFactor = 1e3;
 // A row or bound whose band lbC..ubC is narrower than this many primal tolerances (in the
 // scaled units of the row) is solved as an equality at the band's midpoint.
 constexpr double kNarrowBand = 10.0;
+// A row missed by less than this many roundings of C(i, :) x (per term) is met as far as
+// floating point can tell: it does not confirm an infeasible verdict.
+constexpr double kRowRounding = 16.0;
 
 }  // namespace
 
@@ -49,7 +52,8 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
   Eigen::VectorXd x, x_center, last_x, gradient;
-  Eigen::VectorXd row_values;  // scaled C x, then x, of a projected x (judge())
+  Eigen::VectorXd row_values;     // scaled C x, then x, of a projected x (judge())
+  Eigen::VectorXd row_magnitude;  // sum_j |C_ij x_j| per row (satisfies_constraints())
   bool last_x_valid = false;
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
@@ -68,9 +72,15 @@ struct ActiveSetSolver::Impl {
   detail::SlackElimination elimination;
   std::unique_ptr<Impl> reduced_solver;
   QpSolution reduced_solution;
+  // A second opinion on an `infeasible` verdict: the same constraints with H = I and g = 0, a
+  // well-conditioned QP whose solution, if it meets every row, refutes the verdict. Only the
+  // top-level solver has one (the inner solvers' verdicts are not returned as they are).
+  std::unique_ptr<Impl> feasibility_solver;
+  QpProblem feasibility_problem;
+  QpSolution feasibility_solution;
   int factored_version = -1;  // elimination.hessian_version() of the H factored, or -1
 
-  void setup(QpDims cap, const QpOptions& opts) {
+  void setup(QpDims cap, const QpOptions& opts, bool inner_solver = false) {
     opts.validate();
     if (cap.variables < 0 || cap.rows < 0) {
       throw InvalidArgument("ActiveSetSolver::setup: capacity must be non-negative");
@@ -90,6 +100,7 @@ struct ActiveSetSolver::Impl {
     last_x.setZero(cap.variables);
     gradient.setZero(cap.variables);
     row_values.setZero(cap.rows + cap.variables);
+    row_magnitude.setZero(cap.rows);
     first.reserve(cap);
     retry_start.reserve(cap);
     factors_valid = false;
@@ -100,11 +111,40 @@ struct ActiveSetSolver::Impl {
       inner.validate_problem = false;  // the whole QP is validated before it is reduced
       inner.eliminate_equality_slacks = false;
       reduced_solver = std::make_unique<Impl>();
-      reduced_solver->setup(cap, inner);
+      reduced_solver->setup(cap, inner, true);
       reduced_solution.reserve(cap);
     } else {
       reduced_solver.reset();
     }
+    if (!inner_solver) {
+      QpOptions inner = opts;
+      inner.validate_problem = false;
+      inner.eliminate_equality_slacks = false;
+      feasibility_solver = std::make_unique<Impl>();
+      feasibility_solver->setup(cap, inner, true);
+      feasibility_problem.reserve(cap);
+      feasibility_solution.reserve(cap);
+    }
+  }
+
+  // True if a point in [lb, ub] meets every row of p: the point the feasibility QP (p's
+  // constraints, H = I, g = 0) ends at.
+  bool feasible_point_found(const QpProblem& p) {
+    if (feasibility_solver == nullptr)
+      return false;
+    QpProblem& f = feasibility_problem;
+    f.resize(p.dims());
+    f.H().setIdentity();
+    f.g().setZero();
+    f.C() = p.C();
+    f.lbC() = p.lbC();
+    f.ubC() = p.ubC();
+    f.lb() = p.lb();
+    f.ub() = p.ub();
+    feasibility_solution.resize(p.dims());
+    // Whatever its status, its x is finite and in [lb, ub]: the test is whether it meets the rows.
+    feasibility_solver->solve(f, feasibility_solution, nullptr);
+    return satisfies_constraints(p, feasibility_solution.x());
   }
 
   // Solves p without its equality slacks if it has any; false if it has none or the reduced QP
@@ -403,9 +443,10 @@ struct ActiveSetSolver::Impl {
     fill_solution(p, s, iterations);
     if (outcome == detail::DualOutcome::infeasible) {
       fail(p, s, QpStatus::infeasible);
-      // The verdict rests on a rounded certificate; a returned point that satisfies every
-      // constraint refutes it (it is not optimal, so the solve failed numerically).
-      if (satisfies_constraints(p, s.x()))
+      // The verdict rests on a rounded certificate. A point that meets every constraint
+      // refutes it: the returned one, or the solution of the well-conditioned feasibility QP
+      // (then the solve failed numerically).
+      if (satisfies_constraints(p, s.x()) || feasible_point_found(p))
         s.status = QpStatus::numerical_error;
     } else if (outcome == detail::DualOutcome::iteration_limit) {
       fail(p, s, QpStatus::iteration_limit);
@@ -414,16 +455,29 @@ struct ActiveSetSolver::Impl {
     }
   }
 
-  // True if x (inside [lb, ub]) meets every row of p to the primal tolerance, judged on the
-  // scaled rows as the status is.
+  // True if x (inside [lb, ub]) meets every row of p to the primal tolerance (relative to the
+  // row's norm, as the status is judged) or to the rounding of C(i, :) x itself, whichever is
+  // larger: an infeasibility smaller than that rounding cannot be told from none.
   bool satisfies_constraints(const QpProblem& p, Eigen::Ref<const Eigen::VectorXd> xs) {
     const int m = p.rows();
+    const int n = p.variables();
+    const auto C = p.C();
+    double* magnitude = row_magnitude.data();  // sum_j |C_ij x_j|
+    for (int i = 0; i < m; ++i)
+      magnitude[i] = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double xj = std::abs(xs[j]);
+      for (int i = 0; i < m; ++i)
+        magnitude[i] += std::abs(C(i, j)) * xj;
+    }
     form.row_products(xs.data(), row_values.data());  // scaled C x
+    const double rounding = kRowRounding * (n + 1) * std::numeric_limits<double>::epsilon();
     for (int i = 0; i < m; ++i) {
       const double scale = form.row_scale(i);
       const double v = row_values[i];
       const double violation = std::max(scale * p.lbC()(i) - v, v - scale * p.ubC()(i));
-      if (!(violation <= options.primal_tolerance))
+      const double allowed = std::max(options.primal_tolerance, rounding * scale * magnitude[i]);
+      if (!(violation <= allowed))
         return false;
     }
     return true;
