@@ -546,11 +546,14 @@ struct ActiveSetSolver::Impl {
     double primal = 0.0;
     double primal_scaled = 0.0;
     for (int i = 0; i < m; ++i) {
+      // In the row's scaled units; unscaled (one division) only where the row is violated.
       const double scale = form.row_scale(i);
-      const double cx = values[i] / scale;
-      const double violation = std::max({0.0, p.lbC()(i) - cx, cx - p.ubC()(i)});
-      primal = std::max(primal, violation);
-      primal_scaled = std::max(primal_scaled, violation * scale);
+      const double v = values[i];
+      const double violation = std::max(scale * p.lbC()(i) - v, v - scale * p.ubC()(i));
+      if (violation > 0.0) {
+        primal = std::max(primal, violation / scale);
+        primal_scaled = std::max(primal_scaled, violation);
+      }
     }
     for (int j = 0; j < n; ++j) {
       const double violation =
