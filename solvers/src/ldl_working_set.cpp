@@ -7,6 +7,7 @@ namespace hitask::detail {
 void LdlWorkingSet::reserve(int capacity) {
   l_.setZero(capacity, capacity);
   d_.setZero(capacity);
+  inv_d_.setZero(capacity);
   work_.setZero(capacity);
   size_ = 0;
 }
@@ -15,20 +16,23 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   const int k = size_;
   if (k >= capacity())
     return false;
-  // L D l = cross: forward substitution gives z = D l, then l = z / D.
+  // L D l = cross: forward substitution gives z = D l, then l = D^-1 z. The pivots' reciprocals
+  // are kept: every append and solve multiplies by them instead of dividing (the division's
+  // latency was half of append's time).
   double* z = work_.data();
   double pivot = self;
   for (int i = 0; i < k; ++i) {
     const double zi = cross[i] - dot(l_.row(i).data(), z, i);
     z[i] = zi;
-    pivot -= zi * zi / d_[i];
+    pivot -= zi * zi * inv_d_[i];
   }
   if (!(pivot > relative_tolerance * self))
     return false;
   double* row = l_.row(k).data();
   for (int i = 0; i < k; ++i)
-    row[i] = z[i] / d_[i];
+    row[i] = z[i] * inv_d_[i];
   d_[k] = pivot;
+  inv_d_[k] = 1.0 / pivot;
   size_ = k + 1;
   return true;
 }
@@ -49,6 +53,7 @@ void LdlWorkingSet::remove(int position) {
     const double beta = p * alpha / d_new;
     alpha = dj * alpha / d_new;
     d_[j] = d_new;
+    inv_d_[j] = 1.0 / d_new;
     for (int r = j + 1; r < k; ++r) {
       w[r] -= p * l_(r, j);
       l_(r, j) += beta * w[r];
@@ -63,6 +68,7 @@ void LdlWorkingSet::remove(int position) {
     for (int c = position + 1; c < r; ++c)
       dst[c - 1] = src[c];
     d_[r - 1] = d_[r];
+    inv_d_[r - 1] = inv_d_[r];
   }
   size_ = k - 1;
 }
@@ -73,7 +79,7 @@ void LdlWorkingSet::solve(double* x) const {
   for (int i = 1; i < k; ++i)
     x[i] -= dot(l_.row(i).data(), x, i);
   for (int i = 0; i < k; ++i)
-    x[i] /= d_[i];
+    x[i] *= inv_d_[i];
   for (int r = k - 1; r > 0; --r)
     axpy(-x[r], l_.row(r).data(), x, r);
 }

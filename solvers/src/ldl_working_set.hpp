@@ -30,6 +30,7 @@ class LdlWorkingSet {
   // Unit lower triangular, row-major so that forward substitution reads rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> l_;
   Eigen::VectorXd d_;
+  Eigen::VectorXd inv_d_;  // 1 / d_: the updates and solves multiply
   Eigen::VectorXd work_;
   int size_ = 0;
 };
