@@ -105,11 +105,13 @@ struct ActiveSetSolver::Impl {
     retry_start.reserve(cap);
     factors_valid = false;
     last_x_valid = false;
+    // The inner solvers take QPs built from this one's validated problem, and solve them as
+    // they are: no validation, no elimination, no feasibility check of their own.
+    QpOptions inner = opts;
+    inner.validate_problem = false;
+    inner.eliminate_equality_slacks = false;
     if (opts.eliminate_equality_slacks) {
       elimination.reserve(cap);
-      QpOptions inner = opts;
-      inner.validate_problem = false;  // the whole QP is validated before it is reduced
-      inner.eliminate_equality_slacks = false;
       reduced_solver = std::make_unique<Impl>();
       reduced_solver->setup(cap, inner, true);
       reduced_solution.reserve(cap);
@@ -117,14 +119,17 @@ struct ActiveSetSolver::Impl {
       reduced_solver.reset();
     }
     if (!inner_solver) {
-      QpOptions inner = opts;
-      inner.validate_problem = false;
-      inner.eliminate_equality_slacks = false;
       feasibility_solver = std::make_unique<Impl>();
       feasibility_solver->setup(cap, inner, true);
       feasibility_problem.reserve(cap);
       feasibility_solution.reserve(cap);
     }
+  }
+
+  // Violation of row i of p by its scaled value v (scaled C(i, :) x), in the row's scaled units.
+  double scaled_row_violation(const QpProblem& p, int i, double v) const {
+    const double scale = form.row_scale(i);
+    return std::max(scale * p.lbC()(i) - v, v - scale * p.ubC()(i));
   }
 
   // True if a point in [lb, ub] meets every row of p: the point the feasibility QP (p's
@@ -473,10 +478,9 @@ struct ActiveSetSolver::Impl {
     form.row_products(xs.data(), row_values.data());  // scaled C x
     const double rounding = kRowRounding * (n + 1) * std::numeric_limits<double>::epsilon();
     for (int i = 0; i < m; ++i) {
-      const double scale = form.row_scale(i);
-      const double v = row_values[i];
-      const double violation = std::max(scale * p.lbC()(i) - v, v - scale * p.ubC()(i));
-      const double allowed = std::max(options.primal_tolerance, rounding * scale * magnitude[i]);
+      const double violation = scaled_row_violation(p, i, row_values[i]);
+      const double allowed =
+          std::max(options.primal_tolerance, rounding * form.row_scale(i) * magnitude[i]);
       if (!(violation <= allowed))
         return false;
     }
@@ -547,11 +551,9 @@ struct ActiveSetSolver::Impl {
     double primal_scaled = 0.0;
     for (int i = 0; i < m; ++i) {
       // In the row's scaled units; unscaled (one division) only where the row is violated.
-      const double scale = form.row_scale(i);
-      const double v = values[i];
-      const double violation = std::max(scale * p.lbC()(i) - v, v - scale * p.ubC()(i));
+      const double violation = scaled_row_violation(p, i, values[i]);
       if (violation > 0.0) {
-        primal = std::max(primal, violation / scale);
+        primal = std::max(primal, violation / form.row_scale(i));
         primal_scaled = std::max(primal_scaled, violation);
       }
     }
