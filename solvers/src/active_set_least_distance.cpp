@@ -55,10 +55,16 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
   n_ = p.variables();
   const auto h = h_.topLeftCorner(n_, n_);
   h_.topLeftCorner(n_, n_) = p.H();
-  // Diagonal if every nonzero entry is on the diagonal.
-  const auto nonzero = (h.array() != 0.0).count();
-  const auto nonzero_diagonal = (h.diagonal().array() != 0.0).count();
-  diagonal_ = nonzero == nonzero_diagonal;
+  // Diagonal if every nonzero entry is on the diagonal; a dense H shows it at once.
+  diagonal_ = true;
+  for (int j = 0; j < n_ && diagonal_; ++j) {
+    for (int i = 0; i < n_; ++i) {
+      if (i != j && h(i, j) != 0.0) {
+        diagonal_ = false;
+        break;
+      }
+    }
+  }
   set_constraints(p);
   return refactor(shift, pivot_floor);
 }
@@ -325,11 +331,6 @@ void LeastDistanceForm::row_products(const double* x, double* out) const {
       sum += x[j] * c[j * stride + i];
     out[i] = sum * row_scale_[i];
   }
-}
-
-void LeastDistanceForm::add_c_row(int i, double a, double* out) const {
-  for (int j = 0; j < n_; ++j)
-    out[j] += a * c_(i, j);
 }
 
 void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) {

@@ -62,8 +62,6 @@ class LeastDistanceForm {
   double unconstrained_offset(int k, const double* x_unc) const;
   /// C(i, :) . x for every row i.
   void row_products(const double* x, double* out) const;
-  /// out += a * C(i, :) (the original, unscaled row)
-  void add_c_row(int i, double a, double* out) const;
   /// 1 / max(1, |C(i, :)|): the factor by which row i and its bounds are scaled.
   double row_scale(int i) const { return row_scale_[i]; }
   /// x = -(H + shift I)^-1 g (g has variables() entries).

@@ -510,7 +510,7 @@ struct ActiveSetSolver::Impl {
   }
 
   // Objective and residuals of s.x() with the multipliers in s, from the original data:
-  // stationarity Hx + g + C'y + z (one product Hx, C'y over working-set rows only), the
+  // stationarity Hx + g + C'y + z (one product Hx, one C'y), the
   // multipliers' signs, and the violations of C x and x against the problem's own bounds,
   // absolute (reported) and relative to max(1, |C(i, :)|) (judged). `values` holds the scaled
   // C x of s.x() followed by s.x() itself.
@@ -535,14 +535,19 @@ struct ActiveSetSolver::Impl {
     for (int j = 0; j < n; ++j)
       hx[j] += p.g()(j) + z[j];
     double wrong_sign = 0.0;
+    bool any_row = false;
     for (int q = 0; q < dual.size(); ++q) {
-      const int k = dual.constraint(q);
-      if (k < m)
-        form.add_c_row(k, y[k], hx);
+      any_row = any_row || dual.constraint(q) < m;
       if (dual.side(q) == detail::Side::upper)
         wrong_sign = std::max(wrong_sign, -dual.multiplier(q));
       if (dual.side(q) == detail::Side::lower)
         wrong_sign = std::max(wrong_sign, dual.multiplier(q));
+    }
+    if (any_row) {
+      // C'y by C's contiguous columns: y is zero off the working set.
+      const auto C = p.C();
+      for (int j = 0; j < n; ++j)
+        hx[j] += detail::dot(&C.coeffRef(0, j), y.data(), m);
     }
     double stationarity = 0.0;
     for (int j = 0; j < n; ++j)
