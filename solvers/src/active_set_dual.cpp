@@ -96,6 +96,8 @@ void DualActiveSet::reserve(QpDims capacity) {
   step_values_.setZero(total);
   skipped_.assign(static_cast<std::size_t>(total), 0);
   entries_.assign(static_cast<std::size_t>(total), 0);
+  pending_.assign(static_cast<std::size_t>(total), -1);
+  pending_side_.assign(static_cast<std::size_t>(total), Side::equality);
 }
 
 void DualActiveSet::clear() {
@@ -129,15 +131,23 @@ void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
   const int rows = form.rows();
   const int n = form.variables();
   // Equalities first: they never leave, so a dependent inequality should give way to them.
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int k = 0; k < rows + n && ldl_.size() < n; ++k) {
-      if ((b.equality[k] != 0) != (pass == 0))
-        continue;
-      Side side;
-      if (!side_from_guess(guess_of(warm, rows, k), k, b, side))
-        continue;
+  // One scan of the warm start appends the equalities and keeps the inequalities for after.
+  int inequalities = 0;
+  for (int k = 0; k < rows + n; ++k) {
+    Side side;
+    if (!side_from_guess(guess_of(warm, rows, k), k, b, side))
+      continue;
+    if (side != Side::equality) {
+      pending_[static_cast<std::size_t>(inequalities)] = k;
+      pending_side_[static_cast<std::size_t>(inequalities)] = side;
+      ++inequalities;
+    } else if (ldl_.size() < n) {
       append(form, k, side, 0.0, b, kDependenceTolerance);
     }
+  }
+  for (int q = 0; q < inequalities && ldl_.size() < n; ++q) {
+    append(form, pending_[static_cast<std::size_t>(q)], pending_side_[static_cast<std::size_t>(q)],
+           0.0, b, kDependenceTolerance);
   }
   offsets_fresh_ = true;  // append() took them from this x_unc
 }
