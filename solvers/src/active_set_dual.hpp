@@ -108,8 +108,8 @@ class DualActiveSet {
   // violated by less than the resolvable limit; or entering once too often (see run()).
   std::vector<std::uint8_t> skipped_;
   std::vector<std::uint8_t> entries_;  // how often each constraint entered in the current run
-  std::vector<int>
-      pending_;  // load(): the warm start's inequalities, appended after its equalities
+  // load(): the warm start's inequalities and their sides, appended after its equalities.
+  std::vector<int> pending_;
   std::vector<Side> pending_side_;
 };
 

@@ -1,4 +1,4 @@
-// The two vector kernels of the solver, for the short vectors (a few to a few dozen entries) it
+// The vector kernels of the solver, for the short vectors (a few to a few dozen entries) it
 // works on. Chosen by instruction counts (callgrind) on the benchmark's anchor sequence.
 #pragma once
 
@@ -24,6 +24,20 @@ inline double dot(const double* a, const double* b, int n) {
     return even + odd;
   }
   return Eigen::Map<const Eigen::VectorXd>(a, n).dot(Eigen::Map<const Eigen::VectorXd>(b, n));
+}
+
+/// True if every nonzero entry of the square matrix `h` is on its diagonal; stops at the first
+/// off-diagonal one, so a dense matrix answers at once.
+template <typename Matrix>
+bool is_diagonal(const Matrix& h) {
+  const auto n = h.cols();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (i != j && h(i, j) != 0.0)
+        return false;
+    }
+  }
+  return true;
 }
 
 /// y += a x. A plain loop: the compiler vectorizes it (no reduction).

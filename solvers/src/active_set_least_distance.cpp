@@ -55,16 +55,7 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
   n_ = p.variables();
   const auto h = h_.topLeftCorner(n_, n_);
   h_.topLeftCorner(n_, n_) = p.H();
-  // Diagonal if every nonzero entry is on the diagonal; a dense H shows it at once.
-  diagonal_ = true;
-  for (int j = 0; j < n_ && diagonal_; ++j) {
-    for (int i = 0; i < n_; ++i) {
-      if (i != j && h(i, j) != 0.0) {
-        diagonal_ = false;
-        break;
-      }
-    }
-  }
+  diagonal_ = is_diagonal(h);
   set_constraints(p);
   return refactor(shift, pivot_floor);
 }

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include "active_set_kernels.hpp"
+
 namespace hitask::detail {
 
 namespace {
@@ -66,15 +68,7 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
                   sizeof(double) * static_cast<std::size_t>(n));
     hessian_size_ = n;
     ++hessian_version_;
-    hessian_diagonal_ = true;
-    for (int j = 0; j < n && hessian_diagonal_; ++j) {
-      for (int k = 0; k < n; ++k) {
-        if (k != j && H(k, j) != 0.0) {
-          hessian_diagonal_ = false;
-          break;
-        }
-      }
-    }
+    hessian_diagonal_ = is_diagonal(H);
   }
   if (!hessian_diagonal_)
     return 0;
