@@ -51,7 +51,7 @@ struct ActiveSetSolver::Impl {
   Eigen::VectorXd x_unc;      // unconstrained minimum of the (shifted) problem
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
-  Eigen::VectorXd x, x_center, last_x, gradient;
+  Eigen::VectorXd x, x_center, last_x;
   Eigen::VectorXd row_values;     // scaled C x, then x, of a projected x (judge())
   Eigen::VectorXd row_magnitude;  // sum_j |C_ij x_j| per row (satisfies_constraints())
   bool last_x_valid = false;
@@ -98,7 +98,6 @@ struct ActiveSetSolver::Impl {
     x.setZero(cap.variables);
     x_center.setZero(cap.variables);
     last_x.setZero(cap.variables);
-    gradient.setZero(cap.variables);
     row_values.setZero(cap.rows + cap.variables);
     row_magnitude.setZero(cap.rows);
     first.reserve(cap);
@@ -510,30 +509,22 @@ struct ActiveSetSolver::Impl {
   }
 
   // Objective and residuals of s.x() with the multipliers in s, from the original data:
-  // stationarity Hx + g + C'y + z (one product Hx, one C'y), the
-  // multipliers' signs, and the violations of C x and x against the problem's own bounds,
-  // absolute (reported) and relative to max(1, |C(i, :)|) (judged). `values` holds the scaled
-  // C x of s.x() followed by s.x() itself.
+  // stationarity Hx + g + C'y + z, the multipliers' signs, and the violations of C x and x
+  // against the problem's own bounds, absolute (reported) and relative to max(1, |C(i, :)|)
+  // (judged). `values` holds the scaled C x of s.x() followed by s.x() itself. One pass over the
+  // variables does everything per variable (the loops are a few entries long, so their set-up
+  // is what a separate pass costs).
   void residuals(const QpProblem& p, QpSolution& s, const double* values) {
     const int n = p.variables();
     const int m = p.rows();
     const auto H = p.H();
-    const auto xs = s.x();
-    const auto y = s.row_multipliers();
-    const auto z = s.bound_multipliers();
-    double* hx = gradient.data();
-    if (form.diagonal()) {
-      for (int j = 0; j < n; ++j)
-        hx[j] = H(j, j) * xs[j];
-    } else {
-      for (int j = 0; j < n; ++j)
-        hx[j] = detail::dot(&H.coeffRef(0, j), xs.data(), n);
-    }
-    s.objective = 0.0;
-    for (int j = 0; j < n; ++j)
-      s.objective += xs[j] * (0.5 * hx[j] + p.g()(j));
-    for (int j = 0; j < n; ++j)
-      hx[j] += p.g()(j) + z[j];
+    const auto C = p.C();
+    const double* xs = s.x().data();
+    const double* g = p.g().data();
+    const double* lb = p.lb().data();
+    const double* ub = p.ub().data();
+    const double* y = s.row_multipliers().data();
+    const double* z = s.bound_multipliers().data();
     double wrong_sign = 0.0;
     bool any_row = false;
     for (int q = 0; q < dual.size(); ++q) {
@@ -543,17 +534,21 @@ struct ActiveSetSolver::Impl {
       if (dual.side(q) == detail::Side::lower)
         wrong_sign = std::max(wrong_sign, dual.multiplier(q));
     }
-    if (any_row) {
-      // C'y by C's contiguous columns: y is zero off the working set.
-      const auto C = p.C();
-      for (int j = 0; j < n; ++j)
-        hx[j] += detail::dot(&C.coeffRef(0, j), y.data(), m);
-    }
+    const bool diagonal = form.diagonal();
+    double objective = 0.0;
     double stationarity = 0.0;
-    for (int j = 0; j < n; ++j)
-      stationarity = std::max(stationarity, std::abs(hx[j]));
-    double primal = 0.0;
-    double primal_scaled = 0.0;
+    double primal = 0.0;  // the bounds' violations count the same absolute and scaled
+    for (int j = 0; j < n; ++j) {
+      const double hx = diagonal ? H(j, j) * xs[j] : detail::dot(&H.coeffRef(0, j), xs, n);
+      objective += xs[j] * (0.5 * hx + g[j]);
+      // C'y by C's contiguous columns: y is zero off the working set.
+      double r = hx + (g[j] + z[j]);
+      if (any_row)
+        r += detail::dot(&C.coeffRef(0, j), y, m);
+      stationarity = std::max(stationarity, std::abs(r));
+      primal = std::max({primal, lb[j] - values[m + j], values[m + j] - ub[j]});
+    }
+    double primal_scaled = primal;
     for (int i = 0; i < m; ++i) {
       // In the row's scaled units; unscaled (one division) only where the row is violated.
       const double violation = scaled_row_violation(p, i, values[i]);
@@ -562,12 +557,7 @@ struct ActiveSetSolver::Impl {
         primal_scaled = std::max(primal_scaled, violation);
       }
     }
-    for (int j = 0; j < n; ++j) {
-      const double violation =
-          std::max({0.0, p.lb()(j) - values[m + j], values[m + j] - p.ub()(j)});
-      primal = std::max(primal, violation);
-      primal_scaled = std::max(primal_scaled, violation);
-    }
+    s.objective = objective;
     s.primal_residual = primal;
     scaled_primal_residual = primal_scaled;
     s.dual_residual = std::max(stationarity, wrong_sign);
