@@ -329,6 +329,11 @@ void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) {
   unconstrained_zero_ = true;
   for (int j = 0; j < n && unconstrained_zero_; ++j)
     unconstrained_zero_ = g[j] == 0.0;
+  if (unconstrained_zero_) {  // the paper's levels: g = 0
+    for (int j = 0; j < n; ++j)
+      x[j] = 0.0;
+    return;
+  }
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
       x[j] = -g[j] * r_inv_d_[j] * r_inv_d_[j];

@@ -76,6 +76,13 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
     std::fill(witness_.begin(), witness_.end(), Witness{});
     witness_dims_ = p.dims();
   }
+  // A control loop's level without eliminable slacks (a Cartesian task's) is answered by its
+  // witnesses alone, before any bookkeeping.
+  bool candidate = false;
+  for (int j = 0; j < n && !candidate; ++j)
+    candidate = p.lb()(j) == -kInf && p.ub()(j) == kInf && !still_rejected(p, j);
+  if (!candidate)
+    return 0;
   std::fill_n(row_eliminated_.begin(), m, std::uint8_t{0});
   for (int j = 0; j < n; ++j) {
     int& row = slack_row_[static_cast<std::size_t>(j)];
