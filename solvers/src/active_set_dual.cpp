@@ -304,10 +304,8 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   bool bland = false;  // smallest-index choices once a degenerate step was seen
   int refinements = 0;
   bool values_current = false;  // values_ already hold the current point (after refine())
-  for (int k = 0; k < total; ++k) {
-    skipped_[static_cast<std::size_t>(k)] = 0;
-    entries_[static_cast<std::size_t>(k)] = 0;
-  }
+  std::fill_n(skipped_.begin(), total, std::uint8_t{0});
+  std::fill_n(entries_.begin(), total, std::uint8_t{0});
 
   // The bounds and x_unc are new: start from y = 0 with fresh shifts (those of a working set
   // just loaded are).

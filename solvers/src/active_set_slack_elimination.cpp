@@ -21,6 +21,9 @@ void SlackElimination::reserve(QpDims capacity) {
   const auto m = static_cast<std::size_t>(capacity.rows);
   slack_row_.assign(n, -1);
   witness_.assign(n, Witness{});
+  pattern_valid_ = false;
+  was_free_.assign(n, 0);
+  slack_columns_.assign(n * m, 0.0);
   witness_dims_ = QpDims{-1, -1};
   other_variable_.assign(n, -1);
   reduced_index_.assign(n, -1);
@@ -54,6 +57,10 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   const int n = p.variables();
   const int m = p.rows();
   const auto H = p.H();
+  // A control loop's QP keeps its structure: the last result, checked, is the result.
+  if (same_hessian && pattern_valid_ && p.dims() == pattern_dims_ && same_pattern(p))
+    return static_cast<int>(slacks_.size());
+  pattern_valid_ = false;
   kept_variables_.clear();
   kept_rows_.clear();
   slacks_.clear();
@@ -106,7 +113,66 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
     if (row_eliminated_[static_cast<std::size_t>(i)] == 0)
       kept_rows_.push_back(i);
   }
+  keep_pattern(p);
   return static_cast<int>(slacks_.size());
+}
+
+void SlackElimination::keep_pattern(const QpProblem& p) {
+  const int n = p.variables();
+  const int m = p.rows();
+  for (int j = 0; j < n; ++j)
+    was_free_[static_cast<std::size_t>(j)] = p.lb()(j) == -kInf && p.ub()(j) == kInf ? 1 : 0;
+  const auto C = p.C();
+  double* to = slack_columns_.data();
+  for (const int j : slacks_) {
+    std::memcpy(to, C.col(j).data(), sizeof(double) * static_cast<std::size_t>(m));
+    to += m;
+  }
+  pattern_dims_ = p.dims();
+  pattern_valid_ = true;
+}
+
+bool SlackElimination::same_pattern(const QpProblem& p) const {
+  const int n = p.variables();
+  const int m = p.rows();
+  const auto C = p.C();
+  for (int j = 0; j < n; ++j) {
+    const bool free = p.lb()(j) == -kInf && p.ub()(j) == kInf;
+    if (free != (was_free_[static_cast<std::size_t>(j)] != 0))
+      return false;
+  }
+  // The slacks' columns, bitwise: each has its only nonzero in its own row, so no other slack's
+  // row holds it, and the rows need checking on the kept variables only.
+  const double* column = slack_columns_.data();
+  for (const int j : slacks_) {
+    if (std::memcmp(column, C.col(j).data(), sizeof(double) * static_cast<std::size_t>(m)) != 0)
+      return false;
+    column += m;
+  }
+  for (const int j : slacks_) {
+    const int row = slack_row_[static_cast<std::size_t>(j)];
+    const int other = other_variable_[static_cast<std::size_t>(j)];
+    if (p.lbC()(row) != p.ubC()(row) || !std::isfinite(p.lbC()(row)))
+      return false;
+    const double a = other >= 0 ? C(row, other) : 0.0;
+    if ((other >= 0 && a == 0.0) || std::abs(C(row, j)) < kSmallestCoefficient * std::abs(a))
+      return false;
+    // Nonzeros of the row among the kept variables: the other variable alone (already known
+    // to be nonzero).
+    const Eigen::Index stride = C.outerStride();
+    const double* entries = C.data() + row;  // C(row, k) at k * stride
+    int nonzeros = 0;
+    for (const int k : kept_variables_)
+      nonzeros += entries[k * stride] != 0.0 ? 1 : 0;
+    if (nonzeros != (other >= 0 ? 1 : 0))
+      return false;
+  }
+  // The free variables that were kept must still be rejected for the same reason.
+  for (const int j : kept_variables_) {
+    if (was_free_[static_cast<std::size_t>(j)] != 0 && !still_rejected(p, j))
+      return false;
+  }
+  return true;
 }
 
 int SlackElimination::equality_row_of(const QpProblem& p, int j, int& other_column) {
@@ -189,12 +255,19 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
   double* lbr = reduced_.lb().data();
   double* ubr = reduced_.ub().data();
   Hr.setZero();  // H is diagonal, and each slack adds to one diagonal entry only
+  // The kept rows are often one block (the frozen rows below a joint task's): then each
+  // column is one copy.
+  const bool block = mr == 0 || kr[mr - 1] - kr[0] == mr - 1;
   for (int b = 0; b < nr; ++b) {
     const int kb = kv[b];
     const double* c = C.col(kb).data();
     double* cr = Cr.col(b).data();
-    for (int a = 0; a < mr; ++a)
-      cr[a] = c[kr[a]];
+    if (block) {
+      std::memcpy(cr, c + (mr > 0 ? kr[0] : 0), sizeof(double) * static_cast<std::size_t>(mr));
+    } else {
+      for (int a = 0; a < mr; ++a)
+        cr[a] = c[kr[a]];
+    }
     Hr(b, b) = H(kb, kb);
     gr[b] = g[kb];
     lbr[b] = lb[kb];

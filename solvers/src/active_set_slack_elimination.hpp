@@ -53,6 +53,13 @@ class SlackElimination {
   // True if j's witness still proves it is no eliminable slack: two or three entries looked up
   // instead of scanning its column and row (a control loop's QPs keep their structure).
   bool still_rejected(const QpProblem& p, int j) const;
+  // True if the last find() result holds for p as it is: the same variables free, each slack's
+  // column equal to the copy taken then, its row still a finite equality with zeros off the
+  // slack and its other variable, each other free variable still rejected by its witness.
+  // The caller has checked that H is the same.
+  bool same_pattern(const QpProblem& p) const;
+  // Copies the slacks' columns and the free variables for same_pattern().
+  void keep_pattern(const QpProblem& p);
 
   // Why a free variable was no slack last time, by the entries that showed it: in two rows
   // (C(row, j), C(a, j) nonzero), in a row that is no finite equality, or in a row with two
@@ -65,6 +72,12 @@ class SlackElimination {
     int b = -1;
   };
   std::vector<Witness> witness_;
+  // The last result with slacks, for same_pattern(): its dims, which variables were free, and
+  // the slacks' columns (column of slacks_[e] at e * rows).
+  bool pattern_valid_ = false;
+  QpDims pattern_dims_{-1, -1};
+  std::vector<std::uint8_t> was_free_;
+  std::vector<double> slack_columns_;
   QpDims witness_dims_{-1, -1};
 
   // The H last scanned and whether it is diagonal (only then are slacks eliminated: the

@@ -58,7 +58,7 @@ struct ActiveSetSolver::Impl {
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
   double scaled_primal_residual = 0.0;
-  // set_bound() solves narrow bands as midpoint equalities unless `exact_bands`; `narrowed` if
+  // prepare_bounds() solves narrow bands as midpoint equalities unless `exact_bands`; `narrowed` if
   // it replaced a band (lbC < ubC) by its midpoint in the last prepare_bounds().
   bool exact_bands = false;
   bool narrowed = false;
@@ -196,28 +196,38 @@ struct ActiveSetSolver::Impl {
   // band the working-set solve cannot resolve.
   // With `exact_bands` (the retry after a failed verdict, see solve()) bands keep their
   // own edges; only lbC == ubC is an equality.
-  void set_bound(int k, double l, double h) {
-    const bool narrow = l == h || (!exact_bands && h - l <= kNarrowBand * options.primal_tolerance);
-    if (narrow && l != h) {
-      l = h = l + 0.5 * (h - l);
-      narrowed = true;
-    }
-    lo[k] = l;
-    hi[k] = h;
-    equality[static_cast<std::size_t>(k)] = narrow ? 1 : 0;
-  }
-
   void prepare_bounds(const QpProblem& p) {
     const int n = p.variables();
     const int m = p.rows();
-    narrowed = false;
     form.unconstrained_minimum(g_shifted.data(), x_unc.data());
+    // Raw pointers and the width in locals: stores through the arrays could otherwise alias
+    // the members the test reads.
+    const double width = exact_bands ? -kInf : kNarrowBand * options.primal_tolerance;
+    double* lo_k = lo.data();
+    double* hi_k = hi.data();
+    std::uint8_t* equality_k = equality.data();
+    bool any_narrowed = false;
+    const auto set_bound = [&](int k, double l, double h) {
+      const bool narrow = l == h || h - l <= width;
+      if (narrow && l != h) {
+        l = h = l + 0.5 * (h - l);
+        any_narrowed = true;
+      }
+      lo_k[k] = l;
+      hi_k[k] = h;
+      equality_k[k] = narrow ? 1 : 0;
+    };
+    const double* lbc = p.lbC().data();
+    const double* ubc = p.ubC().data();
     for (int i = 0; i < m; ++i) {
       const double scale = form.row_scale(i);
-      set_bound(i, scale * p.lbC()(i), scale * p.ubC()(i));
+      set_bound(i, scale * lbc[i], scale * ubc[i]);
     }
+    const double* lb = p.lb().data();
+    const double* ub = p.ub().data();
     for (int j = 0; j < n; ++j)
-      set_bound(m + j, p.lb()(j), p.ub()(j));
+      set_bound(m + j, lb[j], ub[j]);
+    narrowed = any_narrowed;
   }
 
   detail::DualBounds bounds() const {

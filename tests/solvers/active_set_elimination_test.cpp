@@ -165,6 +165,47 @@ TEST(ActiveSetElimination, ASlackKeptOnceIsEliminatedWhenItsRowAllowsItAgain) {
   EXPECT_EQ(eliminated_in(p), 4);
 }
 
+TEST(ActiveSetElimination, ASlackEliminatedOnceIsKeptWhenItsRowNoLongerAllowsIt) {
+  // The other way round: a solver takes the last solve's slacks again without searching while
+  // the structure stays the same, so each change that makes a slack no slack must be seen.
+  const CatalogueProblem base = joint_task_level(4, 4, 2, 0.01, 29);
+  ActiveSetSolver solver;
+  solver.setup(base.problem.dims(), with_elimination(true));
+  QpSolution s(base.problem.dims());
+  const auto eliminated_in = [&](const QpProblem& p) {
+    EXPECT_EQ(solver.solve(p, s, &s.active), QpStatus::solved);
+    EXPECT_LE(kkt_scaled(p, s), 1e-8);
+    EXPECT_EQ(solver.last_solve().eliminated_slacks, solve(p, true).eliminated);
+    return solver.last_solve().eliminated_slacks;
+  };
+  QpProblem p = base.problem;
+  EXPECT_EQ(eliminated_in(p), 4);
+  p.C()(0, 0) *= 1.5;  // new values, the same structure
+  p.lbC()(1) += 0.2;
+  p.ubC()(1) = p.lbC()(1);
+  EXPECT_EQ(eliminated_in(p), 4);
+  p.C()(4, 4) = 0.3;  // the slack of row 0 also in hard row 4
+  EXPECT_EQ(eliminated_in(p), 3);
+  p.C()(4, 4) = 0.0;
+  EXPECT_EQ(eliminated_in(p), 4);
+  p.C()(1, 0) = 0.7;  // row 1 holds joints 0 and 1
+  EXPECT_EQ(eliminated_in(p), 3);
+  p.C()(1, 0) = 0.0;
+  EXPECT_EQ(eliminated_in(p), 4);
+  p.ubC()(2) = p.lbC()(2) + 0.5;  // row 2 a band
+  EXPECT_EQ(eliminated_in(p), 3);
+  p.ubC()(2) = p.lbC()(2);
+  EXPECT_EQ(eliminated_in(p), 4);
+  // The slack of row 3 with too small a coefficient against the row's joint entry to divide by.
+  const double joint_entry = p.C()(3, 3);
+  p.C()(3, 3) = 1e7 * joint_entry;
+  EXPECT_EQ(eliminated_in(p), 3);
+  p.C()(3, 3) = joint_entry;
+  EXPECT_EQ(eliminated_in(p), 4);
+  p.ub()(7) = std::abs(s.x()(7)) + 1.0;  // the slack of row 3 bounded (above its value)
+  EXPECT_EQ(eliminated_in(p), 3);
+}
+
 TEST(ActiveSetElimination, AQpItCannotReduceStillSeesEveryChangeOfH) {
   // The paper's Cartesian level: free slacks, none eliminated. One copy of H answers for the
   // elimination and the factor while H stays the same; a changed entry must be seen.
