@@ -266,6 +266,12 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   frozen_min_.setZero(stacked);
   frozen_max_.setZero(stacked);
   achieved_.setZero(stacked);
+  frozen_margin_.setZero(stacked);
+  torque_margin_.setZero(n_);
+  if (shaper_.has_torque_rows()) {
+    for (int r = 0; r < n_; ++r)
+      torque_margin_(r) = scaled_margin(shaper_.torque_matrix().row(r).squaredNorm());
+  }
   torque_min_.setZero(n_);
   torque_max_.setZero(n_);
   torque_product_.setZero(n_);
@@ -314,7 +320,19 @@ bool Resolver::fill_tasks() noexcept {
       row += m;
     }
   }
+  // The rows' norms by A's contiguous columns (a row of the column-major A is strided).
+  auto squares = frozen_margin_.head(offset);
+  squares.setZero();
+  for (int c = 0; c < n_; ++c)
+    squares += A_.col(c).head(offset).cwiseAbs2();
+  for (int r = 0; r < offset; ++r)
+    frozen_margin_(r) = scaled_margin(frozen_margin_(r));
   return true;
+}
+
+double Resolver::scaled_margin(double squared_norm) const noexcept {
+  const double tolerance = options_.qp.primal_tolerance;
+  return squared_norm > 1.0 ? tolerance * std::sqrt(squared_norm) : tolerance;
 }
 
 void Resolver::select_slack_rows(int level) noexcept {
@@ -584,22 +602,25 @@ void Resolver::freeze_level(int level) noexcept {
   }
   // Every hard row of the levels below (frozen rows of this level and all above, torque rows)
   // is widened just enough to contain the clamped command plus the primal tolerance, so that
-  // each lower level's QP is feasible and never degenerates to a single point. This relaxes a
-  // level's achieved error by at most the solver's tolerance.
-  const double margin = options_.qp.primal_tolerance;
+  // each lower level's QP is feasible and never degenerates to a single point. The tolerance
+  // is taken in the units the solver judges the row in (scaled by max(1, |a_r|)): a wrench
+  // row (entries ~1e3) may be missed by 1e-6 in a solved level, and a margin of 1e-9 made
+  // the room such a row leaves the levels below a matter of rounding (docs/resolver.md,
+  // Freezing). This relaxes a level's achieved error by at most the solver's tolerance.
   const int used = level_offset_[0] + level_rows_[0];
   auto achieved = achieved_.segment(offset, used - offset);
   // Coefficient-based: a few rows of 7 entries, far too small for the GEMV kernel.
   achieved.noalias() = A_.middleRows(offset, used - offset).lazyProduct(command_);
   for (int r = 0; r < used - offset; ++r) {
+    const double margin = frozen_margin_(offset + r);
     frozen_min_(offset + r) = std::min(frozen_min_(offset + r), achieved(r) - margin);
     frozen_max_(offset + r) = std::max(frozen_max_(offset + r), achieved(r) + margin);
   }
   if (shaper_.has_torque_rows()) {
     torque_product_.noalias() = shaper_.torque_matrix().lazyProduct(command_);
     for (int r = 0; r < n_; ++r) {
-      torque_min_(r) = std::min(torque_min_(r), torque_product_(r) - margin);
-      torque_max_(r) = std::max(torque_max_(r), torque_product_(r) + margin);
+      torque_min_(r) = std::min(torque_min_(r), torque_product_(r) - torque_margin_(r));
+      torque_max_(r) = std::max(torque_max_(r), torque_product_(r) + torque_margin_(r));
     }
   }
 }

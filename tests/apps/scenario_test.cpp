@@ -43,6 +43,18 @@ double qd_spread(const RunLog& log, std::size_t from) {
   return worst;
 }
 
+// Largest deviation of any joint's qd_v sample from the mean of its two neighbours, from row
+// `from` on: a one-cycle spike in an otherwise smooth command.
+double max_kink(const RunLog& log, std::size_t from) {
+  double worst = 0.0;
+  for (int j = 1; j <= log.dof; ++j) {
+    const std::vector<double> qd = log.series("qd_v_" + std::to_string(j));
+    for (std::size_t i = std::max<std::size_t>(from, 1); i + 1 < qd.size(); ++i)
+      worst = std::max(worst, std::abs(qd[i] - 0.5 * (qd[i - 1] + qd[i + 1])));
+  }
+  return worst;
+}
+
 // The hard top level: checked on what the robot actually saw.
 //  - q_v within the position limits: the shaping bounds q_v + T qd_v exactly (1e-9 rad slack
 //    for rounding).
@@ -111,6 +123,11 @@ TEST(Table2, ForceBandHoldsTheArmAtTheWallWhileYAndZConverge) {
   for (int k = 1; k <= 3; ++k) {
     EXPECT_LT(max_abs(log.series("sigma_2_" + std::to_string(k))), 1e-3);
   }
+  // At rest against the wall the command is smooth: no one-cycle spikes. With frozen rows
+  // widened by an absolute 1e-9, the joint-centring level took the arm's self-motion in some
+  // cycles and not in others (spikes of 0.02 to 0.06 rad/s from t = 5.3 s); with the margin
+  // scaled like the solver's tolerance the largest deviation is about 2e-5 rad/s.
+  EXPECT_LT(max_kink(log, row_at(log, 4.5)), 1e-3);
 }
 
 TEST(Table2, FiveNewtonMetreLimitBindsAndSlowsTheMotion) {

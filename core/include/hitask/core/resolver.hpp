@@ -182,6 +182,9 @@ class Resolver {
  private:
   void setup(const Eigen::MatrixXd& stiffness);
   bool fill_tasks() noexcept;
+  // The primal tolerance in the solver's scaled units for a row of this squared norm:
+  // tol * max(1, |a_r|).
+  double scaled_margin(double squared_norm) const noexcept;
   void build_level(int level) noexcept;
   void select_slack_rows(int level) noexcept;
   void write_condensed_objective(int level) noexcept;
@@ -223,6 +226,11 @@ class Resolver {
   Eigen::VectorXd frozen_min_;
   Eigen::VectorXd frozen_max_;
   Eigen::VectorXd achieved_;
+  // How far a frozen row is widened beyond the achieved value: the primal tolerance in the
+  // units the solver judges the row in, tol * max(1, |a_r|) (task rows of this cycle; the
+  // torque rows' from setup).
+  Eigen::VectorXd frozen_margin_;
+  Eigen::VectorXd torque_margin_;
   Eigen::VectorXd torque_min_;  // torque rows' band of this cycle (widened like frozen rows)
   Eigen::VectorXd torque_max_;
   Eigen::VectorXd torque_product_;
