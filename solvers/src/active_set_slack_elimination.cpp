@@ -14,6 +14,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // A slack's coefficient below this fraction of its row's largest entry is not divided by:
 // s = (b - c_r . x) / c would amplify the rounding of c_r . x.
 constexpr double kSmallestCoefficient = 1e-6;
+
+// A variable without bounds: only such a variable can be a slack the equality row solves for.
+bool is_free(const QpProblem& p, int j) {
+  return p.lb()(j) == -kInf && p.ub()(j) == kInf;
+}
 }  // namespace
 
 void SlackElimination::reserve(QpDims capacity) {
@@ -66,7 +71,7 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   slacks_.clear();
   bool any_free = false;
   for (int j = 0; j < n && !any_free; ++j)
-    any_free = p.lb()(j) == -kInf && p.ub()(j) == kInf;
+    any_free = is_free(p, j);
   if (!any_free)
     return 0;  // the common case of a general QP: not even H is looked at
   if (!same_hessian) {
@@ -87,14 +92,14 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   // witnesses alone, before any bookkeeping.
   bool candidate = false;
   for (int j = 0; j < n && !candidate; ++j)
-    candidate = p.lb()(j) == -kInf && p.ub()(j) == kInf && !still_rejected(p, j);
+    candidate = is_free(p, j) && !still_rejected(p, j);
   if (!candidate)
     return 0;
   std::fill_n(row_eliminated_.begin(), m, std::uint8_t{0});
   for (int j = 0; j < n; ++j) {
     int& row = slack_row_[static_cast<std::size_t>(j)];
     row = -1;
-    if (p.lb()(j) == -kInf && p.ub()(j) == kInf && !still_rejected(p, j))
+    if (is_free(p, j) && !still_rejected(p, j))
       row = equality_row_of(p, j, other_variable_[static_cast<std::size_t>(j)]);
     if (row >= 0) {
       row_eliminated_[static_cast<std::size_t>(row)] = 1;
@@ -121,7 +126,7 @@ void SlackElimination::keep_pattern(const QpProblem& p) {
   const int n = p.variables();
   const int m = p.rows();
   for (int j = 0; j < n; ++j)
-    was_free_[static_cast<std::size_t>(j)] = p.lb()(j) == -kInf && p.ub()(j) == kInf ? 1 : 0;
+    was_free_[static_cast<std::size_t>(j)] = is_free(p, j) ? 1 : 0;
   const auto C = p.C();
   double* to = slack_columns_.data();
   for (const int j : slacks_) {
@@ -137,7 +142,7 @@ bool SlackElimination::same_pattern(const QpProblem& p) const {
   const int m = p.rows();
   const auto C = p.C();
   for (int j = 0; j < n; ++j) {
-    const bool free = p.lb()(j) == -kInf && p.ub()(j) == kInf;
+    const bool free = is_free(p, j);
     if (free != (was_free_[static_cast<std::size_t>(j)] != 0))
       return false;
   }

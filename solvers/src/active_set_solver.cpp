@@ -203,9 +203,9 @@ struct ActiveSetSolver::Impl {
     // Raw pointers and the width in locals: stores through the arrays could otherwise alias
     // the members the test reads.
     const double width = exact_bands ? -kInf : kNarrowBand * options.primal_tolerance;
-    double* lo_k = lo.data();
-    double* hi_k = hi.data();
-    std::uint8_t* equality_k = equality.data();
+    double* lower = lo.data();
+    double* upper = hi.data();
+    std::uint8_t* is_equality = equality.data();
     bool any_narrowed = false;
     const auto set_bound = [&](int k, double l, double h) {
       const bool narrow = l == h || h - l <= width;
@@ -213,9 +213,9 @@ struct ActiveSetSolver::Impl {
         l = h = l + 0.5 * (h - l);
         any_narrowed = true;
       }
-      lo_k[k] = l;
-      hi_k[k] = h;
-      equality_k[k] = narrow ? 1 : 0;
+      lower[k] = l;
+      upper[k] = h;
+      is_equality[k] = narrow ? 1 : 0;
     };
     const double* lbc = p.lbC().data();
     const double* ubc = p.ubC().data();

@@ -138,72 +138,82 @@ TEST(ActiveSetElimination, AFailedReducedSolveFallsBackToTheWholeQp) {
   EXPECT_EQ(c.problem.ub()(6), kInf);  // the slacks stay free
 }
 
+// One solver over a sequence of changes to a QP's structure: each solve is checked (status,
+// KKT residuals, the count a fresh solver eliminates) before its count of eliminated slacks is
+// returned.
+class SolverOverChanges {
+ public:
+  SolverOverChanges(QpDims dims, bool warm) : solution_(dims), warm_(warm) {
+    solver_.setup(dims, with_elimination(true));
+  }
+
+  int eliminated_in(const QpProblem& p) {
+    EXPECT_EQ(solver_.solve(p, solution_, warm_ ? &solution_.active : nullptr), QpStatus::solved);
+    EXPECT_LE(kkt_scaled(p, solution_), 1e-8);
+    EXPECT_EQ(solver_.last_solve().eliminated_slacks, solve(p, true).eliminated);
+    return solver_.last_solve().eliminated_slacks;
+  }
+
+  const QpSolution& solution() const { return solution_; }
+
+ private:
+  ActiveSetSolver solver_;
+  QpSolution solution_;
+  bool warm_;
+};
+
 TEST(ActiveSetElimination, ASlackKeptOnceIsEliminatedWhenItsRowAllowsItAgain) {
   // The same solver over a changing structure: what kept a slack in one solve (a second row,
   // a band, two other variables) must not keep it in the next once it is gone.
   const CatalogueProblem base = joint_task_level(4, 4, 2, 0.01, 23);
-  ActiveSetSolver solver;
-  solver.setup(base.problem.dims(), with_elimination(true));
-  QpSolution s(base.problem.dims());
-  const auto eliminated_in = [&](const QpProblem& p) {
-    EXPECT_EQ(solver.solve(p, s), QpStatus::solved);
-    EXPECT_LE(kkt_scaled(p, s), 1e-8);
-    return solver.last_solve().eliminated_slacks;
-  };
+  SolverOverChanges solver(base.problem.dims(), false);
   QpProblem p = base.problem;
   p.C()(4, 4) = 0.3;                // slack of row 0 also in hard row 4
   p.ubC()(1) = p.lbC()(1) + 0.5;    // row 1 a band
   p.C()(2, 0) = p.C()(2, 1) = 0.7;  // row 2 holds joints 0, 1 and 2
-  EXPECT_EQ(eliminated_in(p), 1);
-  EXPECT_EQ(eliminated_in(p), 1);  // the same structure again
+  EXPECT_EQ(solver.eliminated_in(p), 1);
+  EXPECT_EQ(solver.eliminated_in(p), 1);  // the same structure again
   p.C()(4, 4) = 0.0;
-  EXPECT_EQ(eliminated_in(p), 2);
+  EXPECT_EQ(solver.eliminated_in(p), 2);
   p.ubC()(1) = p.lbC()(1);
-  EXPECT_EQ(eliminated_in(p), 3);
+  EXPECT_EQ(solver.eliminated_in(p), 3);
   p.C()(2, 0) = 0.0;
   p.C()(2, 1) = 0.0;
-  EXPECT_EQ(eliminated_in(p), 4);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
 }
 
 TEST(ActiveSetElimination, ASlackEliminatedOnceIsKeptWhenItsRowNoLongerAllowsIt) {
-  // The other way round: a solver takes the last solve's slacks again without searching while
-  // the structure stays the same, so each change that makes a slack no slack must be seen.
+  // The other way round: a warm-started solver takes the last solve's slacks again without
+  // searching while the structure stays the same, so each change that makes a slack no slack
+  // must be seen.
   const CatalogueProblem base = joint_task_level(4, 4, 2, 0.01, 29);
-  ActiveSetSolver solver;
-  solver.setup(base.problem.dims(), with_elimination(true));
-  QpSolution s(base.problem.dims());
-  const auto eliminated_in = [&](const QpProblem& p) {
-    EXPECT_EQ(solver.solve(p, s, &s.active), QpStatus::solved);
-    EXPECT_LE(kkt_scaled(p, s), 1e-8);
-    EXPECT_EQ(solver.last_solve().eliminated_slacks, solve(p, true).eliminated);
-    return solver.last_solve().eliminated_slacks;
-  };
+  SolverOverChanges solver(base.problem.dims(), true);
   QpProblem p = base.problem;
-  EXPECT_EQ(eliminated_in(p), 4);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
   p.C()(0, 0) *= 1.5;  // new values, the same structure
   p.lbC()(1) += 0.2;
   p.ubC()(1) = p.lbC()(1);
-  EXPECT_EQ(eliminated_in(p), 4);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
   p.C()(4, 4) = 0.3;  // the slack of row 0 also in hard row 4
-  EXPECT_EQ(eliminated_in(p), 3);
+  EXPECT_EQ(solver.eliminated_in(p), 3);
   p.C()(4, 4) = 0.0;
-  EXPECT_EQ(eliminated_in(p), 4);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
   p.C()(1, 0) = 0.7;  // row 1 holds joints 0 and 1
-  EXPECT_EQ(eliminated_in(p), 3);
+  EXPECT_EQ(solver.eliminated_in(p), 3);
   p.C()(1, 0) = 0.0;
-  EXPECT_EQ(eliminated_in(p), 4);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
   p.ubC()(2) = p.lbC()(2) + 0.5;  // row 2 a band
-  EXPECT_EQ(eliminated_in(p), 3);
+  EXPECT_EQ(solver.eliminated_in(p), 3);
   p.ubC()(2) = p.lbC()(2);
-  EXPECT_EQ(eliminated_in(p), 4);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
   // The slack of row 3 with too small a coefficient against the row's joint entry to divide by.
   const double joint_entry = p.C()(3, 3);
   p.C()(3, 3) = 1e7 * joint_entry;
-  EXPECT_EQ(eliminated_in(p), 3);
+  EXPECT_EQ(solver.eliminated_in(p), 3);
   p.C()(3, 3) = joint_entry;
-  EXPECT_EQ(eliminated_in(p), 4);
-  p.ub()(7) = std::abs(s.x()(7)) + 1.0;  // the slack of row 3 bounded (above its value)
-  EXPECT_EQ(eliminated_in(p), 3);
+  EXPECT_EQ(solver.eliminated_in(p), 4);
+  p.ub()(7) = std::abs(solver.solution().x()(7)) + 1.0;  // the slack of row 3 bounded
+  EXPECT_EQ(solver.eliminated_in(p), 3);
 }
 
 TEST(ActiveSetElimination, AQpItCannotReduceStillSeesEveryChangeOfH) {
