@@ -217,6 +217,15 @@ double LeastDistanceForm::gram(int k, int l) const {
 
 void LeastDistanceForm::gram_row(int k, const int* others, int count, double* out) const {
   if (k >= m_) {
+    if (diagonal_) {  // the bound on x_j: one entry of each member
+      const int j = k - m_;
+      const double r = r_inv_d_[j];
+      for (int p = 0; p < count; ++p) {
+        const int l = others[p];
+        out[p] = l < m_ ? m_row(l)[j] * r : (l == k ? r * r : 0.0);
+      }
+      return;
+    }
     for (int p = 0; p < count; ++p)
       out[p] = gram(others[p], k);
     return;
