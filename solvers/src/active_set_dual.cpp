@@ -157,8 +157,9 @@ bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, doub
   const int size = ldl_.size();
   if (size >= form.variables())
     return false;
-  form.gram_row(k, index_.data(), size, cross_.data());
-  if (!ldl_.append(cross_.data(), form.gram(k, k), tolerance))
+  double self = 0.0;
+  form.gram_row(k, index_.data(), size, cross_.data(), &self);
+  if (!ldl_.append(cross_.data(), self, tolerance))
     return false;
   index_[size] = k;
   side_[size] = side;

@@ -215,7 +215,8 @@ double LeastDistanceForm::gram(int k, int l) const {
   return dot(r_inv_.row(jk).data() + jl, r_inv_.row(jl).data() + jl, n - jl);
 }
 
-void LeastDistanceForm::gram_row(int k, const int* others, int count, double* out) const {
+void LeastDistanceForm::gram_row(int k, const int* others, int count, double* out,
+                                 double* self) const {
   if (k >= m_) {
     if (diagonal_) {  // the bound on x_j: one entry of each member
       const int j = k - m_;
@@ -224,15 +225,21 @@ void LeastDistanceForm::gram_row(int k, const int* others, int count, double* ou
         const int l = others[p];
         out[p] = l < m_ ? m_row(l)[j] * r : (l == k ? r * r : 0.0);
       }
+      if (self != nullptr)
+        *self = r * r;
       return;
     }
     for (int p = 0; p < count; ++p)
       out[p] = gram(others[p], k);
+    if (self != nullptr)
+      *self = gram(k, k);
     return;
   }
   // A general row: form m_k once and take products with each member directly.
   const int n = n_;
   const double* mk = m_row(k);
+  if (self != nullptr)
+    *self = dot(mk, mk, n);
   for (int p = 0; p < count; ++p) {
     const int l = others[p];
     if (l < m_) {

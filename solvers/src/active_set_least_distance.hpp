@@ -47,8 +47,8 @@ class LeastDistanceForm {
 
   /// m_k . m_l
   double gram(int k, int l) const;
-  /// out[p] = m_k . m_{others[p]} for p < count.
-  void gram_row(int k, const int* others, int count, double* out) const;
+  /// out[p] = m_k . m_{others[p]} for p < count, and m_k . m_k in *self unless it is null.
+  void gram_row(int k, const int* others, int count, double* out, double* self = nullptr) const;
   /// u += a * m_k
   void add_row(int k, double a, double* u) const;
   /// x = x_unc + R^-1 u into out[rows()...], then out_i = C(i, :) . x for every row i.
