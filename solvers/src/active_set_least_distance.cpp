@@ -195,61 +195,51 @@ const double* LeastDistanceForm::form_m_row(int i) const {
   return mi;
 }
 
-double LeastDistanceForm::gram(int k, int l) const {
-  const int n = n_;
-  if (k > l)
-    std::swap(k, l);
-  if (l < m_)
-    return dot(m_row(k), m_row(l), n);  // two general rows
-  const int jl = l - m_;
-  if (k < m_) {  // general row k, bound jl
-    const double* a = m_row(k);
-    if (diagonal_)
-      return a[jl] * r_inv_d_[jl];
-    return dot(a + jl, r_inv_.row(jl).data() + jl, n - jl);
-  }
-  const int jk = k - m_;
+double LeastDistanceForm::row_bound_product(const double* mk, int j) const {
+  if (diagonal_)
+    return mk[j] * r_inv_d_[j];
+  // Row j of R^-1 is zero before column j.
+  return dot(mk + j, r_inv_.row(j).data() + j, n_ - j);
+}
+
+double LeastDistanceForm::bound_bound_product(int jk, int jl) const {
+  if (jk > jl)
+    std::swap(jk, jl);
   if (diagonal_)
     return jk == jl ? r_inv_d_[jk] * r_inv_d_[jk] : 0.0;
   // jl >= jk: both rows of R^-1 are zero before column jl.
-  return dot(r_inv_.row(jk).data() + jl, r_inv_.row(jl).data() + jl, n - jl);
+  return dot(r_inv_.row(jk).data() + jl, r_inv_.row(jl).data() + jl, n_ - jl);
+}
+
+double LeastDistanceForm::gram(int k, int l) const {
+  if (k > l)
+    std::swap(k, l);
+  if (l < m_)
+    return dot(m_row(k), m_row(l), n_);  // two general rows
+  if (k < m_)
+    return row_bound_product(m_row(k), l - m_);
+  return bound_bound_product(k - m_, l - m_);
 }
 
 void LeastDistanceForm::gram_row(int k, const int* others, int count, double* out,
                                  double* self) const {
-  if (k >= m_) {
-    if (diagonal_) {  // the bound on x_j: one entry of each member
-      const int j = k - m_;
-      const double r = r_inv_d_[j];
-      for (int p = 0; p < count; ++p) {
-        const int l = others[p];
-        out[p] = l < m_ ? m_row(l)[j] * r : (l == k ? r * r : 0.0);
-      }
-      if (self != nullptr)
-        *self = r * r;
-      return;
+  if (k >= m_) {  // the bound on x_j
+    const int j = k - m_;
+    for (int p = 0; p < count; ++p) {
+      const int l = others[p];
+      out[p] = l < m_ ? row_bound_product(m_row(l), j) : bound_bound_product(l - m_, j);
     }
-    for (int p = 0; p < count; ++p)
-      out[p] = gram(others[p], k);
     if (self != nullptr)
-      *self = gram(k, k);
+      *self = bound_bound_product(j, j);
     return;
   }
   // A general row: form m_k once and take products with each member directly.
-  const int n = n_;
   const double* mk = m_row(k);
   if (self != nullptr)
-    *self = dot(mk, mk, n);
+    *self = dot(mk, mk, n_);
   for (int p = 0; p < count; ++p) {
     const int l = others[p];
-    if (l < m_) {
-      out[p] = dot(mk, m_row(l), n);
-    } else if (diagonal_) {
-      out[p] = mk[l - m_] * r_inv_d_[l - m_];
-    } else {
-      const int j = l - m_;
-      out[p] = dot(mk + j, r_inv_.row(j).data() + j, n - j);
-    }
+    out[p] = l < m_ ? dot(mk, m_row(l), n_) : row_bound_product(mk, l - m_);
   }
 }
 

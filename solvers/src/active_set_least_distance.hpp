@@ -73,6 +73,10 @@ class LeastDistanceForm {
     return m_ready_[static_cast<std::size_t>(i)] != 0 ? m_rows_.row(i).data() : form_m_row(i);
   }
   const double* form_m_row(int i) const;
+  /// m_k . (row j of R^-1): a general row with the bound on x_j.
+  double row_bound_product(const double* mk, int j) const;
+  /// (row jk of R^-1) . (row jl of R^-1): two bounds.
+  double bound_bound_product(int jk, int jl) const;
   /// row_scale(i) for a row whose sum of squares overflowed (C copied, entries finite).
   double large_row_scale(int i) const;
   /// x = R^-1 u (n entries).
