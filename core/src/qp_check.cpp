@@ -46,18 +46,46 @@ double finite_abs(double v) {
   return std::isfinite(v) ? std::abs(v) : 0.0;
 }
 
-// Each part of a problem has a fast check by vectorized reductions that may report a defect that
-// is not there (a sum of huge finite entries overflows) but never misses one; only then do the
-// loops run that name the first bad entry.
+// Each part of a problem has a fast check that may report a defect that is not there (a sum of
+// huge finite entries overflows) but never misses one; only then do the loops run that name the
+// first bad entry. A control loop's vectors are a few to a few dozen entries long: below
+// kShortCheck a plain loop with two sums costs less than a vectorized reduction's set-up.
+constexpr Eigen::Index kShortCheck = 32;
+
 bool all_finite(const double* a, Eigen::Index n) {
-  return n == 0 || std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
+  if (n >= kShortCheck)
+    return std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
+  double even = 0.0;
+  double odd = 0.0;
+  Eigen::Index i = 0;
+  for (; i + 1 < n; i += 2) {
+    even += a[i];
+    odd += a[i + 1];
+  }
+  if (i < n)
+    even += a[i];
+  return std::isfinite(even + odd);
 }
 
 // hi - lo >= 0 exactly when lo <= hi, lo is not +inf, hi is not -inf and neither is NaN (every
-// other case gives a negative number or NaN, which the NaN-propagating minimum keeps).
+// other case gives a negative number or NaN). The flags are and-ed, not branched on.
 template <typename Lower, typename Upper>
 bool valid_bounds(const Lower& lo, const Upper& hi) {
-  return lo.size() == 0 || (hi - lo).template minCoeff<Eigen::PropagateNaN>() >= 0.0;
+  const Eigen::Index n = lo.size();
+  if (n >= kShortCheck)
+    return (hi - lo).template minCoeff<Eigen::PropagateNaN>() >= 0.0;
+  const double* l = lo.data();
+  const double* h = hi.data();
+  bool even = true;
+  bool odd = true;
+  Eigen::Index i = 0;
+  for (; i + 1 < n; i += 2) {
+    even &= h[i] - l[i] >= 0.0;
+    odd &= h[i + 1] - l[i + 1] >= 0.0;
+  }
+  if (i < n)
+    even &= h[i] - l[i] >= 0.0;
+  return even && odd;
 }
 
 ProblemDefect hessian_defect(const QpProblem& p) {

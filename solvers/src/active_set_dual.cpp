@@ -96,6 +96,8 @@ void DualActiveSet::reserve(QpDims capacity) {
   step_values_.setZero(total);
   skipped_.assign(static_cast<std::size_t>(total), 0);
   entries_.assign(static_cast<std::size_t>(total), 0);
+  entered_.assign(static_cast<std::size_t>(total), -1);
+  entered_count_ = 0;
   pending_.assign(static_cast<std::size_t>(total), -1);
   pending_side_.assign(static_cast<std::size_t>(total), Side::equality);
 }
@@ -305,8 +307,12 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   bool bland = false;  // smallest-index choices once a degenerate step was seen
   int refinements = 0;
   bool values_current = false;  // values_ already hold the current point (after refine())
-  std::fill_n(skipped_.begin(), total, std::uint8_t{0});
-  std::fill_n(entries_.begin(), total, std::uint8_t{0});
+  for (int e = 0; e < entered_count_; ++e) {
+    const auto k = static_cast<std::size_t>(entered_[static_cast<std::size_t>(e)]);
+    entries_[k] = 0;
+    skipped_[k] = 0;
+  }
+  entered_count_ = 0;
 
   // The bounds and x_unc are new: start from y = 0 with fresh shifts (those of a working set
   // just loaded are).
@@ -370,6 +376,9 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       values_current = true;  // refine() moved the values with the multipliers
       continue;
     }
+    // Only a constraint that entered can be skipped: the list of those that entered covers both.
+    if (entries_[static_cast<std::size_t>(add)] == 0)
+      entered_[static_cast<std::size_t>(entered_count_++)] = add;
     if (++entries_[static_cast<std::size_t>(add)] > kMaxEntries) {
       // Rounding cycles it in and out (see kMaxEntries): left out; the residual check judges.
       skipped_[static_cast<std::size_t>(add)] = 1;

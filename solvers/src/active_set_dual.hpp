@@ -108,6 +108,10 @@ class DualActiveSet {
   // violated by less than the resolvable limit; or entering once too often (see run()).
   std::vector<std::uint8_t> skipped_;
   std::vector<std::uint8_t> entries_;  // how often each constraint entered in the current run
+  // The constraints whose entries_ (and skipped_) the last run set: the next run resets those
+  // alone (a warm-started control QP usually adds none).
+  std::vector<int> entered_;
+  int entered_count_ = 0;
   // load(): the warm start's inequalities and their sides, appended after its equalities.
   std::vector<int> pending_;
   std::vector<Side> pending_side_;

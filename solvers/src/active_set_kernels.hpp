@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 namespace hitask::detail {
 
@@ -24,6 +25,28 @@ inline double dot(const double* a, const double* b, int n) {
     return even + odd;
   }
   return Eigen::Map<const Eigen::VectorXd>(a, n).dot(Eigen::Map<const Eigen::VectorXd>(b, n));
+}
+
+/// True if every entry of a is finite. A sum is finite when they all are (a plain loop with two
+/// sums: shorter than a reduction's set-up); only a sum that overflowed or met inf or NaN makes
+/// the entries be tested one by one.
+inline bool all_finite(const double* a, int n) {
+  double even = 0.0;
+  double odd = 0.0;
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    even += a[i];
+    odd += a[i + 1];
+  }
+  if (i < n)
+    even += a[i];
+  if (std::isfinite(even + odd))
+    return true;
+  for (i = 0; i < n; ++i) {
+    if (!std::isfinite(a[i]))
+      return false;
+  }
+  return true;
 }
 
 /// True if every nonzero entry of the square matrix `h` is on its diagonal; stops at the first

@@ -58,6 +58,11 @@ struct ActiveSetSolver::Impl {
   QpDims last_x_dims;
   // Largest violation relative to max(1, |C(i, :)|) (rows) or absolute (bounds).
   double scaled_primal_residual = 0.0;
+  bool inside_bounds = false;  // the last residuals() found x in [lb, ub]
+  // fill_solution(): the largest multiplier of the wrong sign for its member's side, and
+  // whether any member is a row (else C'y is zero).
+  double multiplier_sign_error = 0.0;
+  bool any_row_multiplier = false;
   // prepare_bounds() solves narrow bands as midpoint equalities unless `exact_bands`; `narrowed` if
   // it replaced a band (lbC < ubC) by its midpoint in the last prepare_bounds().
   bool exact_bands = false;
@@ -164,7 +169,8 @@ struct ActiveSetSolver::Impl {
     if (reduced_solver->solve(reduced, reduced_solution, reduced_warm) != QpStatus::solved)
       return false;
     elimination.expand(p, reduced_solution, s);
-    if (!s.x().allFinite() || !s.row_multipliers().allFinite())
+    if (!detail::all_finite(s.x().data(), p.variables()) ||
+        !detail::all_finite(s.row_multipliers().data(), p.rows()))
       return false;
     const int eliminated = p.variables() - reduced.variables();
     info = reduced_solver->info;
@@ -505,25 +511,33 @@ struct ActiveSetSolver::Impl {
     auto z = s.bound_multipliers();
     y.setZero();
     z.setZero();
+    // The members' sign errors are taken here, in the one pass over them; residuals() reports them.
+    multiplier_sign_error = 0.0;
+    any_row_multiplier = false;
     for (int q = 0; q < dual.size(); ++q) {
       const int k = dual.constraint(q);
       const double mult = dual.multiplier(q);
       if (k < m) {
         y[k] = mult * form.row_scale(k);  // the dual works on the scaled row
+        any_row_multiplier = true;
       } else {
         z[k - m] = mult;
       }
+      if (dual.side(q) == detail::Side::upper)
+        multiplier_sign_error = std::max(multiplier_sign_error, -mult);
+      if (dual.side(q) == detail::Side::lower)
+        multiplier_sign_error = std::max(multiplier_sign_error, mult);
     }
     dual.export_to(s.active, m);
     residuals(p, s, dual.values());
   }
 
   // Objective and residuals of s.x() with the multipliers in s, from the original data:
-  // stationarity Hx + g + C'y + z, the multipliers' signs, and the violations of C x and x
-  // against the problem's own bounds, absolute (reported) and relative to max(1, |C(i, :)|)
-  // (judged). `values` holds the scaled C x of s.x() followed by s.x() itself. One pass over the
-  // variables does everything per variable (the loops are a few entries long, so their set-up
-  // is what a separate pass costs).
+  // stationarity Hx + g + C'y + z, the multipliers' signs (taken by fill_solution()), and the
+  // violations of C x and x against the problem's own bounds, absolute (reported) and relative
+  // to max(1, |C(i, :)|) (judged). `values` holds the scaled C x of s.x() followed by s.x()
+  // itself. One pass over the variables does everything per variable (the loops are a few
+  // entries long, so their set-up is what a separate pass costs).
   void residuals(const QpProblem& p, QpSolution& s, const double* values) {
     const int n = p.variables();
     const int m = p.rows();
@@ -535,15 +549,7 @@ struct ActiveSetSolver::Impl {
     const double* ub = p.ub().data();
     const double* y = s.row_multipliers().data();
     const double* z = s.bound_multipliers().data();
-    double wrong_sign = 0.0;
-    bool any_row = false;
-    for (int q = 0; q < dual.size(); ++q) {
-      any_row = any_row || dual.constraint(q) < m;
-      if (dual.side(q) == detail::Side::upper)
-        wrong_sign = std::max(wrong_sign, -dual.multiplier(q));
-      if (dual.side(q) == detail::Side::lower)
-        wrong_sign = std::max(wrong_sign, dual.multiplier(q));
-    }
+    const bool any_row = any_row_multiplier;
     const bool diagonal = form.diagonal();
     double objective = 0.0;
     double stationarity = 0.0;
@@ -558,6 +564,7 @@ struct ActiveSetSolver::Impl {
       stationarity = std::max(stationarity, std::abs(r));
       primal = std::max({primal, lb[j] - values[m + j], values[m + j] - ub[j]});
     }
+    inside_bounds = !(primal > 0.0);  // so far only the bounds: x needs no projection
     double primal_scaled = primal;
     for (int i = 0; i < m; ++i) {
       // In the row's scaled units; unscaled (one division) only where the row is violated.
@@ -570,7 +577,7 @@ struct ActiveSetSolver::Impl {
     s.objective = objective;
     s.primal_residual = primal;
     scaled_primal_residual = primal_scaled;
-    s.dual_residual = std::max(stationarity, wrong_sign);
+    s.dual_residual = std::max(stationarity, multiplier_sign_error);
   }
 
   // A bound on x that is not in the working set is only held to the primal tolerance, so x can
@@ -578,6 +585,8 @@ struct ActiveSetSolver::Impl {
   // solved_inaccurate: project x onto them and recompute the residuals at the projected point
   // (the multipliers are kept), so the status judges the x that is returned.
   void project_and_recheck(const QpProblem& p, QpSolution& s) {
+    if (inside_bounds)
+      return;
     const int n = p.variables();
     const int m = p.rows();
     auto xs = s.x();
@@ -596,8 +605,8 @@ struct ActiveSetSolver::Impl {
   }
 
   void judge(const QpProblem& p, QpSolution& s, bool converged) {
-    const bool finite =
-        s.x().allFinite() && std::isfinite(s.dual_residual) && std::isfinite(s.objective);
+    const bool finite = detail::all_finite(s.x().data(), p.variables()) &&
+                        std::isfinite(s.dual_residual) && std::isfinite(s.objective);
     if (!finite) {
       fail(p, s, QpStatus::numerical_error);
       return;
