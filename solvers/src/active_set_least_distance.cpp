@@ -16,6 +16,7 @@ void LeastDistanceForm::reserve(QpDims capacity) {
   r_inv_.setZero(n, n);
   r_inv_d_.setZero(n);
   row_scale_.setOnes(capacity.rows);
+  row_offsets_.setZero(capacity.rows);
   work_.setZero(n);
   m_rows_.setZero(capacity.rows, n);
   m_ready_.assign(static_cast<std::size_t>(capacity.rows), 0);
@@ -291,12 +292,7 @@ void LeastDistanceForm::shift_variable(int j, double delta, double* values) cons
 double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const {
   if (k >= m_)
     return x_unc[k - m_];
-  if (unconstrained_zero_)
-    return 0.0;
-  double s = 0.0;
-  for (int j = 0; j < n_; ++j)
-    s += c_(k, j) * x_unc[j];
-  return row_scale_[k] * s;
+  return unconstrained_zero_ ? 0.0 : row_offsets_[k];
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
@@ -343,16 +339,18 @@ void LeastDistanceForm::unconstrained_minimum(const double* g, double* x) {
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
       x[j] = -g[j] * r_inv_d_[j] * r_inv_d_[j];
-    return;
+  } else {
+    // v = R^-T g, then x = -R^-1 v.
+    double* v = work_.data();
+    for (int c = 0; c < n; ++c)
+      v[c] = 0.0;
+    for (int j = 0; j < n; ++j)
+      axpy(g[j], r_inv_.row(j).data() + j, v + j, n - j);
+    for (int j = 0; j < n; ++j)
+      x[j] = -dot(r_inv_.row(j).data() + j, v + j, n - j);
   }
-  // v = R^-T g, then x = -R^-1 v.
-  double* v = work_.data();
-  for (int c = 0; c < n; ++c)
-    v[c] = 0.0;
-  for (int j = 0; j < n; ++j)
-    axpy(g[j], r_inv_.row(j).data() + j, v + j, n - j);
-  for (int j = 0; j < n; ++j)
-    x[j] = -dot(r_inv_.row(j).data() + j, v + j, n - j);
+  // Every row's offset in one pass of four rows at a time (a warm start needs most of them).
+  row_products(x, row_offsets_.data());
 }
 
 }  // namespace hitask::detail

@@ -58,7 +58,7 @@ class LeastDistanceForm {
   /// Updates values laid out as primal_values() writes them for x_j += delta.
   void shift_variable(int j, double delta, double* values) const;
   /// c_k . x_unc: C(k, :) . x_unc for a row, x_unc_j for the bound on x_j, where x_unc is the
-  /// result of the last unconstrained_minimum() (rows give 0 at once when g was 0).
+  /// result of the last unconstrained_minimum() (which took the rows' products; 0 when g was 0).
   double unconstrained_offset(int k, const double* x_unc) const;
   /// C(i, :) . x for every row i.
   void row_products(const double* x, double* out) const;
@@ -90,9 +90,10 @@ class LeastDistanceForm {
   // memcmp per column.
   Eigen::MatrixXd h_;
   Eigen::MatrixXd c_;
-  RowMajor r_inv_;             // R^-1, upper triangular (dense H only)
-  Eigen::VectorXd r_inv_d_;    // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
-  Eigen::VectorXd row_scale_;  // 1 / max(1, |C(i, :)|)
+  RowMajor r_inv_;               // R^-1, upper triangular (dense H only)
+  Eigen::VectorXd r_inv_d_;      // diagonal of R^-1 (1/sqrt(h_jj) when H is diagonal)
+  Eigen::VectorXd row_scale_;    // 1 / max(1, |C(i, :)|)
+  Eigen::VectorXd row_offsets_;  // scaled C x_unc of the last unconstrained_minimum(), g != 0
   mutable Eigen::VectorXd work_;
   // M = C R^-1, row-major; row i is formed on first use after each factor().
   mutable RowMajor m_rows_;

@@ -69,10 +69,10 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   kept_variables_.clear();
   kept_rows_.clear();
   slacks_.clear();
-  bool any_free = false;
-  for (int j = 0; j < n && !any_free; ++j)
-    any_free = is_free(p, j);
-  if (!any_free)
+  int first_free = 0;
+  while (first_free < n && !is_free(p, first_free))
+    ++first_free;
+  if (first_free == n)
     return 0;  // the common case of a general QP: not even H is looked at
   if (!same_hessian) {
     for (int j = 0; j < n; ++j)
@@ -91,7 +91,7 @@ int SlackElimination::find(const QpProblem& p, bool same_hessian) {
   // A control loop's level without eliminable slacks (a Cartesian task's) is answered by its
   // witnesses alone, before any bookkeeping.
   bool candidate = false;
-  for (int j = 0; j < n && !candidate; ++j)
+  for (int j = first_free; j < n && !candidate; ++j)
     candidate = is_free(p, j) && !still_rejected(p, j);
   if (!candidate)
     return 0;
