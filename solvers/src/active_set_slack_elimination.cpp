@@ -149,10 +149,18 @@ bool SlackElimination::same_pattern(const QpProblem& p) const {
   // The slacks' columns, bitwise: each has its only nonzero in its own row, so no other slack's
   // row holds it, and the rows need checking on the kept variables only.
   const double* column = slack_columns_.data();
-  for (const int j : slacks_) {
-    if (std::memcmp(column, C.col(j).data(), sizeof(double) * static_cast<std::size_t>(m)) != 0)
+  const auto bytes = sizeof(double) * static_cast<std::size_t>(m);
+  const auto count = static_cast<int>(slacks_.size());
+  if (C.outerStride() == m && slacks_.back() - slacks_.front() == count - 1) {
+    // Consecutive slacks (a task's) of a packed C: one block, laid out like the copy.
+    if (std::memcmp(column, C.col(slacks_.front()).data(), bytes * slacks_.size()) != 0)
       return false;
-    column += m;
+  } else {
+    for (const int j : slacks_) {
+      if (std::memcmp(column, C.col(j).data(), bytes) != 0)
+        return false;
+      column += m;
+    }
   }
   for (const int j : slacks_) {
     const int row = slack_row_[static_cast<std::size_t>(j)];

@@ -19,11 +19,19 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   // L D l = cross: forward substitution gives z = D l, then l = D^-1 z. The pivots' reciprocals
   // are kept: every append and solve multiplies by them instead of dividing (the division's
   // latency was half of append's time).
+  //
+  // z_i waits for z_{i-1}: that term is taken last, from a register, so that each step of the
+  // chain is one multiply-subtract; the dot product over the earlier z is ready by then.
   double* z = work_.data();
   double pivot = self;
+  double previous = 0.0;  // z_{i-1}
   for (int i = 0; i < k; ++i) {
-    const double zi = cross[i] - dot(l_.row(i).data(), z, i);
+    const double* li = l_.row(i).data();
+    double zi = cross[i];
+    if (i > 0)
+      zi = (zi - dot(li, z, i - 1)) - li[i - 1] * previous;
     z[i] = zi;
+    previous = zi;
     pivot -= zi * zi * inv_d_[i];
   }
   if (!(pivot > relative_tolerance * self))
@@ -75,9 +83,14 @@ void LdlWorkingSet::remove(int position) {
 
 void LdlWorkingSet::solve(double* x) const {
   const int k = size_;
-  // Forward with dot products of rows, backward with axpys of rows: both read L row by row.
-  for (int i = 1; i < k; ++i)
-    x[i] -= dot(l_.row(i).data(), x, i);
+  // Forward with dot products of rows, the last term from a register (see append()); backward
+  // with axpys of rows: both read L row by row.
+  double previous = k > 0 ? x[0] : 0.0;
+  for (int i = 1; i < k; ++i) {
+    const double* li = l_.row(i).data();
+    previous = (x[i] - dot(li, x, i - 1)) - li[i - 1] * previous;
+    x[i] = previous;
+  }
   for (int i = 0; i < k; ++i)
     x[i] *= inv_d_[i];
   for (int r = k - 1; r > 0; --r)
