@@ -1,7 +1,9 @@
 #include "active_set_slack_elimination.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -29,6 +31,8 @@ void SlackElimination::reserve(QpDims capacity) {
   pattern_valid_ = false;
   was_free_.assign(n, 0);
   slack_columns_.assign(n * m, 0.0);
+  inverse_coefficient_.assign(n, 0.0);
+  weight_.assign(n, 0.0);
   witness_dims_ = QpDims{-1, -1};
   other_variable_.assign(n, -1);
   reduced_index_.assign(n, -1);
@@ -129,9 +133,13 @@ void SlackElimination::keep_pattern(const QpProblem& p) {
     was_free_[static_cast<std::size_t>(j)] = is_free(p, j) ? 1 : 0;
   const auto C = p.C();
   double* to = slack_columns_.data();
-  for (const int j : slacks_) {
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    const int j = slacks_[e];
     std::memcpy(to, C.col(j).data(), sizeof(double) * static_cast<std::size_t>(m));
     to += m;
+    const double c = C(slack_row_[static_cast<std::size_t>(j)], j);
+    inverse_coefficient_[e] = 1.0 / c;
+    weight_[e] = p.H()(j, j) / (c * c);
   }
   pattern_dims_ = p.dims();
   pattern_valid_ = true;
@@ -171,12 +179,13 @@ bool SlackElimination::same_pattern(const QpProblem& p) const {
     if ((other >= 0 && a == 0.0) || std::abs(C(row, j)) < kSmallestCoefficient * std::abs(a))
       return false;
     // Nonzeros of the row among the kept variables: the other variable alone (already known
-    // to be nonzero).
+    // to be nonzero). An entry is nonzero when its bits are, the sign bit aside (NaN included):
+    // an integer test per entry.
     const Eigen::Index stride = C.outerStride();
     const double* entries = C.data() + row;  // C(row, k) at k * stride
     int nonzeros = 0;
     for (const int k : kept_variables_)
-      nonzeros += entries[k * stride] != 0.0 ? 1 : 0;
+      nonzeros += (std::bit_cast<std::uint64_t>(entries[k * stride]) << 1) != 0 ? 1 : 0;
     if (nonzeros != (other >= 0 ? 1 : 0))
       return false;
   }
@@ -297,21 +306,20 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
   // The substitution: with the row's other entry a (at reduced index k; none if the row holds
   // the slack alone), H_r(k, k) += (h / c^2) a^2 and g_r(k) -= (h b / c^2 + g_s / c) a.
   constant_ = 0.0;
-  for (const int j : slacks_) {
-    const auto js = static_cast<std::size_t>(j);
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    const auto js = static_cast<std::size_t>(slacks_[e]);
     const int i = slack_row_[js];
-    const double c = C(i, j);
-    const double h = H(j, j);
-    const double b = p.lbC()(i);
-    const double ge = p.g()(j);
-    const double weight = h / (c * c);
-    constant_ += 0.5 * weight * b * b + ge * b / c;
+    const double inverse_c = inverse_coefficient_[e];
+    const double weight = weight_[e];
+    const double b = lbc[i];
+    const double ge = g[js];
+    constant_ += 0.5 * weight * b * b + ge * b * inverse_c;
     const int other = other_variable_[js];
     if (other >= 0) {
       const int k = reduced_index_[static_cast<std::size_t>(other)];
       const double a = C(i, other);
       Hr(k, k) += weight * a * a;
-      gr[k] -= (weight * b + ge / c) * a;
+      gr[k] -= (weight * b + ge * inverse_c) * a;
     }
   }
   return reduced_;
@@ -348,16 +356,20 @@ void SlackElimination::expand(const QpProblem& p, const QpSolution& reduced,
     full.active.set_row(i, reduced.active.row(a));
   }
   double eliminated_violation = 0.0;
-  for (const int j : slacks_) {
+  const double* lbc = p.lbC().data();
+  const double* g = p.g().data();
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    const int j = slacks_[e];
     const int i = slack_row_[static_cast<std::size_t>(j)];
     const double c = C(i, j);
-    const double b = p.lbC()(i);
+    const double inverse_c = inverse_coefficient_[e];
+    const double b = lbc[i];
     const int other = other_variable_[static_cast<std::size_t>(j)];
     const double cx = other >= 0 ? C(i, other) * x[other] : 0.0;
-    const double s = (b - cx) / c;
+    const double s = (b - cx) * inverse_c;
     x[j] = s;
     z[j] = 0.0;
-    y[i] = -(p.H()(j, j) * s + p.g()(j)) / c;
+    y[i] = -(p.H()(j, j) * s + g[j]) * inverse_c;
     full.active.set_bound(j, ActiveSide::inactive);
     full.active.set_row(i, ActiveSide::equality);
     eliminated_violation = std::max(eliminated_violation, std::abs(cx + c * s - b));

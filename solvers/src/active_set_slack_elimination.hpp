@@ -78,6 +78,10 @@ class SlackElimination {
   QpDims pattern_dims_{-1, -1};
   std::vector<std::uint8_t> was_free_;
   std::vector<double> slack_columns_;
+  // Per slack (in the order of slacks_), taken with the pattern, which fixes both (same H, same
+  // slack columns): 1 / c, and h / c^2, so that reducing and expanding multiply.
+  std::vector<double> inverse_coefficient_;
+  std::vector<double> weight_;
   QpDims witness_dims_{-1, -1};
 
   // The H last scanned and whether it is diagonal (only then are slacks eliminated: the

@@ -93,8 +93,14 @@ void LdlWorkingSet::solve(double* x) const {
   }
   for (int i = 0; i < k; ++i)
     x[i] *= inv_d_[i];
-  for (int r = k - 1; r > 0; --r)
-    axpy(-x[r], l_.row(r).data(), x, r);
+  // Backward: row r's axpy leaves x_{r-1} final; it is formed in a register for the next row.
+  double next = k > 0 ? x[k - 1] : 0.0;  // x_r
+  for (int r = k - 1; r > 0; --r) {
+    const double* lr = l_.row(r).data();
+    axpy(-next, lr, x, r - 1);
+    next = x[r - 1] + (-next) * lr[r - 1];
+    x[r - 1] = next;
+  }
 }
 
 }  // namespace hitask::detail
