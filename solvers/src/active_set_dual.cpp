@@ -197,11 +197,7 @@ void DualActiveSet::solve_multipliers(const DualBounds& b) {
 }
 
 void DualActiveSet::update_primal(const LeastDistanceForm& form, const DualBounds& b) {
-  const int n = form.variables();
-  for (int c = 0; c < n; ++c)
-    u_[c] = 0.0;
-  for (int p = 0; p < ldl_.size(); ++p)
-    form.add_row(index_[p], -y_[p], u_.data());
+  form.set_to_minus_sum(index_.data(), y_.data(), ldl_.size(), u_.data());  // u = -M_W' y
   form.primal_values(u_.data(), b.x_unc, values_.data());
 }
 
@@ -276,14 +272,11 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
   }
   const int total = form.constraints();
   const double before = infeasibility(total, b);
-  const int n = form.variables();
-  for (int c = 0; c < n; ++c)
-    du_[c] = 0.0;
   for (int p = 0; p < size; ++p) {
     y_target_[p] = y_[p];  // kept to undo the step
     y_[p] += cross_[p];
-    form.add_row(index_[p], -cross_[p], du_.data());
   }
+  form.set_to_minus_sum(index_.data(), cross_.data(), size, du_.data());  // du = -M_W' dy
   saved_values_.head(total) = values_.head(total);
   form.primal_step(du_.data(), step_values_.data());
   values_.head(total) += step_values_.head(total);

@@ -244,6 +244,34 @@ void LeastDistanceForm::gram_row(int k, const int* others, int count, double* ou
   }
 }
 
+void LeastDistanceForm::set_to_minus_sum(const int* members, const double* coefficients, int count,
+                                         double* u) const {
+  const int n = n_;
+  for (int c = 0; c < n; ++c)
+    u[c] = 0.0;
+  // General rows two at a time: each entry of u then waits on half as many updates.
+  int pending = -1;
+  double pending_a = 0.0;
+  for (int p = 0; p < count; ++p) {
+    const int k = members[p];
+    const double a = -coefficients[p];
+    if (k >= m_) {
+      add_row(k, a, u);
+    } else if (pending < 0) {
+      pending = k;
+      pending_a = a;
+    } else {
+      const double* first = m_row(pending);
+      const double* second = m_row(k);
+      for (int c = 0; c < n; ++c)
+        u[c] += pending_a * first[c] + a * second[c];
+      pending = -1;
+    }
+  }
+  if (pending >= 0)
+    axpy(pending_a, m_row(pending), u, n);
+}
+
 void LeastDistanceForm::add_row(int k, double a, double* u) const {
   const int n = n_;
   if (k < m_) {

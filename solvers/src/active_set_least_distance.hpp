@@ -51,6 +51,8 @@ class LeastDistanceForm {
   void gram_row(int k, const int* others, int count, double* out, double* self = nullptr) const;
   /// u += a * m_k
   void add_row(int k, double a, double* u) const;
+  /// u = -sum_p coefficients[p] * m_{members[p]} over p < count.
+  void set_to_minus_sum(const int* members, const double* coefficients, int count, double* u) const;
   /// x = x_unc + R^-1 u into out[rows()...], then out_i = C(i, :) . x for every row i.
   void primal_values(const double* u, const double* x_unc, double* out) const;
   /// The change of those values for a change du of u: dx = R^-1 du, then C(i, :) . dx.

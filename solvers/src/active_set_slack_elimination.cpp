@@ -43,6 +43,9 @@ void SlackElimination::reserve(QpDims capacity) {
   hessian_.setZero(static_cast<Eigen::Index>(capacity.variables) * capacity.variables);
   hessian_size_ = -1;
   reduced_.reserve(capacity);
+  // reduce() writes the diagonal of H_r only: H and H_r are diagonal, and the entries of H_r
+  // keep their places in storage whatever its size, so its off-diagonal zeros are set once.
+  reduced_.H().setZero();
   warm_.reserve(capacity);
 }
 
@@ -276,7 +279,6 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
   const double* ub = p.ub().data();
   double* lbr = reduced_.lb().data();
   double* ubr = reduced_.ub().data();
-  Hr.setZero();  // H is diagonal, and each slack adds to one diagonal entry only
   // The kept rows are often one block (the frozen rows below a joint task's): then each
   // column is one copy.
   const bool block = mr == 0 || kr[mr - 1] - kr[0] == mr - 1;
@@ -285,7 +287,9 @@ const QpProblem& SlackElimination::reduce(const QpProblem& p) {
     const double* c = C.col(kb).data();
     double* cr = Cr.col(b).data();
     if (block) {
-      std::memcpy(cr, c + (mr > 0 ? kr[0] : 0), sizeof(double) * static_cast<std::size_t>(mr));
+      const double* from = c + (mr > 0 ? kr[0] : 0);
+      for (int a = 0; a < mr; ++a)  // a few entries: shorter than a memcpy call
+        cr[a] = from[a];
     } else {
       for (int a = 0; a < mr; ++a)
         cr[a] = c[kr[a]];

@@ -47,7 +47,7 @@ struct ActiveSetSolver::Impl {
   bool semidefinite = false;
 
   // Per-solve vectors.
-  Eigen::VectorXd g_shifted;  // g - eps x_k (proximal) or g
+  Eigen::VectorXd g_shifted;  // g - eps x_k (proximal solves only)
   Eigen::VectorXd x_unc;      // unconstrained minimum of the (shifted) problem
   Eigen::VectorXd lo, hi;     // bounds in u-space, rows then variables
   std::vector<std::uint8_t> equality;
@@ -195,17 +195,16 @@ struct ActiveSetSolver::Impl {
     return factors_valid;
   }
 
-  // The unconstrained minimum for the current g_shifted, and the bounds in one array (row
-  // bounds in the form's scaled units). A band narrower than kNarrowBand primal tolerances (the
-  // frozen rows of the levels above: lbC and ubC a few 1e-9 apart) is an equality at its
-  // midpoint, which lies inside the band; as an equality the row can never flip sides inside a
-  // band the working-set solve cannot resolve.
-  // With `exact_bands` (the retry after a failed verdict, see solve()) bands keep their
-  // own edges; only lbC == ubC is an equality.
-  void prepare_bounds(const QpProblem& p) {
+  // The unconstrained minimum for g (p's, or g_shifted in a proximal solve), and the bounds in one
+  // array (row bounds in the form's scaled units). A band narrower than kNarrowBand primal
+  // tolerances (the frozen rows of the levels above: lbC and ubC a few 1e-9 apart) is an equality
+  // at its midpoint, which lies inside the band; as an equality the row can never flip sides inside
+  // a band the working-set solve cannot resolve. With `exact_bands` (the retry after a failed
+  // verdict, see solve()) bands keep their own edges; only lbC == ubC is an equality.
+  void prepare_bounds(const QpProblem& p, const double* g) {
     const int n = p.variables();
     const int m = p.rows();
-    form.unconstrained_minimum(g_shifted.data(), x_unc.data());
+    form.unconstrained_minimum(g, x_unc.data());
     // Raw pointers and the width in locals: stores through the arrays could otherwise alias
     // the members the test reads.
     const double width = exact_bands ? -kInf : kNarrowBand * options.primal_tolerance;
@@ -418,7 +417,7 @@ struct ActiveSetSolver::Impl {
     const int m = p.rows();
     if (warm_centre) {
       x_center.head(n) = last_x.head(n);
-    } else {
+    } else if (semidefinite) {
       x_center.head(n).setZero();
     }
     const detail::DualSettings settings{options.max_iterations, options.primal_tolerance,
@@ -428,9 +427,14 @@ struct ActiveSetSolver::Impl {
     bool converged = !semidefinite;
     const int max_outer = semidefinite ? options.max_proximal_iterations : 1;
     for (int outer = 0; outer < max_outer; ++outer) {
-      for (int j = 0; j < n; ++j)
-        g_shifted[j] = p.g()(j) - eps * x_center[j];
-      prepare_bounds(p);
+      // A definite H has no proximal term: g itself.
+      const double* g = p.g().data();
+      if (semidefinite) {
+        for (int j = 0; j < n; ++j)
+          g_shifted[j] = g[j] - eps * x_center[j];
+        g = g_shifted.data();
+      }
+      prepare_bounds(p, g);
       if (outer == 0) {
         if (warm == nullptr) {
           dual.clear();
