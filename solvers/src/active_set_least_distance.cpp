@@ -212,16 +212,6 @@ double LeastDistanceForm::bound_bound_product(int jk, int jl) const {
   return dot(r_inv_.row(jk).data() + jl, r_inv_.row(jl).data() + jl, n_ - jl);
 }
 
-double LeastDistanceForm::gram(int k, int l) const {
-  if (k > l)
-    std::swap(k, l);
-  if (l < m_)
-    return dot(m_row(k), m_row(l), n_);  // two general rows
-  if (k < m_)
-    return row_bound_product(m_row(k), l - m_);
-  return bound_bound_product(k - m_, l - m_);
-}
-
 void LeastDistanceForm::gram_row(int k, const int* others, int count, double* out,
                                  double* self) const {
   if (k >= m_) {  // the bound on x_j
@@ -256,7 +246,7 @@ void LeastDistanceForm::set_to_minus_sum(const int* members, const double* coeff
     const int k = members[p];
     const double a = -coefficients[p];
     if (k >= m_) {
-      add_row(k, a, u);
+      add_bound_row(k - m_, a, u);
     } else if (pending < 0) {
       pending = k;
       pending_a = a;
@@ -272,18 +262,12 @@ void LeastDistanceForm::set_to_minus_sum(const int* members, const double* coeff
     axpy(pending_a, m_row(pending), u, n);
 }
 
-void LeastDistanceForm::add_row(int k, double a, double* u) const {
-  const int n = n_;
-  if (k < m_) {
-    axpy(a, m_row(k), u, n);
-    return;
-  }
-  const int j = k - m_;
+void LeastDistanceForm::add_bound_row(int j, double a, double* u) const {
   if (diagonal_) {
     u[j] += a * r_inv_d_[j];
     return;
   }
-  axpy(a, r_inv_.row(j).data() + j, u + j, n - j);
+  axpy(a, r_inv_.row(j).data() + j, u + j, n_ - j);  // row j of R^-1 starts at column j
 }
 
 void LeastDistanceForm::apply_r_inverse(const double* u, double* x) const {

@@ -45,12 +45,8 @@ class LeastDistanceForm {
   int constraints() const { return m_ + n_; }
   bool diagonal() const { return diagonal_; }
 
-  /// m_k . m_l
-  double gram(int k, int l) const;
   /// out[p] = m_k . m_{others[p]} for p < count, and m_k . m_k in *self unless it is null.
   void gram_row(int k, const int* others, int count, double* out, double* self = nullptr) const;
-  /// u += a * m_k
-  void add_row(int k, double a, double* u) const;
   /// u = -sum_p coefficients[p] * m_{members[p]} over p < count.
   void set_to_minus_sum(const int* members, const double* coefficients, int count, double* u) const;
   /// x = x_unc + R^-1 u into out[rows()...], then out_i = C(i, :) . x for every row i.
@@ -79,6 +75,8 @@ class LeastDistanceForm {
   double row_bound_product(const double* mk, int j) const;
   /// (row jk of R^-1) . (row jl of R^-1): two bounds.
   double bound_bound_product(int jk, int jl) const;
+  /// u += a * (row j of R^-1): the bound on x_j's row of the form.
+  void add_bound_row(int j, double a, double* u) const;
   /// row_scale(i) for a row whose sum of squares overflowed (C copied, entries finite).
   double large_row_scale(int i) const;
   /// x = R^-1 u (n entries).

@@ -83,7 +83,8 @@ void LdlWorkingSet::remove(int position) {
 
 void LdlWorkingSet::solve(double* x) const {
   const int k = size_;
-  // Forward with dot products of rows, the last term from a register (see append()); backward
+  // Forward with dot products of rows, the last term from a register as in append() (which
+  // keeps its own loop: its pivot's sum runs in the same pass, in the chain's shadow); backward
   // with axpys of rows: both read L row by row.
   double previous = k > 0 ? x[0] : 0.0;
   for (int i = 1; i < k; ++i) {
