@@ -163,6 +163,8 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   for (const TaskLevel& level : stack.levels)
     log.levels.push_back(level_info(level));
   log.columns = make_columns(n, log.levels);
+  log.acceleration_step_bound = options.acceleration_step_bound;
+  log.acceleration_overrides.assign(static_cast<std::size_t>(n), 0);
 
   const long cycles = std::lround(sim_spec.duration / options.period);
   log.rows.reserve(static_cast<std::size_t>(cycles));
@@ -224,6 +226,11 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     log.qp_ns.push_back(report.qp_time_ns);
     if (report.outcome != ResolveOutcome::ok)
       ++log.failed_cycles;
+    const std::vector<std::uint8_t>& flags = resolver.shaper().flags();
+    for (int j = 0; j < n; ++j) {
+      if (flags[static_cast<std::size_t>(j)] & joint_acceleration_relaxed)
+        ++log.acceleration_overrides[static_cast<std::size_t>(j)];
+    }
 
     q_v += options.period * qd_v;
     qd_prev = qd_v;

@@ -57,6 +57,11 @@ struct RunLog {
   std::vector<std::int64_t> cycle_ns;     ///< resolve() wall time per cycle
   std::vector<std::int64_t> qp_ns;        ///< QP part of resolve() per cycle
   int failed_cycles = 0;                  ///< cycles whose outcome was not ok
+  /// Whether the shaping bounded |qd_v - qd_v_prev| <= a_max T (limits.acceleration_step).
+  bool acceleration_step_bound = true;
+  /// Per joint: cycles in which position or torque safety overrode the acceleration step bound
+  /// (JointShapingFlag joint_acceleration_relaxed), so the step of qd_v could exceed a_max T.
+  std::vector<int> acceleration_overrides;
 
   int column(const std::string& name) const;  ///< throws InvalidArgument if unknown
   std::vector<double> series(const std::string& name) const;

@@ -17,6 +17,17 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
+// Share of the torque limit from which a cycle counts as near the limit in the summary.
+constexpr double kNearTorqueLimit = 0.95;
+
+// Largest change between consecutive samples; the first sample is the step from rest.
+double max_step(const std::vector<double>& v) {
+  double m = v.empty() ? 0.0 : std::abs(v.front());
+  for (std::size_t i = 1; i < v.size(); ++i)
+    m = std::max(m, std::abs(v[i] - v[i - 1]));
+  return m;
+}
+
 double max_abs(const std::vector<double>& v) {
   double m = 0.0;
   for (double x : v)
@@ -159,33 +170,49 @@ std::string summary_table(const RunLog& log) {
       out << task_summary_line(log, static_cast<int>(l), task);
   }
 
-  out << "\njoints (peaks over the run against the limits)\n";
-  out << std::setw(8) << "joint" << std::setw(24) << "max |q| [deg]" << std::setw(26)
-      << "max |qd_v| [deg/s]" << std::setw(24) << "max |tau| [Nm]"
-      << "at torque limit\n";
+  out << "\njoints (peaks over the run against the limits; near torque limit: share of cycles "
+         "with |tau| >= "
+      << std::setprecision(0) << 100.0 * kNearTorqueLimit
+      << " % of the limit; accel. overrides: cycles in which position or torque safety "
+         "overrode the acceleration bound)\n";
+  out << std::setw(8) << "joint" << std::setw(22) << "max |q| [deg]" << std::setw(22)
+      << "max |qd_v| [deg/s]" << std::setw(24) << "max |qdd_v| [deg/s^2]" << std::setw(18)
+      << "max |tau| [Nm]" << std::setw(20) << "near torque limit"
+      << "accel. overrides\n";
   for (int j = 0; j < log.dof; ++j) {
     const std::string idx = std::to_string(j + 1);
     const double q_max = max_abs(log.series("q_" + idx));
-    const double qd_max = max_abs(log.series("qd_v_" + idx));
+    const std::vector<double> qd = log.series("qd_v_" + idx);
+    const double qd_max = max_abs(qd);
+    const double qdd_max = max_step(qd) / log.period;
     const std::vector<double> tau = log.series("tau_" + idx);
     const double tau_max = max_abs(tau);
     const double tau_limit = log.limits.torque_max(j);
     const double q_limit =
         std::max(std::abs(log.limits.position_min(j)), std::abs(log.limits.position_max(j)));
-    const auto at_limit = std::count_if(tau.begin(), tau.end(),
-                                        [&](double t) { return std::abs(t) >= 0.98 * tau_limit; });
-    std::ostringstream a, b, c;
+    const auto near_limit = std::count_if(tau.begin(), tau.end(), [&](double t) {
+      return std::abs(t) >= kNearTorqueLimit * tau_limit;
+    });
+    std::ostringstream a, b, c, d, e;
     a << std::setprecision(1) << std::fixed << q_max * kDeg << " / " << q_limit * kDeg;
     b << std::setprecision(1) << std::fixed << qd_max * kDeg << " / "
       << log.limits.velocity_max(j) * kDeg;
-    c << std::setprecision(2) << std::fixed << tau_max << " / " << tau_limit;
-    out << std::setw(8) << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[j] : idx)
-        << std::setw(24) << a.str() << std::setw(26) << b.str() << std::setw(24) << c.str()
-        << std::setprecision(1)
-        << (tau.empty() ? 0.0
-                        : 100.0 * static_cast<double>(at_limit) / static_cast<double>(tau.size()))
-        << " %\n";
+    c << std::setprecision(0) << std::fixed << qdd_max * kDeg << " / "
+      << log.limits.acceleration_max(j) * kDeg;
+    d << std::setprecision(2) << std::fixed << tau_max << " / " << tau_limit;
+    e << std::setprecision(1) << std::fixed
+      << (tau.empty() ? 0.0
+                      : 100.0 * static_cast<double>(near_limit) / static_cast<double>(tau.size()))
+      << " %";
+    const std::size_t jj = static_cast<std::size_t>(j);
+    out << std::setw(8)
+        << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[jj] : idx)
+        << std::setw(22) << a.str() << std::setw(22) << b.str() << std::setw(24) << c.str()
+        << std::setw(18) << d.str() << std::setw(20) << e.str()
+        << (jj < log.acceleration_overrides.size() ? log.acceleration_overrides[jj] : 0) << "\n";
   }
+  if (!log.acceleration_step_bound)
+    out << "  (the acceleration step bound is off: limits.acceleration_step is false)\n";
 
   std::vector<double> cycle_us, qp_us;
   for (auto ns : log.cycle_ns)

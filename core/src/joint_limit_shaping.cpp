@@ -14,13 +14,21 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// sqrt(2 a d): the largest speed from which the joint can still stop within distance d.
-double braking_speed(double acceleration_max, double distance) {
+// The largest speed from which steps slowing down by a T each stop within distance d (see the
+// header). In units of a T per speed and a T^2 per distance: m = floor(beta(u)) full braking
+// steps, where beta (beta + 1) / 2 = u, and then x = u / (m + 1) + m / 2.
+double braking_speed(double acceleration_max, double distance, double period) {
   if (!(distance > 0.0))
     return 0.0;
   if (std::isinf(distance) || std::isinf(acceleration_max))
     return kInf;
-  return std::sqrt(2.0 * acceleration_max * distance);
+  const double step = acceleration_max * period;
+  const double u = distance / (step * period);
+  // Far from the end (or a T^2 below the doubles' range) the two forms agree to 1e-6 relative.
+  if (!(u < 1e12))
+    return std::sqrt(2.0 * acceleration_max * distance);
+  const double m = std::floor(std::sqrt(0.25 + 2.0 * u) - 0.5);
+  return step * (u / (m + 1.0) + 0.5 * m);
 }
 
 struct Box {
@@ -35,7 +43,7 @@ Box position_box(double q_v, double r_lo, double r_hi, double v_max, double a_ma
   if (q_v < r_lo) {
     box.flags |= joint_outside_range;
     box.lo = std::min((r_lo - q_v) / period, v_max);
-    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v)});
+    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v, period)});
     if (box.hi < box.lo) {
       box.hi = box.lo;
       box.flags |= joint_braking_relaxed;
@@ -43,34 +51,36 @@ Box position_box(double q_v, double r_lo, double r_hi, double v_max, double a_ma
   } else if (q_v > r_hi) {
     box.flags |= joint_outside_range;
     box.hi = std::max((r_hi - q_v) / period, -v_max);
-    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo)});
+    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo, period)});
     if (box.lo > box.hi) {
       box.lo = box.hi;
       box.flags |= joint_braking_relaxed;
     }
   } else {
     // Every term is <= 0 on the lower side and >= 0 on the upper side: zero is inside.
-    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo)});
-    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v)});
+    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo, period)});
+    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v, period)});
   }
   return box;
 }
 
 // Intersects [lo, hi] with [prev - a T, prev + a T]; if they do not meet, collapses the box to
-// its end nearest to the acceleration interval. Returns true if that relaxation was needed.
+// its end nearest to the acceleration interval. Returns true if that relaxation was needed by
+// more than rounding (a joint braking along its bound meets the interval's end exactly).
 bool apply_acceleration_step(double& lo, double& hi, double prev, double a_max, double period) {
   if (std::isinf(a_max))
     return false;
   const double step = a_max * period;
   const double a_lo = prev - step;
   const double a_hi = prev + step;
+  const double rounding = 1e-12 * (std::abs(prev) + step);
   if (a_hi < lo) {
     hi = lo;
-    return true;
+    return a_hi < lo - rounding;
   }
   if (a_lo > hi) {
     lo = hi;
-    return true;
+    return a_lo > hi + rounding;
   }
   lo = std::max(lo, a_lo);
   hi = std::min(hi, a_hi);

@@ -221,10 +221,10 @@ void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& 
                  TaskStackFile::Limits& limits) {
   if (!node.IsMap())
     r.fail(at, "limits", "expected a mapping of limits, got " + Reader::kind_of(node));
-  static constexpr std::array<std::string_view, 11> kKnown{
+  static constexpr std::array<std::string_view, 12> kKnown{
       "position",     "position_deg",     "position_min", "position_min_deg",
       "position_max", "position_max_deg", "velocity",     "velocity_deg",
-      "acceleration", "acceleration_deg", "torque"};
+      "acceleration", "acceleration_deg", "torque",       "acceleration_step"};
   std::set<std::string> given;
   for_each_field(
       r, node, "limits",
@@ -232,6 +232,16 @@ void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& 
         const std::string field = "limits." + key;
         if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end()) {
           r.fail(key_at, field, "unknown limit, expected one of: " + join(kKnown));
+        }
+        if (key == "acceleration_step") {
+          bool on = true;
+          if (!value.IsScalar() || !YAML::convert<bool>::decode(value, on)) {
+            r.fail(r.at(value, key_at), field,
+                   "expected true or false (bound |qd_v - qd_v_prev| <= a_max T), got " +
+                       Reader::kind_of(value));
+          }
+          limits.acceleration_step = {on, r.at(value, key_at)};
+          return;
         }
         const bool deg = key.ends_with("_deg");
         const std::string base = deg ? key.substr(0, key.size() - 4) : key;
@@ -668,6 +678,7 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
   apply(file.limits.velocity, L.velocity_max, false, "rad/s", "deg/s");
   apply(file.limits.acceleration, L.acceleration_max, false, "rad/s^2", "deg/s^2");
   apply(file.limits.torque, L.torque_max, false, "Nm", "Nm");
+  stack.acceleration_step_bound = file.limits.acceleration_step.value;
   try {
     L.validate(n, "limits");
   } catch (const InvalidArgument& e) {
@@ -684,6 +695,7 @@ ResolverOptions resolver_options(const TaskStack& stack) {
   ResolverOptions options;
   options.period = stack.period;
   options.rho = stack.rho;
+  options.acceleration_step_bound = stack.acceleration_step_bound;
   options.freeze_mode = stack.freezing == "relax_violated" ? FreezeMode::relax_violated_side
                                                            : FreezeMode::shifted_band;
   const auto names = equality_slacks_names();

@@ -62,9 +62,25 @@ double max_kink(const RunLog& log, std::size_t from) {
 //  - |K (q_v - q)| <= tau_max: the shaping bounds the torque for the q measured at the start of
 //    the cycle; during the 2 ms the arm moves under the spring and mostly towards q_v, but a
 //    contact can push it back. 2 % of the limit covers that within one period.
+//  - |qd_v - qd_v_prev| <= a_max T (the acceleration limit; the run starts at rest): a bound of
+//    every level QP, so solver tolerance again. A cycle in which position or torque safety
+//    overrode it is counted by the run (acceleration_overrides); the paper's scenarios have none.
 void expect_limits_held(const RunLog& log) {
+  ASSERT_EQ(log.acceleration_overrides.size(), static_cast<std::size_t>(log.dof));
   for (int j = 0; j < log.dof; ++j) {
     const std::string idx = std::to_string(j + 1);
+    const std::vector<double> qd = log.series("qd_v_" + idx);
+    const double step_max = log.limits.acceleration_max(j) * log.period;
+    int over = 0;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < qd.size(); ++i) {
+      const double step = std::abs(qd[i] - (i == 0 ? 0.0 : qd[i - 1]));
+      worst = std::max(worst, step);
+      over += step > step_max + 1e-7 ? 1 : 0;
+    }
+    EXPECT_EQ(over, log.acceleration_overrides[static_cast<std::size_t>(j)])
+        << "joint " << idx << ": largest step " << worst << " rad/s, bound " << step_max;
+    EXPECT_EQ(log.acceleration_overrides[static_cast<std::size_t>(j)], 0) << "joint " << idx;
     const std::vector<double> q_v = log.series("q_v_" + idx);
     const auto [lo, hi] = std::minmax_element(q_v.begin(), q_v.end());
     EXPECT_GE(*lo, log.limits.position_min(j) - 1e-9) << "joint " << idx;
@@ -119,9 +135,15 @@ TEST(Table2, ForceBandHoldsTheArmAtTheWallWhileYAndZConverge) {
   // direction that would load the wall), a bias that vanishes without the x row (Fig5 test).
   EXPECT_LT(std::abs(log.value(log.rows.size() - 1, "p_v_y")), 2e-3);
   EXPECT_LT(std::abs(log.value(log.rows.size() - 1, "p_v_z") - 0.3), 15e-3);
-  // Orientation held (priority 2): rotation-vector error below 1 mrad all along.
+  // Orientation held (priority 2). While the joints accelerate from rest (the first 0.85 s) the
+  // force task above it uses the acceleration window of every joint to raise the lag force
+  // towards its band, and the orientation error grows to about 1.2 mrad; from then on it stays
+  // below 0.1 mrad.
+  const std::size_t accelerated = row_at(log, 1.0);
   for (int k = 1; k <= 3; ++k) {
-    EXPECT_LT(max_abs(log.series("sigma_2_" + std::to_string(k))), 1e-3);
+    const std::vector<double> o = log.series("sigma_2_" + std::to_string(k));
+    EXPECT_LT(max_abs(o), 2e-3);
+    EXPECT_LT(max_abs(o, accelerated), 1e-4);
   }
   // At rest against the wall the command is smooth: no one-cycle spikes. With frozen rows
   // widened by an absolute 1e-9, the joint-centring level took the arm's self-motion in some
@@ -132,7 +154,7 @@ TEST(Table2, ForceBandHoldsTheArmAtTheWallWhileYAndZConverge) {
 
 TEST(Table2, FiveNewtonMetreLimitBindsAndSlowsTheMotion) {
   RunOverrides shortened;
-  shortened.duration = 6.0;  // enough for the y motion to settle in both runs
+  shortened.duration = 8.0;  // y settles in both runs; the 5 Nm arm rests at the wall from 6 s
   const RunLog fast = run_experiment(scenario("table2_point_to_point"), shortened);
   const RunLog slow = run_experiment(scenario("table2_point_to_point_5nm"), shortened);
   expect_limits_held(slow);
@@ -146,6 +168,16 @@ TEST(Table2, FiveNewtonMetreLimitBindsAndSlowsTheMotion) {
   for (int j = 1; j <= fast.dof; ++j)
     fast_peak = std::max(fast_peak, max_abs(fast.series("tau_" + std::to_string(j))));
   EXPECT_GT(fast_peak, 6.0);
+  // The command no longer chatters once the arm rests against the wall (from 6 s; the
+  // alternation at the acceleration bound between 2.8 s and 5.6 s is described in
+  // docs/experiments.md, and the acceleration bound caps its steps above).
+  double rest_step = 0.0;
+  for (int j = 1; j <= slow.dof; ++j) {
+    const std::vector<double> qd = slow.series("qd_v_" + std::to_string(j));
+    for (std::size_t i = row_at(slow, 6.0); i < qd.size(); ++i)
+      rest_step = std::max(rest_step, std::abs(qd[i] - qd[i - 1]));
+  }
+  EXPECT_LT(rest_step, 1e-3) << "largest step of qd_v at rest, rad/s";
   // Slower: y needs at least 20 % longer to settle within 1 cm.
   const double t_fast = settle_time_y(fast, 0.01);
   const double t_slow = settle_time_y(slow, 0.01);
@@ -193,8 +225,9 @@ TEST(Fig5, RhoZeroIsUnsteadyAndRemovingTheXRowMakesItSteady) {
   const double s_reg = qd_spread(regularized, from);
   const double s_rho0 = qd_spread(rho0, from);
   const double s_no_x = qd_spread(no_x, from);
-  // Steady runs change qd_v by well under 1 mrad/s per cycle; the unsteady one jumps by a large
-  // share of v_max (0.35 rad/s). A factor of 10 separates them with a wide margin.
+  // Steady runs change qd_v by well under 0.1 mrad/s per cycle; the unsteady one bounces
+  // between the ends of its acceleration window (a_max T = 0.035 rad/s) from cycle to cycle. A
+  // factor of 10 separates them with a wide margin.
   EXPECT_GT(s_rho0, 10.0 * s_reg) << "rho=0: " << s_rho0 << ", rho=0.01: " << s_reg;
   EXPECT_GT(s_rho0, 10.0 * s_no_x) << "rho=0: " << s_rho0 << ", no x row: " << s_no_x;
   // Without the x row, y and z converge exactly.

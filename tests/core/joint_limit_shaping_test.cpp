@@ -34,6 +34,25 @@ JointLimitShapingOptions options(bool acceleration_step = false) {
   return o;
 }
 
+// The discrete-time braking bound of the header, found by brute force: the largest v such that
+// the steps v, v - aT, v - 2aT, ... (the last one cut at zero) cover at most d.
+double braking(double a_max, double d) {
+  const double step = a_max * T;
+  const auto distance = [&](double v) {
+    double total = 0.0;
+    for (double s = v; s > 0.0; s -= step)
+      total += T * s;
+    return total;
+  };
+  double lo = 0.0;
+  double hi = 10.0;  // rad/s, above every speed of these tests
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (distance(mid) <= d ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 Eigen::VectorXd v1(double x) {
   return Eigen::VectorXd::Constant(1, x);
 }
@@ -47,10 +66,10 @@ TEST(JointLimitShaping, MatchesThePaperFormulaInside) {
   shaper.shape(v1(q), v1(q_v), v1(0.0));
   const double q_lo = std::max(-1.0, q - 15.0 / 200.0);
   const double q_hi = std::min(1.0, q + 15.0 / 200.0);
-  const double lo = std::max({(q_lo - q_v) / T, -0.5, -std::sqrt(2 * 10.0 * (q_v - q_lo))});
-  const double hi = std::min({(q_hi - q_v) / T, 0.5, std::sqrt(2 * 10.0 * (q_hi - q_v))});
-  EXPECT_DOUBLE_EQ(shaper.lower()(0), lo);
-  EXPECT_DOUBLE_EQ(shaper.upper()(0), hi);
+  const double lo = std::max({(q_lo - q_v) / T, -0.5, -braking(10.0, q_v - q_lo)});
+  const double hi = std::min({(q_hi - q_v) / T, 0.5, braking(10.0, q_hi - q_v)});
+  EXPECT_NEAR(shaper.lower()(0), lo, 1e-9);
+  EXPECT_NEAR(shaper.upper()(0), hi, 1e-9);
   EXPECT_LE(shaper.lower()(0), 0.0);
   EXPECT_GE(shaper.upper()(0), 0.0);
   EXPECT_EQ(shaper.flags()[0], joint_inside);
@@ -61,7 +80,9 @@ TEST(JointLimitShaping, BrakingBoundNearTheLimit) {
   JointLimitShaper shaper(one_joint(1.0, 5.0, 2.0, kInf), Eigen::MatrixXd::Constant(1, 1, 200.0),
                           options());
   shaper.shape(v1(0.99), v1(0.99), v1(0.0));
-  EXPECT_NEAR(shaper.upper()(0), std::sqrt(2 * 2.0 * 0.01), 1e-12);
+  EXPECT_NEAR(shaper.upper()(0), braking(2.0, 0.01), 1e-9);
+  // Below sqrt(2 a d), the continuous-time bound, by about a T / 2.
+  EXPECT_NEAR(shaper.upper()(0), std::sqrt(2 * 2.0 * 0.01) - 0.5 * 2.0 * T, 1e-4);
   // Exactly at the limit with no acceleration limit: zero, not NaN (inf * 0).
   JointLimitShaper no_accel(one_joint(1.0, 5.0, kInf, kInf), Eigen::MatrixXd::Constant(1, 1, 1.0),
                             options());
@@ -154,9 +175,31 @@ TEST(JointLimitShaping, PositionSafetyWinsOverTheAccelerationStep) {
   EXPECT_LE(shaper.lower()(0), shaper.upper()(0));
   EXPECT_TRUE(shaper.flags()[0] & joint_acceleration_relaxed);
   // The box is the point nearest to the acceleration interval that keeps the limit.
-  EXPECT_NEAR(shaper.upper()(0), std::min(0.0001 / T, std::sqrt(2 * 10.0 * 0.0001)), 1e-12);
+  EXPECT_NEAR(shaper.upper()(0), std::min(0.0001 / T, braking(10.0, 0.0001)), 1e-9);
   EXPECT_DOUBLE_EQ(shaper.lower()(0), shaper.upper()(0));
   EXPECT_LE(0.9999 + T * shaper.upper()(0), 1.0 + 1e-15);
+}
+
+// The braking bound and the acceleration step agree: a joint driven at its upper bound every
+// cycle, from full speed until it rests at its limit, never needs a step larger than a_max T.
+TEST(JointLimitShaping, BrakingAlongTheBoundStopsAtTheLimitWithinTheAccelerationStep) {
+  for (const double a_max : {10.0, 17.45, 300.0}) {
+    JointLimitShaper shaper(one_joint(1.0, 0.5, a_max, kInf),
+                            Eigen::MatrixXd::Constant(1, 1, 200.0), options(true));
+    double q_v = 0.0;
+    double qd = 0.5;
+    int cycles = 0;
+    for (; cycles < 5000 && (qd > 1e-12 || q_v < 1.0 - 1e-12); ++cycles) {
+      shaper.shape(v1(q_v), v1(q_v), v1(qd));
+      ASSERT_FALSE(shaper.flags()[0] & joint_acceleration_relaxed)
+          << "a_max " << a_max << " at q_v " << q_v << ", qd " << qd;
+      qd = shaper.upper()(0);
+      q_v += T * qd;
+      ASSERT_LE(q_v, 1.0 + 1e-12);
+    }
+    EXPECT_NEAR(q_v, 1.0, 1e-9) << "a_max " << a_max;
+    EXPECT_LT(cycles, 5000);
+  }
 }
 
 TEST(JointLimitShaping, NonFiniteInputGivesAZeroBox) {

@@ -84,7 +84,7 @@ TEST(ResolverOptions, DefaultsAreValidAndMisuseIsNamed) {
   EXPECT_EQ(options.period, 0.002);
   EXPECT_EQ(options.rho, 0.01);
   EXPECT_EQ(options.freeze_mode, FreezeMode::shifted_band);
-  EXPECT_FALSE(options.acceleration_step_bound);
+  EXPECT_TRUE(options.acceleration_step_bound);
   const auto message = [](ResolverOptions o) -> std::string {
     try {
       o.validate();

@@ -178,6 +178,7 @@ TEST(TaskStackFile, DefaultsForOmittedFields) {
   EXPECT_EQ(stack.freezing, "shifted_band");
   EXPECT_EQ(stack.equality_slacks, "keep");
   EXPECT_EQ(resolver_options(stack).equality_slacks, EqualitySlacks::keep);
+  EXPECT_TRUE(resolver_options(stack).acceleration_step_bound);
   EXPECT_EQ(stack.backend, "active_set");
   EXPECT_TRUE(stack.limits.position_max.isApprox(robot.limits().position_max));
   EXPECT_TRUE(stack.limits.torque_max.isApprox(robot.limits().torque_max));
@@ -207,6 +208,25 @@ TEST(TaskStackFile, ResolverOptionsFollowTheFile) {
     EXPECT_EQ(options.freeze_mode, FreezeMode::relax_violated_side);
     EXPECT_EQ(options.backend, "active_set");
   }
+}
+
+TEST(TaskStackFile, AccelerationStepBoundCanBeTurnedOff) {
+  const test::DhRobot robot = test::lbr4_dh();
+  const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";
+  for (const bool on : {true, false}) {
+    const TaskStackFile file = parse_task_stack(
+        "robot: lbr4\nstiffness: 200\nlimits:\n  acceleration_deg: 500\n  acceleration_step: " +
+            std::string(on ? "true" : "false") + "\ntasks:\n" + task,
+        "test.yaml");
+    EXPECT_EQ(file.limits.acceleration_step.location.line, 5);
+    const TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
+    EXPECT_EQ(resolver_options(stack).acceleration_step_bound, on);
+    EXPECT_DOUBLE_EQ(stack.limits.acceleration_max(0), 500 * kDeg);
+  }
+  expect_error("robot: lbr4\nstiffness: 200\nlimits:\n  acceleration_step: 2\ntasks:\n" + task, 4,
+               {"'limits.acceleration_step'", "true or false", "'2'"});
+  expect_error("robot: lbr4\nstiffness: 200\nlimits:\n  acceleration_step: [true]\ntasks:\n" + task,
+               4, {"'limits.acceleration_step'", "true or false", "a list"});
 }
 
 TEST(TaskStackFile, StiffnessForms) {

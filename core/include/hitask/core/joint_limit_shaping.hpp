@@ -20,9 +20,16 @@
 //     position range, so the robot never pushes harder than tau_max.
 //  3. The velocity limit v_max (never exceeded, except that the box always contains a point of
 //     the allowed range's direction: see 2).
-//  4. The braking bound sqrt(2 a_max d) and the optional acceleration step bound
-//     |qd_v - qd_v_prev| <= a_max T. They are relaxed by the least amount needed when they
-//     conflict with the above (the box then collapses to its end nearest to the bound).
+//  4. The braking bound and the acceleration step bound |qd_v - qd_v_prev| <= a_max T (on by
+//     default). They are relaxed by the least amount needed when they conflict with the above
+//     (the box then collapses to its end nearest to the bound, and the joint is flagged).
+//
+// The braking bound is the discrete-time form of the paper's sqrt(2 a_max d): the largest speed
+// b(d) from which a sequence of steps, each slower by a_max T and the last one shorter, stops
+// exactly within the distance d (with u = d / (a_max T^2) and m = floor(sqrt(1/4 + 2u) - 1/2)
+// full steps, b = a_max T (u / (m + 1) + m / 2)). It satisfies b(d - T b(d)) = b(d) - a_max T,
+// so a joint that brakes along it reaches its range end without ever needing a larger step
+// than the acceleration bound allows; sqrt(2 a_max d) is larger by about a_max T / 2 and does.
 #pragma once
 
 #include <Eigen/Core>
@@ -51,8 +58,9 @@ enum JointShapingFlag : std::uint8_t {
 struct JointLimitShapingOptions {
   /// Control period T, s. > 0.
   double period = 0.002;
-  /// Also bound |qd_v - qd_v_prev| <= a_max T (lowest priority of all limits).
-  bool acceleration_step_bound = false;
+  /// Also bound |qd_v - qd_v_prev| <= a_max T (lowest priority of all limits). Default on: the
+  /// acceleration limit is one of the hard top-level limits.
+  bool acceleration_step_bound = true;
 
   /// Throws InvalidArgument naming the field that is out of range.
   void validate() const;

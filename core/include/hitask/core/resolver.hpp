@@ -78,8 +78,10 @@ struct ResolverOptions {
   double rho = 0.01;
   /// Default: the paper's shifted band.
   FreezeMode freeze_mode = FreezeMode::shifted_band;
-  /// Bound |qd_v - qd_v_prev| <= a_max T as well (lowest-priority joint limit). Default off.
-  bool acceleration_step_bound = false;
+  /// Bound |qd_v - qd_v_prev| <= a_max T as well (lowest-priority joint limit: position and
+  /// torque safety win where they conflict, and the joint is flagged
+  /// joint_acceleration_relaxed). Default on.
+  bool acceleration_step_bound = true;
   /// Default: previous cycle, else the level above.
   WarmStartMode warm_start = WarmStartMode::previous_cycle_or_level_above;
   /// Which equality rows (sd_min == sd_max, finite) give up their slack (EqualitySlacks): such

@@ -59,6 +59,8 @@ struct TaskStackFile {
     std::optional<Limit> velocity;      ///< rad/s, |qd_v| <= velocity
     std::optional<Limit> acceleration;  ///< rad/s^2, |qdd_v| <= acceleration
     std::optional<Limit> torque;        ///< Nm, |K (q_v - q)| <= torque
+    /// `acceleration_step`: bound |qd_v - qd_v_prev| <= a_max T every cycle; default true.
+    Located<bool> acceleration_step{true, {}};
   } limits;
 
   Located<double> rho{0.01, {}};                      ///< regularization; default 0.01
@@ -94,6 +96,8 @@ struct TaskStack {
   double period = 0.0;        ///< s, 1 / control_rate
   Eigen::MatrixXd stiffness;  ///< K, n x n SPD, Nm/rad
   JointLimits limits;         ///< the file's limits where given, the robot's elsewhere
+  /// ResolverOptions::acceleration_step_bound (`limits.acceleration_step`).
+  bool acceleration_step_bound = true;
   double rho = 0.0;
   std::string freezing;
   std::string equality_slacks;  ///< one of equality_slacks_names()
@@ -114,8 +118,8 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
                            const TaskRegistry& registry,
                            std::span<const std::string_view> known_backends = {});
 
-/// The resolver options the stack's file sets: period, rho, freeze_mode, equality_slacks and the
-/// backend name; every other field keeps ResolverOptions' default.
+/// The resolver options the stack's file sets: period, rho, freeze_mode, acceleration_step_bound,
+/// equality_slacks and the backend name; every other field keeps ResolverOptions' default.
 ResolverOptions resolver_options(const TaskStack& stack);
 
 }  // namespace hitask
