@@ -75,12 +75,43 @@ std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& level
   return c;
 }
 
+// The axis each row of a task selects: a unit row of the subspace names the component of the
+// full task variable it picks.
+std::vector<std::string> row_axes(const Task& task, const std::vector<std::string>& joint_names) {
+  static const char* const kPose[] = {"x", "y", "z", "rx", "ry", "rz"};
+  static const char* const kWrench[] = {"fx", "fy", "fz", "tx", "ty", "tz"};
+  const Eigen::MatrixXd& S = task.subspace();
+  const bool cartesian = S.cols() == 6 && task.type() == "cartesian_pose";
+  const bool wrench = S.cols() == 6 && task.type() == "wrench";
+  const bool joints = static_cast<int>(joint_names.size()) == S.cols() &&
+                      (task.type() == "joint_position" || task.type() == "joint_torque");
+  std::vector<std::string> axes;
+  for (int r = 0; r < S.rows(); ++r) {
+    Eigen::Index c = 0;
+    const double peak = S.row(r).cwiseAbs().maxCoeff(&c);
+    const bool unit = peak == 1.0 && S.row(r).cwiseAbs().sum() == 1.0 && S(r, c) > 0.0;
+    if (unit && cartesian)
+      axes.emplace_back(kPose[c]);
+    else if (unit && wrench)
+      axes.emplace_back(kWrench[c]);
+    else if (unit && joints)
+      axes.push_back(joint_names[static_cast<std::size_t>(c)]);
+    else
+      axes.push_back("row " + std::to_string(r + 1));
+  }
+  return axes;
+}
+
 // A level's stacked rows in the resolver's order: its tasks' rows one after the other.
-LevelInfo level_info(const TaskLevel& level) {
+LevelInfo level_info(const TaskLevel& level, const std::vector<std::string>& joint_names) {
   LevelInfo info;
   info.name = level.name;
   for (const Task* task : level.tasks) {
-    info.tasks.push_back({task->name(), std::string(task->type()), info.rows, task->rows()});
+    LevelTaskInfo t{task->name(), std::string(task->type()), info.rows, task->rows(), {}, false};
+    t.axes = row_axes(*task, joint_names);
+    t.position_only = task->type() == "cartesian_pose" && task->subspace().cols() == 6 &&
+                      task->subspace().rightCols(3).isZero(0.0);
+    info.tasks.push_back(std::move(t));
     info.rows += task->rows();
   }
   info.sigma_min.resize(info.rows);
@@ -161,7 +192,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   log.joint_names = robot.joint_names();
   log.limits = stack.limits;
   for (const TaskLevel& level : stack.levels)
-    log.levels.push_back(level_info(level));
+    log.levels.push_back(level_info(level, log.joint_names));
   log.columns = make_columns(n, log.levels);
   log.acceleration_step_bound = options.acceleration_step_bound;
   log.acceleration_overrides.assign(static_cast<std::size_t>(n), 0);

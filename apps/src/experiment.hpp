@@ -28,6 +28,11 @@ struct LevelTaskInfo {
   std::string type;
   int first_row = 0;  ///< 0-based, within the level
   int rows = 0;
+  /// Per row, the axis it selects when the subspace row is a unit vector (x, ry, fz, a joint's
+  /// name), else "row k".
+  std::vector<std::string> axes;
+  /// A Cartesian pose task whose rows are all position rows (unit m, not m | rad).
+  bool position_only = false;
 };
 
 /// What a run's summary needs to know about one priority level: its stacked rows (the

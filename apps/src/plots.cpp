@@ -34,6 +34,8 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
     gp << "set datafile missing ''\n";
     gp << "set key outside right top samplen 2\n";
     gp << "set grid\n";
+    // Room above and below the data, so that a series at a bound or limit stays visible.
+    gp << "set offsets 0, 0, graph 0.05, graph 0.05\n";
     gp << "set multiplot layout " << rows << "," << columns << " title " << quoted(title) << "\n";
     for (const PlotPanel& panel : panels) {
       gp << "set title " << quoted(panel.title) << "\n";
@@ -46,6 +48,9 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
           gp << ", \\\n     ";
         if (s.column.empty()) {
           gp << quoted(csv_path) << " using \"t\":(" << s.constant << ") with lines lt ";
+        } else if (s.error_from_constant) {
+          gp << quoted(csv_path) << " using \"t\":(" << s.constant << " - column("
+             << quoted(s.column) << ")) with lines lt ";
         } else {
           gp << quoted(csv_path) << " using \"t\":" << quoted(s.column) << " with lines lt ";
         }

@@ -13,6 +13,8 @@ struct PlotSeries {
   double constant = 0.0;
   bool bound = false;  ///< drawn dotted
   int color = 0;       ///< gnuplot line type index, reused for a series and its bounds
+  /// Draw `constant - column` instead of the column: an error against a target.
+  bool error_from_constant = false;
 };
 
 struct PlotPanel {

@@ -35,7 +35,10 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
-std::string units_of(const std::string& type) {
+std::string units_of(const LevelTaskInfo& task) {
+  const std::string& type = task.type;
+  if (task.position_only)
+    return "m";
   if (type == "wrench")
     return "N | Nm";
   if (type == "cartesian_pose")
@@ -110,7 +113,7 @@ std::string task_summary_line(const RunLog& log, int level, const LevelTaskInfo&
       << std::setw(16) << task.type << std::setw(30) << s << std::setw(30) << b
       << std::setprecision(1)
       << 100.0 * share_in_band_rows(log, level, task.first_row, task.rows, 0) << " %  ["
-      << units_of(task.type) << "]\n";
+      << units_of(task) << "]\n";
   return out.str();
 }
 
@@ -119,13 +122,14 @@ PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
   const LevelInfo& info = log.levels[static_cast<std::size_t>(level)];
   PlotPanel panel{
       "priority " + std::to_string(level + 1) + ": " + task.name + " (" + task.type + ")",
-      units_of(task.type),
+      units_of(task),
       {}};
   for (int k = 1; k <= task.rows; ++k) {
     const int row = task.first_row + k;  // 1-based within the level
     const std::string suffix = std::to_string(level + 1) + "_" + std::to_string(row);
     const int color = k - 1;
-    panel.series.push_back({"sigma_" + suffix, "row " + std::to_string(k), 0.0, false, color});
+    panel.series.push_back(
+        {"sigma_" + suffix, task.axes[static_cast<std::size_t>(k - 1)], 0.0, false, color});
     const double lo = info.sigma_min(row - 1);
     const double hi = info.sigma_max(row - 1);
     if (std::isfinite(lo))
@@ -257,9 +261,12 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
   PlotPanel tau{"joint torques tau = K (q_v - q)", "Nm", {}};
   for (int j = 0; j < log.dof; ++j) {
     const std::string idx = std::to_string(j + 1);
-    q_norm.series.push_back({"q_norm_" + idx, "q" + idx, 0.0, false, j});
-    qd.series.push_back({"qd_v_" + idx, "qd" + idx, 0.0, false, j});
-    tau.series.push_back({"tau_" + idx, "tau" + idx, 0.0, false, j});
+    const std::string name = j < static_cast<int>(log.joint_names.size())
+                                 ? log.joint_names[static_cast<std::size_t>(j)]
+                                 : idx;
+    q_norm.series.push_back({"q_norm_" + idx, name, 0.0, false, j});
+    qd.series.push_back({"qd_v_" + idx, name, 0.0, false, j});
+    tau.series.push_back({"tau_" + idx, name, 0.0, false, j});
   }
   q_norm.series.push_back({"", "", 1.0, true, 8});
   q_norm.series.push_back({"", "", -1.0, true, 8});
@@ -286,8 +293,35 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
         {std::string("h_") + forces[a], std::string("h_") + forces[a], 0.0, false, a});
     force.series.push_back({std::string("h_true_") + forces[a], "", 0.0, true, a});
   }
+  std::vector<PlotPanel> tool_panels{position, force};
+  // The paper's Fig. 4 shows the position error p_v_d - p_v: one panel per position task with a
+  // target (equal bounds), its rows against zero.
+  for (std::size_t l = 0; l < log.levels.size(); ++l) {
+    const LevelInfo& info = log.levels[l];
+    for (const LevelTaskInfo& task : info.tasks) {
+      bool target = task.position_only;
+      for (int k = 0; target && k < task.rows; ++k)
+        target = info.sigma_min(task.first_row + k) == info.sigma_max(task.first_row + k);
+      if (!target)
+        continue;
+      PlotPanel error{"position error p_v_d - p_v of " + task.name + " (priority " +
+                          std::to_string(l + 1) + ")",
+                      "m",
+                      {}};
+      for (int k = 1; k <= task.rows; ++k) {
+        const int row = task.first_row + k;
+        PlotSeries s{"sigma_" + std::to_string(l + 1) + "_" + std::to_string(row),
+                     task.axes[static_cast<std::size_t>(k - 1)], info.sigma_max(row - 1), false,
+                     k - 1};
+        s.error_from_constant = true;
+        error.series.push_back(s);
+      }
+      error.series.push_back({"", "", 0.0, true, 8});
+      tool_panels.push_back(error);
+    }
+  }
   plot_panels(csv_path, directory + "/positions.png", "tool position and contact force",
-              {position, force});
+              tool_panels);
 }
 
 }  // namespace hitask::app

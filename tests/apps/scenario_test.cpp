@@ -184,6 +184,43 @@ TEST(Table2, FiveNewtonMetreLimitBindsAndSlowsTheMotion) {
   EXPECT_GT(t_slow, 1.2 * t_fast) << "15 Nm: " << t_fast << " s, 5 Nm: " << t_slow << " s";
 }
 
+TEST(Fig4, ForearmRollReachesItsLimitAndTheRestOfTheTaskIsCompletedWithoutIt) {
+  RunOverrides shortened;
+  shortened.duration = 7.0;  // the limit event at about 3.4 s, every task settled by 6 s
+  const RunLog log = run_experiment(scenario("fig4_joint_limit"), shortened);
+  expect_limits_held(log);
+  EXPECT_EQ(log.failed_cycles, 0);
+  // Joint 5 (KUKA's A4) reaches its -120 deg limit between 3 and 4 s (the paper: about 3.5 s)
+  // and stays there: within 2 % of its range's half-width to the end.
+  const std::vector<double> q5 = log.series("q_norm_5");
+  std::size_t reached = q5.size();
+  for (std::size_t i = 0; i < q5.size() && reached == q5.size(); ++i) {
+    if (q5[i] <= -0.99)
+      reached = i;
+  }
+  ASSERT_LT(reached, q5.size()) << "joint 5 never reached its limit";
+  const double t_reached = static_cast<double>(reached) * log.period;
+  EXPECT_GT(t_reached, 3.0);
+  EXPECT_LT(t_reached, 4.0);
+  for (std::size_t i = reached; i < q5.size(); ++i)
+    ASSERT_LT(q5[i], -0.98) << "joint 5 left its limit at t = " << log.rows[i][0];
+  // No other joint is at a limit; the rest of the task is completed with those six.
+  const std::size_t end = log.rows.size() - 1;
+  for (int j = 1; j <= log.dof; ++j) {
+    if (j != 5) {
+      EXPECT_LT(std::abs(log.value(end, "q_norm_" + std::to_string(j))), 0.9) << "joint " << j;
+    }
+  }
+  for (int k = 1; k <= 3; ++k)
+    EXPECT_LT(std::abs(log.value(end, "sigma_2_" + std::to_string(k))), 1e-4);  // orientation
+  EXPECT_GE(log.value(end, "h_fx"), 5.0 - 0.05);  // force in its band, at the wall
+  EXPECT_LE(log.value(end, "h_fx"), 10.0 + 0.05);
+  EXPECT_NEAR(log.value(end, "h_true_fx"), log.value(end, "h_fx"), 0.2);
+  EXPECT_LT(max_abs(log.series("p_x")), 0.8);
+  EXPECT_LT(std::abs(log.value(end, "p_v_y")), 5e-3);
+  EXPECT_LT(std::abs(log.value(end, "p_v_z") - 0.3), 2e-2);
+}
+
 TEST(Table3, CupStaysLevelAndInItsBoxWhileTheArmYields) {
   RunOverrides shortened;
   shortened.duration = 6.0;  // the first push (+x, 1 s to 5 s) and the release after it
