@@ -8,6 +8,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -91,6 +92,25 @@ class Reader {
     return YAML::convert<double>::decode(node, out);
   }
 
+  // What is wrong with a scalar that YAML does not read as a number but is meant as one: "nan"
+  // (YAML spells NaN .nan) or a number beyond the range of a double ("1e400"). "" for a word,
+  // which would otherwise be reported as a word where a number belongs.
+  static std::string number_problem(const YAML::Node& node) {
+    if (!node.IsScalar() || node.Scalar().empty())
+      return "";
+    const std::string& text = node.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text.c_str(), &end);
+    if (end != text.c_str() + text.size())
+      return "";
+    if (std::isnan(v))
+      return "NaN is not allowed (got '" + text + "'), expected a number";
+    if (errno == ERANGE && std::isinf(v))
+      return "number out of range: '" + text + "' overflows a double";
+    return "";
+  }
+
   // Any value a task field or a limit may hold.
   ParameterValue value(const YAML::Node& node, const std::string& field,
                        const SourceLocation& fallback) const {
@@ -101,9 +121,11 @@ class Reader {
       double v;
       if (as_number(node, v)) {
         if (std::isnan(v))
-          fail(where, field, "expected a number, got NaN");
+          fail(where, field, "NaN is not allowed, expected a number");
         return ParameterValue::number(v, where);
       }
+      if (const std::string problem = number_problem(node); !problem.empty())
+        fail(where, field, problem);
       return ParameterValue::word(node.Scalar(), where);
     }
     if (node.IsSequence()) {
@@ -126,16 +148,17 @@ class Reader {
           }
           for (std::size_t j = 0; j < cols; ++j) {
             double v;
+            const std::string entry =
+                "matrix entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) + ")";
+            const SourceLocation entry_at = at(row[j]).line > 0 ? at(row[j]) : where;
             if (!as_number(row[j], v)) {
-              fail(at(row[j]).line > 0 ? at(row[j]) : where, field,
-                   "matrix entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) +
-                       ") must be a number, got " + kind_of(row[j]));
+              const std::string problem = number_problem(row[j]);
+              fail(entry_at, field,
+                   entry + (problem.empty() ? " must be a number, got " + kind_of(row[j])
+                                            : ": " + problem));
             }
-            if (std::isnan(v)) {
-              fail(at(row[j]), field,
-                   "matrix entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) +
-                       ") is NaN");
-            }
+            if (std::isnan(v))
+              fail(entry_at, field, entry + ": NaN is not allowed");
             m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v;
           }
         }
@@ -154,8 +177,10 @@ class Reader {
         double v;
         if (as_number(item, v)) {
           if (std::isnan(v))
-            fail(item_at, field, "entry " + std::to_string(i + 1) + " is NaN");
+            fail(item_at, field, "entry " + std::to_string(i + 1) + ": NaN is not allowed");
           numbers.push_back(v);
+        } else if (const std::string problem = number_problem(item); !problem.empty()) {
+          fail(item_at, field, "entry " + std::to_string(i + 1) + ": " + problem);
         } else {
           words.push_back(item.Scalar());
         }
@@ -174,8 +199,10 @@ class Reader {
                 const SourceLocation& fallback) const {
     double v;
     const SourceLocation where = at(node, fallback);
-    if (!as_number(node, v))
-      fail(where, field, "expected a number, got " + kind_of(node));
+    if (!as_number(node, v)) {
+      const std::string problem = number_problem(node);
+      fail(where, field, problem.empty() ? "expected a number, got " + kind_of(node) : problem);
+    }
     if (!std::isfinite(v))
       fail(where, field, "expected a finite number, got " + node.Scalar());
     return v;
@@ -407,7 +434,9 @@ std::vector<TaskParameters> read_tasks_entry(const Reader& r, const YAML::Node& 
 // all levels (they name the CSV columns, the summary and the user's lookups).
 std::vector<std::vector<TaskParameters>> read_levels(const Reader& r, const YAML::Node& value,
                                                      const SourceLocation& key_at) {
-  if (!value.IsSequence() || value.size() == 0) {
+  if ((value.IsSequence() && value.size() == 0) || value.IsNull())
+    r.fail(key_at, "tasks", "empty stack: at least one task is needed (highest priority first)");
+  if (!value.IsSequence()) {
     r.fail(key_at, "tasks",
            "expected a non-empty list of tasks (highest priority first), got " +
                Reader::kind_of(value));

@@ -539,6 +539,46 @@ TEST(TaskStackErrors, NaN) {
       3, {"'rho'"});
 }
 
+// Scalars YAML does not read as numbers but that are meant as ones are named for what they are,
+// not as words in a list of numbers or where a number belongs.
+TEST(TaskStackErrors, NanSpelledPlainAndNumbersBeyondADouble) {
+  expect_error(kHead +
+                   "  - type: cartesian_pose\n    axes: [x, y, z]\n    target: [0.4, nan, 0.6]\n"
+                   "    gain: 1\n",
+               6, {"'target'", "entry 2: NaN is not allowed"});
+  expect_error(kHead + "  - type: joint_position\n    target: NaN\n    gain: 1\n", 5,
+               {"'target'", "NaN is not allowed"});
+  expect_error(kHead + "  - type: joint_position\n    target: 0\n    gain: 1e400\n", 6,
+               {"'gain'", "number out of range: '1e400' overflows a double"});
+  expect_error(kHead +
+                   "  - type: joint_position\n    target: [0, 0, -1e400, 0, 0, 0, 0]\n"
+                   "    gain: 1\n",
+               5, {"'target'", "entry 3: number out of range", "overflows a double"});
+  expect_error(kHead +
+                   "  - type: wrench\n    subspace: [[1, nan, 0, 0, 0, 0]]\n    target: 0\n"
+                   "    gain: 1\n",
+               5, {"'subspace'", "matrix entry (1, 2): NaN is not allowed"});
+  expect_error(
+      "robot: lbr4\nstiffness: 200\nrho: 1e400\ntasks:\n  - type: joint_position\n"
+      "    target: 0\n    gain: 1\n",
+      3, {"'rho'", "out of range"});
+  expect_error(
+      "robot: lbr4\nstiffness: 200\nlimits:\n  torque: [10, nan, 10, 10, 10, 10, 10]\ntasks:\n"
+      "  - type: joint_position\n    target: 0\n    gain: 1\n",
+      4, {"'limits.torque'", "entry 2: NaN is not allowed"});
+  // A word that merely starts like a number stays a word.
+  expect_error(kHead +
+                   "  - type: cartesian_pose\n    axes: [x, y]\n    target: [0, 1e400x]\n"
+                   "    gain: 1\n",
+               6, {"'target'", "a list must hold only numbers or only words"});
+}
+
+TEST(TaskStackErrors, EmptyStack) {
+  expect_error("robot: lbr4\nstiffness: 200\ntasks: []\n", 3,
+               {"'tasks'", "empty stack: at least one task"});
+  expect_error("robot: lbr4\nstiffness: 200\ntasks:\n", 3, {"'tasks'", "empty stack"});
+}
+
 TEST(TaskStackErrors, UnreadableFile) {
   try {
     read_task_stack_file("/nonexistent/dir/stack.yaml");
@@ -603,7 +643,7 @@ TEST(TaskStackErrors, OtherFieldErrors) {
   expect_error(
       "robot: lbr4\nstiffness: 200\nlimits:\n  velocity: 1\n  velocity_deg: 20\ntasks:\n" + task, 5,
       {"'limits.velocity_deg'", "twice"});
-  expect_error("robot: lbr4\nstiffness: 200\ntasks: []\n", 3, {"'tasks'", "non-empty"});
+  expect_error("robot: lbr4\nstiffness: 200\ntasks: []\n", 3, {"'tasks'", "empty stack"});
   expect_error(
       kHead + task + "  - type: joint_position\n    name: task1\n    target: 0\n    gain: 1\n", 7,
       {"'name'", "used twice"});
