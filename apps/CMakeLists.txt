@@ -11,6 +11,7 @@ add_library(hitask_app STATIC
   src/qp_recorder.cpp
   src/qp_replay.cpp
   src/run_report.cpp
+  src/setup_checks.cpp
   src/simulation_section.cpp)
 target_include_directories(hitask_app PUBLIC src)
 target_link_libraries(hitask_app
@@ -24,4 +25,6 @@ add_executable(hitask
   src/run_command.cpp
   src/solvers_command.cpp)
 target_link_libraries(hitask PRIVATE hitask_app CLI11::CLI11 hitask_build_flags)
+# `hitask --version` prints the version of project() in the top-level CMakeLists.txt.
+target_compile_definitions(hitask PRIVATE HITASK_VERSION="${PROJECT_VERSION}")
 install(TARGETS hitask RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

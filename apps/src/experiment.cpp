@@ -1,6 +1,7 @@
 #include "experiment.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "hitask/core/error.hpp"
 #include "hitask/core/impedance.hpp"
@@ -11,6 +12,7 @@
 #include "hitask/tasks/registry.hpp"
 #include "hitask/tasks/task_stack.hpp"
 #include "qp_recorder.hpp"
+#include "setup_checks.hpp"
 #include "simulation_section.hpp"
 
 namespace hitask::app {
@@ -124,6 +126,12 @@ LevelInfo level_info(const TaskLevel& level, const std::vector<std::string>& joi
   return info;
 }
 
+std::string format(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 std::vector<std::string_view> backend_names() {
   std::vector<std::string_view> names;
   for (const BackendInfo& info : backends())
@@ -133,17 +141,43 @@ std::vector<std::string_view> backend_names() {
 
 }  // namespace
 
+void check_backend_choice(std::string_view option, std::string_view name) {
+  std::string names;
+  for (const BackendInfo& info : backends())
+    names += (names.empty() ? "" : ", ") + std::string(info.name);
+  const std::string prefix = std::string(option) + ": ";
+  if (name.empty())
+    throw InvalidArgument(prefix + "expected a backend name (one of: " + names + "), got ''");
+  for (const BackendInfo& info : backends()) {
+    if (info.name != name)
+      continue;
+    if (!info.available) {
+      throw InvalidArgument(prefix + "backend '" + std::string(name) +
+                            "' is not compiled into this build (build with -D" +
+                            std::string(info.cmake_option) + "=ON)");
+    }
+    return;
+  }
+  throw InvalidArgument(prefix + "unknown backend '" + std::string(name) +
+                        "', expected one of: " + names);
+}
+
 RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrides,
-                      const ProgressCallback& progress) {
+                      const ProgressCallback& progress, const WarningCallback& warn) {
+  // Overrides first: a bad command-line value is reported as the option's, not as the file's.
+  if (overrides.solver)
+    check_backend_choice("--solver", *overrides.solver);
+  if (overrides.rho && !(std::isfinite(*overrides.rho) && *overrides.rho >= 0))
+    throw InvalidArgument("--rho must be a finite number >= 0, got " + format(*overrides.rho));
+  if (overrides.duration && !(std::isfinite(*overrides.duration) && *overrides.duration > 0)) {
+    throw InvalidArgument("--duration must be a finite number > 0 s, got " +
+                          format(*overrides.duration));
+  }
   TaskStackFile file = read_task_stack_file(stack_path);
   if (overrides.solver)
     file.backend.value = *overrides.solver;
-  if (overrides.rho) {
-    if (!(std::isfinite(*overrides.rho) && *overrides.rho >= 0)) {
-      throw InvalidArgument("--rho must be a finite number >= 0");
-    }
+  if (overrides.rho)
     file.rho.value = *overrides.rho;
-  }
 
   KdlRobot robot = [&] {
     try {
@@ -158,14 +192,20 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   const int n = robot.dof();
 
   SimulationSpec sim_spec = read_simulation_section(stack_path, n);
-  if (overrides.duration) {
-    if (!(*overrides.duration > 0))
-      throw InvalidArgument("--duration must be > 0 s");
+  if (overrides.duration)
     sim_spec.duration = *overrides.duration;
-  }
 
   ResolverOptions options = resolver_options(stack);
   options.validate();
+  // Fewer than one cycle would run nothing and leave an empty summary and empty plots.
+  if (sim_spec.duration < options.period) {
+    const std::string what = format(sim_spec.duration) + " s is shorter than one control period (" +
+                             format(options.period) + " s at control_rate " +
+                             format(stack.control_rate) + " Hz)";
+    if (overrides.duration)
+      throw InvalidArgument("--duration " + what);
+    throw FileError(sim_spec.duration_at, "simulation.duration: " + what);
+  }
 
   std::unique_ptr<QpBackend> backend = make_backend(options.backend);
   RecordingBackend* recorder = nullptr;
@@ -196,6 +236,11 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   log.columns = make_columns(n, log.levels);
   log.acceleration_step_bound = options.acceleration_step_bound;
   log.acceleration_overrides.assign(static_cast<std::size_t>(n), 0);
+  log.warnings = setup_warnings(file, stack, robot, sim_spec);
+  if (warn) {
+    for (const std::string& w : log.warnings)
+      warn(w);
+  }
 
   const long cycles = std::lround(sim_spec.duration / options.period);
   log.rows.reserve(static_cast<std::size_t>(cycles));

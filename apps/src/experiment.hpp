@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hitask/core/robot_model.hpp"
@@ -68,16 +69,27 @@ struct RunLog {
   /// (JointShapingFlag joint_acceleration_relaxed), so the step of qd_v could exceed a_max T.
   std::vector<int> acceleration_overrides;
 
+  /// Setup warnings, each "file:line:column: message" (start pose outside the position limits,
+  /// a joint target outside them, a Cartesian target beyond the arm's reach); the run went on.
+  std::vector<std::string> warnings;
+
   int column(const std::string& name) const;  ///< throws InvalidArgument if unknown
   std::vector<double> series(const std::string& name) const;
   double value(std::size_t row, const std::string& name) const;
 };
 
 using ProgressCallback = std::function<void(double simulated_seconds, double total_seconds)>;
+/// Sees each setup warning ("file:line:column: message") once setup is done, before the run.
+using WarningCallback = std::function<void(const std::string& warning)>;
+
+/// Throws InvalidArgument "<option>: unknown backend '<name>', expected one of: ..." unless `name`
+/// is a backend of hitask::backends() that was compiled in (an empty name is an error too).
+void check_backend_choice(std::string_view option, std::string_view name);
 
 /// Loads the task-stack file (and its `simulation:` section), builds robot, tasks, backend and
-/// simulator, and runs. Throws InvalidArgument/FileError on bad input, naming file and field.
+/// simulator, and runs. Throws InvalidArgument/FileError on bad input, naming file and field (or
+/// the override's command-line option): a duration shorter than one control period is an error.
 RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrides = {},
-                      const ProgressCallback& progress = {});
+                      const ProgressCallback& progress = {}, const WarningCallback& warn = {});
 
 }  // namespace hitask::app

@@ -1,6 +1,7 @@
 // hitask: hierarchical inequality task control for joint-impedance controlled robots.
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
 
@@ -8,6 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "hitask: hierarchical inequality task control for joint-impedance controlled robots"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("hitask ") + HITASK_VERSION);
   hitask::app::add_solvers_command(app);
   hitask::app::add_run_command(app);
   hitask::app::add_robot_command(app);

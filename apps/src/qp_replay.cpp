@@ -273,6 +273,11 @@ QpRecording read_qp_recording(std::istream& in, const std::string& source) {
   }
   if (in.bad())
     throw InvalidArgument("cannot read the QP recording '" + source + "'");
+  // Nothing to replay would print a summary of zero QPs with levels 0--1 and n <= 0.
+  if (rec.records.empty()) {
+    throw InvalidArgument(source + ": no QP records (the file is empty or holds only blank " +
+                          "lines; hitask run --record-qps writes one)");
+  }
   return rec;
 }
 

@@ -51,7 +51,8 @@ struct QpRecording {
 
 /// Reads every line (blank lines are allowed and skipped; every other line must be a valid
 /// record). Records must come in increasing (cycle, level) order. Throws InvalidArgument with
-/// the file name and line number on the first bad line, or if the file cannot be read.
+/// the file name and line number on the first bad line, if the file cannot be read, or, naming
+/// the file, if it holds no record at all.
 QpRecording read_qp_recording(const std::string& path);
 QpRecording read_qp_recording(std::istream& in, const std::string& source);
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "hitask/core/error.hpp"
 #include "hitask/robots/kdl_robot.hpp"
@@ -26,6 +27,8 @@ struct RobotArgs {
   std::vector<double> tool_rpy;
   bool degrees = false;
   int precision = 6;
+  const CLI::Option* tool_option = nullptr;
+  const CLI::Option* rpy_option = nullptr;
 };
 
 void add_robot_options(CLI::App* cmd, RobotArgs& args) {
@@ -37,12 +40,13 @@ void add_robot_options(CLI::App* cmd, RobotArgs& args) {
   cmd->add_option("--base", args.base_link, "Base link of the chain (default: the URDF root)");
   cmd->add_option("--tip", args.tip_link,
                   "Tip link of the chain (default: follow the tree while it does not branch)");
-  cmd->add_option("--tool", args.tool_xyz, "Tool point in the tip link frame: X Y Z [m]")
-      ->expected(3);
-  cmd->add_option("--tool-rpy", args.tool_rpy,
-                  "Tool axes relative to the tip link: roll pitch yaw about fixed x, y, z as in "
-                  "URDF [rad, or deg with --deg]")
-      ->expected(3);
+  args.tool_option = cmd->add_option("--tool", args.tool_xyz,
+                                     "Tool point in the tip link frame: X Y Z [m], finite")
+                         ->expected(3);
+  args.rpy_option = cmd->add_option("--tool-rpy", args.tool_rpy,
+                                    "Tool axes relative to the tip link: roll pitch yaw about "
+                                    "fixed x, y, z as in URDF [rad, or deg with --deg], finite")
+                        ->expected(3);
   cmd->add_flag("--deg", args.degrees,
                 "Angles on the command line (q, --tool-rpy) are in degrees instead of radians");
   cmd->add_option("--precision", args.precision, "Digits after the decimal point (default 6)")
@@ -50,6 +54,8 @@ void add_robot_options(CLI::App* cmd, RobotArgs& args) {
 }
 
 KdlRobot load(const RobotArgs& args) {
+  check_finite(*args.tool_option, args.tool_xyz);
+  check_finite(*args.rpy_option, args.tool_rpy);
   ChainOptions options;
   options.base_link = args.base_link;
   options.tip_link = args.tip_link;

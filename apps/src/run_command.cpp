@@ -1,5 +1,6 @@
 #include <iostream>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
 #include "progress.hpp"
@@ -15,8 +16,8 @@ void add_run_command(CLI::App& app) {
   struct Args {
     std::string stack;
     std::string solver;
-    double rho = -1;
-    double duration = -1;
+    std::optional<double> rho;
+    std::optional<double> duration;
     std::string out = "out";
     std::string record_qps;
   };
@@ -24,31 +25,34 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("STACK", args->stack, "Task-stack YAML file with a simulation: section")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--solver", args->solver,
-                  "QP backend (see `hitask solvers`); default: the file's");
-  cmd->add_option("--rho", args->rho, "Regularization rho >= 0; default: the file's")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--duration", args->duration, "Simulated seconds; default: the file's")
-      ->check(CLI::PositiveNumber);
+  CLI::Option* solver = cmd->add_option("--solver", args->solver,
+                                        "QP backend (see `hitask solvers`); default: the file's");
+  CLI::Option* rho = cmd->add_option(
+      "--rho", args->rho, "Regularization rho, a finite number >= 0; default: the file's");
+  CLI::Option* duration =
+      cmd->add_option("--duration", args->duration,
+                      "Simulated seconds, finite and at least one control period (1 / "
+                      "control_rate); default: the file's");
   cmd->add_option("--out", args->out, "Output directory for run.csv, fig4.png, positions.png")
       ->capture_default_str();
-  cmd->add_option(
+  CLI::Option* record = cmd->add_option(
       "--record-qps", args->record_qps,
       "Write every level QP of every cycle to FILE as JSON Lines (docs/qp-recording.md)");
-  cmd->callback([args] {
+  cmd->callback([args, solver, rho, duration, record] {
     RunOverrides overrides;
-    if (!args->solver.empty())
+    // An option given as "" is an error, not "not given": count() tells them apart.
+    if (solver->count() > 0)
       overrides.solver = args->solver;
-    if (args->rho >= 0)
-      overrides.rho = args->rho;
-    if (args->duration > 0)
-      overrides.duration = args->duration;
-    if (!args->record_qps.empty())
+    overrides.rho = checked_option(*rho, args->rho, ">= 0", [](double v) { return v >= 0; });
+    overrides.duration =
+        checked_option(*duration, args->duration, "> 0 s", [](double v) { return v > 0; });
+    if (record->count() > 0)
       overrides.record_qps = args->record_qps;
     Progress bar(1.0);
-    const RunLog log = run_experiment(args->stack, overrides, [&](double done, double total) {
-      bar.update(total > 0 ? done / total : 1.0);
-    });
+    const RunLog log = run_experiment(
+        args->stack, overrides,
+        [&](double done, double total) { bar.update(total > 0 ? done / total : 1.0); },
+        [](const std::string& warning) { std::cerr << "hitask: warning: " << warning << "\n"; });
     bar.finish();
     std::cout << summary_table(log);
     write_run_outputs(log, args->out);

@@ -114,8 +114,11 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
                  "planes", "boxes", "pushes"});
 
   SimulationSpec spec;
-  if (section["duration"])
+  spec.duration_at = r.at(section);
+  if (section["duration"]) {
     spec.duration = r.number(section["duration"], "duration");
+    spec.duration_at = r.at(section["duration"]);
+  }
   if (!(spec.duration > 0))
     r.fail(section["duration"], "duration", "expected > 0 s");
 
@@ -128,9 +131,13 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
   } else if (section["start_pose_deg"]) {
     spec.start_pose =
         r.vector(section["start_pose_deg"], "start_pose_deg", dof) * (std::numbers::pi / 180.0);
+    spec.start_pose_degrees = true;
   } else {
     r.fail(section, "start_pose_deg", "missing: the joint positions at t = 0");
   }
+  const YAML::Node pose = section[spec.start_pose_degrees ? "start_pose_deg" : "start_pose"];
+  for (int i = 0; i < dof; ++i)
+    spec.start_pose_at.push_back(r.at(pose[static_cast<std::size_t>(i)]));
   if (section["physics_rate"]) {
     spec.simulator.physics_rate = r.number(section["physics_rate"], "physics_rate");
     if (spec.simulator.physics_rate < 2000) {

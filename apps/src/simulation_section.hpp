@@ -4,15 +4,22 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "hitask/robots/environment.hpp"
 #include "hitask/robots/simulator.hpp"
+#include "hitask/tasks/parameters.hpp"
 
 namespace hitask::app {
 
 struct SimulationSpec {
   double duration = 10.0;      ///< s
+  SourceLocation duration_at;  ///< where `duration` was written; the section's key if omitted
   Eigen::VectorXd start_pose;  ///< rad, size n
+  /// Where each entry of the start pose was written, and whether it was in degrees
+  /// (start_pose_deg), so that messages can show the value as the file gave it.
+  std::vector<SourceLocation> start_pose_at;
+  bool start_pose_degrees = false;
   SimulatorOptions simulator;
   Environment environment;
 };

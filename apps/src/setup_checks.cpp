@@ -1,0 +1,182 @@
+#include "setup_checks.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include "hitask/core/task.hpp"
+
+namespace hitask::app {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+// Values that equal a limit up to rounding (e.g. 120 deg against a 120 deg limit, both converted
+// to rad) are inside it.
+constexpr double kTolerance = 1e-9;
+
+std::string format(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// The column a subspace row selects if it is a unit vector, else nullopt.
+std::optional<int> unit_column(const Eigen::MatrixXd& S, int row) {
+  Eigen::Index c = 0;
+  const double peak = S.row(row).cwiseAbs().maxCoeff(&c);
+  if (peak == 1.0 && S.row(row).cwiseAbs().sum() == 1.0 && S(row, c) > 0.0)
+    return static_cast<int>(c);
+  return std::nullopt;
+}
+
+// The bound key a task's bounds were given with (target, target_deg, min, ...), "" if none.
+std::string bound_key(const TaskParameters& p) {
+  for (const char* key : {"target", "target_deg", "min", "min_deg", "max", "max_deg"}) {
+    if (p.has(key))
+      return key;
+  }
+  return "";
+}
+
+std::string band_text(double lo, double hi, double scale, const std::string& unit) {
+  std::ostringstream out;
+  if (lo == hi)
+    out << lo / scale << " " << unit;
+  else
+    out << "[" << lo / scale << ", " << hi / scale << "] " << unit;
+  return out.str();
+}
+
+std::string at(const SourceLocation& where, const std::string& message) {
+  return where.str() + ": " + message;
+}
+
+void check_start_pose(const SimulationSpec& sim, const JointLimits& limits,
+                      const std::vector<std::string>& joint_names, const std::string& file,
+                      std::vector<std::string>& out) {
+  const double scale = sim.start_pose_degrees ? kDeg : 1.0;
+  const std::string unit = sim.start_pose_degrees ? "deg" : "rad";
+  const std::string field = sim.start_pose_degrees ? "start_pose_deg" : "start_pose";
+  for (int j = 0; j < sim.start_pose.size(); ++j) {
+    const double q = sim.start_pose(j);
+    const double lo = limits.position_min(j);
+    const double hi = limits.position_max(j);
+    if (q >= lo - kTolerance && q <= hi + kTolerance)
+      continue;
+    const auto i = static_cast<std::size_t>(j);
+    const SourceLocation where =
+        i < sim.start_pose_at.size() ? sim.start_pose_at[i] : SourceLocation{file, 0, 0};
+    out.push_back(at(where, "simulation." + field + ": joint " + std::to_string(j + 1) + " (" +
+                                joint_names[i] + ") starts at " + format(q / scale) + " " + unit +
+                                ", outside its position range " + band_text(lo, hi, scale, unit) +
+                                "; the position limit does not hold at the start"));
+  }
+}
+
+void check_joint_task(const TaskParameters& p, const Task& task, const JointLimits& limits,
+                      const std::vector<std::string>& joint_names, std::vector<std::string>& out) {
+  const std::string key = bound_key(p);
+  if (key.empty())
+    return;
+  const bool degrees = key.ends_with("_deg");
+  const double scale = degrees ? kDeg : 1.0;
+  const std::string unit = degrees ? "deg" : "rad";
+  std::string joints;
+  for (int r = 0; r < task.rows(); ++r) {
+    const std::optional<int> c = unit_column(task.subspace(), r);
+    if (!c || *c >= limits.size())
+      continue;
+    const double lo = task.sigma_min()(r);
+    const double hi = task.sigma_max()(r);
+    const double q_min = limits.position_min(*c);
+    const double q_max = limits.position_max(*c);
+    if (hi >= q_min - kTolerance && lo <= q_max + kTolerance)
+      continue;
+    if (!joints.empty())
+      joints += "; ";
+    joints += "joint " + std::to_string(*c + 1) + " (" + joint_names[static_cast<std::size_t>(*c)] +
+              "): " + band_text(lo, hi, scale, unit) + " is outside its position range " +
+              band_text(q_min, q_max, scale, unit);
+  }
+  if (!joints.empty()) {
+    out.push_back(at(p.value(key).location, p.describe() + ": field '" + key + "': " + joints +
+                                                "; the position limit wins over the task"));
+  }
+}
+
+void check_cartesian_task(const TaskParameters& p, const Task& task, double reach,
+                          std::vector<std::string>& out) {
+  const std::string key = bound_key(p);
+  if (key.empty() || !std::isfinite(reach))
+    return;
+  static const char* const kAxes[] = {"x", "y", "z"};
+  double distance2 = 0.0;
+  std::string bands;
+  for (int r = 0; r < task.rows(); ++r) {
+    const std::optional<int> c = unit_column(task.subspace(), r);
+    if (!c || *c > 2)
+      continue;
+    const double lo = task.sigma_min()(r);
+    const double hi = task.sigma_max()(r);
+    // The point of [lo, hi] nearest to the base on this axis.
+    const double nearest = lo > 0.0 ? lo : (hi < 0.0 ? -hi : 0.0);
+    distance2 += nearest * nearest;
+    if (!bands.empty())
+      bands += ", ";
+    bands += kAxes[*c];
+    bands += lo == hi ? " = " + format(lo) : " in [" + format(lo) + ", " + format(hi) + "]";
+  }
+  const double distance = std::sqrt(distance2);
+  if (!(distance > reach))
+    return;
+  out.push_back(at(p.value(key).location,
+                   p.describe() + ": field '" + key + "': the position " + bands +
+                       " m lies at least " + format(distance) +
+                       " m from the base, beyond the arm's reach (at most " + format(reach) +
+                       " m, the sum of its link lengths); the task cannot be met"));
+}
+
+}  // namespace
+
+double reach_bound(const KdlRobot& robot) {
+  for (JointKind kind : robot.joint_kinds()) {
+    if (kind == JointKind::prismatic)
+      return std::numeric_limits<double>::infinity();
+  }
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(robot.dof());
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+  double reach = 0.0;
+  Pose pose;
+  for (int i = 0; i < static_cast<int>(robot.bodies().size()); ++i) {
+    robot.body_pose(q, i, pose);
+    reach += (pose.position - previous).norm();
+    previous = pose.position;
+  }
+  robot.forward_kinematics(q, pose);
+  return reach + (pose.position - previous).norm();
+}
+
+std::vector<std::string> setup_warnings(const TaskStackFile& file, const TaskStack& stack,
+                                        const KdlRobot& robot, const SimulationSpec& simulation) {
+  std::vector<std::string> out;
+  check_start_pose(simulation, stack.limits, robot.joint_names(), file.source, out);
+  const double reach = reach_bound(robot);
+  std::size_t k = 0;
+  for (const std::vector<TaskParameters>& level : file.levels) {
+    for (const TaskParameters& p : level) {
+      if (k >= stack.tasks.size())
+        return out;
+      const Task& task = *stack.tasks[k++];
+      if (task.type() == "joint_position")
+        check_joint_task(p, task, stack.limits, robot.joint_names(), out);
+      else if (task.type() == "cartesian_pose")
+        check_cartesian_task(p, task, reach, out);
+    }
+  }
+  return out;
+}
+
+}  // namespace hitask::app

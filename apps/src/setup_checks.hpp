@@ -1,0 +1,29 @@
+// Setup checks of a run that warn instead of failing: inputs that load and run, but ask for what
+// the limits or the arm's reach will not give, so the run cannot do what the file seems to say.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hitask/robots/kdl_robot.hpp"
+#include "hitask/tasks/task_stack.hpp"
+#include "simulation_section.hpp"
+
+namespace hitask::app {
+
+/// An upper bound on the distance of the tool point from the base origin over all q: the sum of
+/// the distances between consecutive frames of the chain (base, each body, tool), which revolute
+/// joints leave unchanged. Infinity if the chain has a prismatic joint.
+double reach_bound(const KdlRobot& robot);
+
+/// Warnings, each "file:line:column: message", for
+///  - a start pose (simulation.start_pose / start_pose_deg) outside stack.limits' position range;
+///  - a joint_position task whose target or band lies outside a joint's position range;
+///  - a cartesian_pose task whose position target or band lies farther from the base than
+///    reach_bound(robot).
+/// `file.levels` and `stack.tasks` must hold the same tasks in the same order, as
+/// build_task_stack makes them.
+std::vector<std::string> setup_warnings(const TaskStackFile& file, const TaskStack& stack,
+                                        const KdlRobot& robot, const SimulationSpec& simulation);
+
+}  // namespace hitask::app
