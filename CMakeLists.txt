@@ -62,5 +62,9 @@ if(HITASK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module (python/CMakeLists.txt decides HITASK_WITH_PYTHON); needs the apps' library.
+if(EXISTS "${PROJECT_SOURCE_DIR}/python/CMakeLists.txt")
+  add_subdirectory(python)
+endif()
 
 include(hitaskInstall)

@@ -1,0 +1,103 @@
+# Copyright (c) hitask contributors. BSD-3-Clause.
+# Module metadata, QP backends on a hand-written QP, robot kinematics and error mapping.
+import numpy as np
+import pytest
+
+import hitask
+from conftest import START
+
+
+def test_version_matches_the_cmake_project(root):
+    cmake = (root / "CMakeLists.txt").read_text()
+    assert f"VERSION {hitask.__version__} " in cmake
+
+
+def test_backends_list_names_and_availability():
+    listed = dict(hitask.backends())
+    assert "active_set" in listed and listed["active_set"] is True
+    for name, available in listed.items():
+        if available:
+            assert hitask.make_backend(name).name == name
+        else:
+            with pytest.raises(RuntimeError, match=name):
+                hitask.make_backend(name)
+
+
+def box_qp():
+    # min 1/2 |x - c|^2 s.t. x1 + x2 <= 1, 0 <= x <= 2 with c = (2, 0.5): the projection onto
+    # the row alone, (1.25, -0.25), leaves the box, so x = (1, 0) with the row and x2 >= 0 active
+    # (multipliers y = 1, z2 = -0.5: strictly complementary).
+    problem = hitask.QpProblem(2, 1)
+    problem.H = np.eye(2)
+    problem.g = -np.array([2.0, 0.5])
+    problem.C = np.array([[1.0, 1.0]])
+    problem.lbC = np.array([-np.inf])
+    problem.ubC = np.array([1.0])
+    problem.lb = np.zeros(2)
+    problem.ub = np.full(2, 2.0)
+    return problem
+
+
+def test_active_set_solves_a_small_qp_and_warm_starts():
+    backend = hitask.make_backend("active_set")
+    backend.setup(hitask.QpDims(2, 1))
+    solution = hitask.QpSolution(2, 1)
+    assert backend.solve(box_qp(), solution) == hitask.QpStatus.solved
+    np.testing.assert_allclose(solution.x, [1.0, 0.0], atol=1e-12)
+    # Multiplier convention: H x + g + C'y + z = 0.
+    problem = box_qp()
+    residual = problem.H @ solution.x + problem.g + problem.C.T @ solution.row_multipliers
+    np.testing.assert_allclose(residual + solution.bound_multipliers, 0.0, atol=1e-12)
+    assert solution.active.count() == 2  # the row and x2's lower bound
+    np.testing.assert_allclose(solution.bound_multipliers, [0.0, -0.5], atol=1e-12)
+    warm = backend.solve(problem, warm_start=solution.active)
+    np.testing.assert_array_equal(warm.x, solution.x)
+    assert warm.iterations <= solution.iterations
+
+
+@pytest.mark.parametrize("name", [n for n, available in hitask.backends() if available])
+def test_every_backend_runs_through_the_binding(name):
+    backend = hitask.make_backend(name)
+    backend.setup(2, 1)
+    solution = backend.solve(box_qp())
+    assert solution.dims == hitask.QpDims(2, 1)
+    assert np.isfinite(solution.x).all()
+    if solution.status.usable:
+        # Interior-point and NLopt backends stop within their tolerances, not at the vertex.
+        assert abs(box_qp().objective(solution.x) - box_qp().objective(np.array([1.0, 0.0]))) < 1e-4
+        assert solution.x.sum() <= 1.0 + 1e-6 and (solution.x >= -1e-9).all()
+
+
+def test_solve_rejects_a_problem_beyond_the_capacity():
+    backend = hitask.make_backend("active_set")
+    backend.setup(1, 0)
+    with pytest.raises(ValueError, match="capacity"):
+        backend.solve(box_qp())
+
+
+def test_problem_setters_check_shapes():
+    problem = hitask.QpProblem(2, 1)
+    with pytest.raises(ValueError, match="H: expected 2 x 2, got 3 x 3"):
+        problem.H = np.eye(3)
+
+
+def test_robot_kinematics_agree_with_a_finite_difference(lbr4):
+    assert lbr4.dof == 7 and len(lbr4.joint_names) == 7
+    assert lbr4.limits.position_max.shape == (7,)
+    p, R = lbr4.forward_kinematics(START)
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    J = lbr4.jacobian(START)
+    assert J.shape == (6, 7)
+    h = 1e-6
+    for j in range(7):
+        dq = np.zeros(7)
+        dq[j] = h
+        p_plus, _ = lbr4.forward_kinematics(START + dq)
+        np.testing.assert_allclose((p_plus - p) / h, J[:3, j], atol=1e-5)
+
+
+def test_bad_configuration_and_unknown_robot_raise_value_error(lbr4):
+    with pytest.raises(ValueError, match="expected 7 entries, got 3"):
+        lbr4.jacobian(np.zeros(3))
+    with pytest.raises(ValueError, match="no_such_robot"):
+        hitask.load_robot("no_such_robot")
