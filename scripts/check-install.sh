@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Proves that hitask embeds: builds the project (Release) if needed, installs it into a temporary
 # prefix, builds examples/embedded_loop against the installed package with
-# find_package(hitask CONFIG REQUIRED) and runs it.
+# find_package(hitask CONFIG REQUIRED) and runs it; imports the installed Python module if built.
 #   HITASK_BUILD_DIR  build tree to install from (default build/install-check; configured and
 #                     built here if it has no build.ninja/Makefile yet)
 set -euo pipefail
@@ -23,6 +23,14 @@ prefix="${work}/prefix"
 cmake --install "${build}" --prefix "${prefix}" >/dev/null
 echo "installed into ${prefix}:"
 (cd "${prefix}" && find . -name 'hitaskConfig.cmake' -o -name 'libhitask_*' | sort)
+
+# The Python module, if this build has one, loads from the prefix through its RPATH.
+module=$(find "${prefix}" -name 'hitask.cpython-*.so' | head -n 1)
+if [[ -n "${module}" ]]; then
+  python=$(sed -n 's/^Python3_EXECUTABLE:FILEPATH=//p' "${build}/CMakeCache.txt")
+  PYTHONPATH=$(dirname "${module}") "${python:-python3}" -c \
+    'import hitask; print("python module", hitask.__version__, "loads from", hitask.__file__)'
+fi
 
 cmake -S "${root}/examples/embedded_loop" -B "${work}/example" -G Ninja \
   -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="${prefix}" >/dev/null

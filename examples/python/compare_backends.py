@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 # Copyright (c) hitask contributors. BSD-3-Clause.
-"""Records the level QPs of 1 s of the Table II scenario and replays them through every
-backend compiled into this build: solve times, iterations and agreement with the recording.
+"""Records the level QPs of 0.4 s (200 cycles) of the Table II scenario and replays them
+through every backend compiled into this build: solve times, iterations and agreement with the
+recording (Ipopt takes a while: about 10 ms per QP).
 
 Run from the repository root:  PYTHONPATH=build/release/python python3 examples/python/compare_backends.py
 """
@@ -14,7 +15,7 @@ SCENARIO = "scenarios/table2_point_to_point.yaml"
 
 with tempfile.TemporaryDirectory() as work:
     path = os.path.join(work, "qps.jsonl")
-    hitask.run_scenario(SCENARIO, duration=1.0, record_qps=path)
+    hitask.run_scenario(SCENARIO, duration=0.4, record_qps=path)
     recording = hitask.read_qp_recording(path)
 
 print(f"{len(recording)} QPs in {recording.cycles} cycles, largest {recording.max_dims}")
