@@ -1,16 +1,27 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package hitask needs to build, test, benchmark and plot.
 # Idempotent: does nothing when all of them are present. Run as root.
+# Installed with --no-install-recommends, so everything used is listed here by name (see the
+# table in README.md, "Building by hand"); scripts/check-fresh-debian.sh proves the list on a
+# pristine Debian 12 root.
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config clang-format
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev
-  coinor-libipopt-dev libnlopt-cxx-dev
+  coinor-libipopt-dev
+  # Ipopt's pkg-config link line names -llapack -lblas -lgfortran; the runtime libraries come
+  # with Ipopt, the .so development links only with these.
+  liblapack-dev libblas-dev libgfortran-12-dev
+  libnlopt-dev      # the NLopt CMake config (NLopt::nlopt)
+  libnlopt-cxx-dev  # nlopt.hpp
   liborocos-kdl-dev liburdfdom-dev
+  libconsole-bridge-dev  # named in robots/' pkg_check_modules next to urdfdom
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev
   gnuplot-nox
+  fonts-dejavu-core  # the "Sans" font of the pngcairo plots (otherwise only an alternative)
+  jq                 # scripts/latency-report.sh reads the benchmark JSON
 )
 
 missing=()
