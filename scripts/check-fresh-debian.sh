@@ -50,8 +50,22 @@ fi
 
 root=$(mktemp -d "${parent}/hitask-fresh.XXXXXX")
 mounted=()  # mount points inside ${root}, in mount order
+# kill_in_root <signal>: signals every process whose root directory is ${root}.
+kill_in_root() {
+  local p found=1
+  for p in /proc/[0-9]*; do
+    if [[ $(readlink "${p}/root" 2>/dev/null) == "${root}" ]]; then
+      kill "-$1" "${p#/proc/}" 2>/dev/null && found=0
+    fi
+  done
+  return "${found}"
+}
 cleanup() {
   local status=$? i
+  if kill_in_root TERM; then  # interrupted: stop what still runs inside before unmounting
+    sleep 5
+    kill_in_root KILL && sleep 1
+  fi
   for ((i = ${#mounted[@]} - 1; i >= 0; --i)); do
     umount "${mounted[i]}" 2>/dev/null || umount -l "${mounted[i]}" ||
       say "could not unmount ${mounted[i]}" >&2
@@ -66,8 +80,8 @@ cleanup() {
   exit "${status}"
 }
 trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+trap 'say "interrupted"; exit 130' INT
+trap 'say "terminated"; exit 143' TERM
 
 start=${SECONDS}
 results=()
@@ -102,9 +116,12 @@ prepare_root() {
   mounted+=("${root}/dev/pts")
 }
 # in_root <command line>: as the README says: from the top folder, as root, clean environment.
+# In the background with a wait, so that INT/TERM reach the traps at once (apt-get, for one,
+# holds off SIGINT while dpkg runs); cleanup stops what runs inside.
 in_root() {
   chroot "${root}" env -i HOME=/root PATH=/usr/sbin:/usr/bin:/sbin:/bin \
-    bash -c "cd /src && $1"
+    bash -c "cd /src && $1" </dev/null &
+  wait "$!"
 }
 main_job() {
   in_root 'bash scripts/run-main.sh' || return 1
