@@ -13,14 +13,10 @@ namespace {
 
 TEST(Soak, RandomizedTargetsAndContactsHoldEveryLimitWithoutAllocating) {
   SoakOptions options;
+  // The same 20,000 cycles under ASan/UBSan (about 5 s there): with the acceleration step bound
+  // the first 10,000 cycles of this seed touch no wall, and a run without contact would prove
+  // nothing about contacts.
   options.cycles = 20000;
-#if defined(__SANITIZE_ADDRESS__)
-  options.cycles = 10000;  // keep the ASan/UBSan suite fast (about 3x slower per cycle)
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-  options.cycles = 10000;
-#endif
-#endif
   if (const char* env = std::getenv("HITASK_SOAK_CYCLES"))
     options.cycles = std::atol(env);
   options.seed = 7;
