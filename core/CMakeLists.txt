@@ -1,6 +1,7 @@
 hitask_add_module(NAME core
   SOURCES
     src/active_set.cpp
+    src/conflict_diagnosis.cpp
     src/impedance.cpp
     src/joint_limit_shaping.cpp
     src/qp_check.cpp
@@ -9,6 +10,7 @@ hitask_add_module(NAME core
     src/qp_solution.cpp
     src/qp_status.cpp
     src/resolver.cpp
+    src/resolver_diagnosis.cpp
     src/robot_model.cpp
     src/task.cpp
   PUBLIC_DEPS Eigen3::Eigen)

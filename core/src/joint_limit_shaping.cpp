@@ -35,39 +35,67 @@ struct Box {
   double lo;
   double hi;
   std::uint8_t flags;
+  BoundSource lo_source;
+  BoundSource hi_source;
 };
 
+// A bound and the limit it comes from; raise_to/lower_to keep the tighter of two.
+struct Term {
+  double value;
+  BoundSource source;
+};
+Term raise_to(Term bound, double value, BoundSource source) {
+  return value > bound.value ? Term{value, source} : bound;
+}
+Term lower_to(Term bound, double value, BoundSource source) {
+  return value < bound.value ? Term{value, source} : bound;
+}
+
 // The velocity box that keeps q_v + T qd in [r_lo, r_hi] (r_lo <= r_hi), or steers it back.
-Box position_box(double q_v, double r_lo, double r_hi, double v_max, double a_max, double period) {
-  Box box{0.0, 0.0, joint_inside};
+// `lo_range`/`hi_range` say which limit set each end of the range (position or torque).
+Box position_box(double q_v, double r_lo, double r_hi, BoundSource lo_range, BoundSource hi_range,
+                 double v_max, double a_max, double period) {
+  constexpr BoundSource velocity = BoundSource::velocity;
+  Term lo{-kInf, BoundSource::none};
+  Term hi{kInf, BoundSource::none};
+  std::uint8_t flags = joint_inside;
   if (q_v < r_lo) {
-    box.flags |= joint_outside_range;
-    box.lo = std::min((r_lo - q_v) / period, v_max);
-    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v, period)});
-    if (box.hi < box.lo) {
-      box.hi = box.lo;
-      box.flags |= joint_braking_relaxed;
+    flags |= joint_outside_range;
+    lo = lower_to(Term{(r_lo - q_v) / period, lo_range}, v_max, velocity);
+    hi = lower_to(hi, (r_hi - q_v) / period, hi_range);
+    hi = lower_to(hi, v_max, velocity);
+    hi = lower_to(hi, braking_speed(a_max, r_hi - q_v, period), hi_range);
+    if (hi.value < lo.value) {
+      hi = lo;
+      flags |= joint_braking_relaxed;
     }
   } else if (q_v > r_hi) {
-    box.flags |= joint_outside_range;
-    box.hi = std::max((r_hi - q_v) / period, -v_max);
-    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo, period)});
-    if (box.lo > box.hi) {
-      box.lo = box.hi;
-      box.flags |= joint_braking_relaxed;
+    flags |= joint_outside_range;
+    hi = raise_to(Term{(r_hi - q_v) / period, hi_range}, -v_max, velocity);
+    lo = raise_to(lo, (r_lo - q_v) / period, lo_range);
+    lo = raise_to(lo, -v_max, velocity);
+    lo = raise_to(lo, -braking_speed(a_max, q_v - r_lo, period), lo_range);
+    if (lo.value > hi.value) {
+      lo = hi;
+      flags |= joint_braking_relaxed;
     }
   } else {
     // Every term is <= 0 on the lower side and >= 0 on the upper side: zero is inside.
-    box.lo = std::max({(r_lo - q_v) / period, -v_max, -braking_speed(a_max, q_v - r_lo, period)});
-    box.hi = std::min({(r_hi - q_v) / period, v_max, braking_speed(a_max, r_hi - q_v, period)});
+    lo = raise_to(lo, (r_lo - q_v) / period, lo_range);
+    lo = raise_to(lo, -v_max, velocity);
+    lo = raise_to(lo, -braking_speed(a_max, q_v - r_lo, period), lo_range);
+    hi = lower_to(hi, (r_hi - q_v) / period, hi_range);
+    hi = lower_to(hi, v_max, velocity);
+    hi = lower_to(hi, braking_speed(a_max, r_hi - q_v, period), hi_range);
   }
-  return box;
+  return Box{lo.value, hi.value, flags, lo.source, hi.source};
 }
 
 // Intersects [lo, hi] with [prev - a T, prev + a T]; if they do not meet, collapses the box to
 // its end nearest to the acceleration interval. Returns true if that relaxation was needed by
 // more than rounding (a joint braking along its bound meets the interval's end exactly).
-bool apply_acceleration_step(double& lo, double& hi, double prev, double a_max, double period) {
+bool apply_acceleration_step(double& lo, double& hi, BoundSource& lo_source, BoundSource& hi_source,
+                             double prev, double a_max, double period) {
   if (std::isinf(a_max))
     return false;
   const double step = a_max * period;
@@ -76,14 +104,22 @@ bool apply_acceleration_step(double& lo, double& hi, double prev, double a_max, 
   const double rounding = 1e-12 * (std::abs(prev) + step);
   if (a_hi < lo) {
     hi = lo;
+    hi_source = lo_source;
     return a_hi < lo - rounding;
   }
   if (a_lo > hi) {
     lo = hi;
+    lo_source = hi_source;
     return a_lo > hi + rounding;
   }
-  lo = std::max(lo, a_lo);
-  hi = std::min(hi, a_hi);
+  if (a_lo > lo) {
+    lo = a_lo;
+    lo_source = BoundSource::acceleration;
+  }
+  if (a_hi < hi) {
+    hi = a_hi;
+    hi_source = BoundSource::acceleration;
+  }
   return false;
 }
 
@@ -133,6 +169,8 @@ void JointLimitShaper::setup(const JointLimits& limits, const Eigen::MatrixXd& s
   torque_.setZero(n);
   product_.setZero(n);
   flags_.assign(static_cast<std::size_t>(n), joint_inside);
+  lower_source_.assign(static_cast<std::size_t>(n), BoundSource::none);
+  upper_source_.assign(static_cast<std::size_t>(n), BoundSource::none);
   combined_ = 0;
 }
 
@@ -168,30 +206,44 @@ void JointLimitShaper::shape(const Eigen::Ref<const Eigen::VectorXd>& q,
       lower_(j) = 0.0;
       upper_(j) = 0.0;
       flags_[static_cast<std::size_t>(j)] = joint_invalid_input;
+      lower_source_[static_cast<std::size_t>(j)] = BoundSource::none;
+      upper_source_[static_cast<std::size_t>(j)] = BoundSource::none;
       combined_ |= joint_invalid_input;
       continue;
     }
     double r_lo = limits_.position_min(j);
     double r_hi = limits_.position_max(j);
+    BoundSource lo_range = BoundSource::position;
+    BoundSource hi_range = BoundSource::position;
     if (!coupled_) {
       const double t_lo = q(j) - torque_range_(j);
       const double t_hi = q(j) + torque_range_(j);
       if (t_lo > r_hi) {
         // The environment holds the arm beyond q_max by more than K^-1 tau_max: torque wins.
         r_lo = r_hi = t_lo;
+        lo_range = hi_range = BoundSource::torque;
         flags |= joint_range_conflict;
       } else if (t_hi < r_lo) {
         r_lo = r_hi = t_hi;
+        lo_range = hi_range = BoundSource::torque;
         flags |= joint_range_conflict;
       } else {
-        r_lo = std::max(r_lo, t_lo);
-        r_hi = std::min(r_hi, t_hi);
+        if (t_lo > r_lo) {
+          r_lo = t_lo;
+          lo_range = BoundSource::torque;
+        }
+        if (t_hi < r_hi) {
+          r_hi = t_hi;
+          hi_range = BoundSource::torque;
+        }
       }
     }
-    const Box box =
-        position_box(q_v(j), r_lo, r_hi, limits_.velocity_max(j), limits_.acceleration_max(j), T);
+    const Box box = position_box(q_v(j), r_lo, r_hi, lo_range, hi_range, limits_.velocity_max(j),
+                                 limits_.acceleration_max(j), T);
     lower_(j) = box.lo;
     upper_(j) = box.hi;
+    lower_source_[static_cast<std::size_t>(j)] = box.lo_source;
+    upper_source_[static_cast<std::size_t>(j)] = box.hi_source;
     flags |= box.flags;
     flags_[static_cast<std::size_t>(j)] = flags;
   }
@@ -235,7 +287,9 @@ void JointLimitShaper::shape(const Eigen::Ref<const Eigen::VectorXd>& q,
       }
       double lo = lower_(j);
       double hi = upper_(j);
-      if (apply_acceleration_step(lo, hi, qd_v_prev(j), limits_.acceleration_max(j), T)) {
+      if (apply_acceleration_step(lo, hi, lower_source_[static_cast<std::size_t>(j)],
+                                  upper_source_[static_cast<std::size_t>(j)], qd_v_prev(j),
+                                  limits_.acceleration_max(j), T)) {
         flags_[static_cast<std::size_t>(j)] |= joint_acceleration_relaxed;
       }
       lower_(j) = lo;
@@ -262,6 +316,10 @@ void JointLimitShaper::shape(const Eigen::Ref<const Eigen::VectorXd>& q,
           if (safe_(j) < lower_(j) || safe_(j) > upper_(j)) {
             flags_[static_cast<std::size_t>(j)] |= joint_acceleration_relaxed;
           }
+          if (safe_(j) < lower_(j))
+            lower_source_[static_cast<std::size_t>(j)] = BoundSource::torque;
+          if (safe_(j) > upper_(j))
+            upper_source_[static_cast<std::size_t>(j)] = BoundSource::torque;
           lower_(j) = std::min(lower_(j), safe_(j));
           upper_(j) = std::max(upper_(j), safe_(j));
         }

@@ -91,6 +91,11 @@ void ResolverOptions::validate() const {
     fail("period", "finite and > 0 s", period);
   if (!(rho >= 0.0) || !std::isfinite(rho))
     fail("rho", "finite and >= 0", rho);
+  try {
+    conflict.validate();
+  } catch (const InvalidArgument& error) {
+    throw InvalidArgument(std::string("resolver options: conflict: ") + error.what());
+  }
   if (!(wrench_damping >= 0.0) || !std::isfinite(wrench_damping)) {
     fail("wrench_damping", "finite and >= 0", wrench_damping);
   }
@@ -284,6 +289,7 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
     report_.levels[i].slack_storage.setZero(std::max(level_capacity_[i], 1));
     report_.levels[i].rows = level_capacity_[i];
   }
+  setup_diagnosis();
 }
 
 void Resolver::reset_warm_start() noexcept {
@@ -647,6 +653,10 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     level.iterations = 0;
     level.solve_time_ns = 0;
     level.warm_start_source = 0;
+    for (TaskConflict& conflict : level.conflicts) {
+      conflict.unmet = false;
+      conflict.blocker_count = 0;
+    }
   }
 
   const auto invalid = [&]() -> const ResolverReport& {
@@ -716,6 +726,8 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     report.active_constraints = solution.active.count();
     store_slack(level);
     report.slack_norm = report.slack_storage.head(level_rows_[i]).norm();
+    if (options_.diagnose_conflicts)
+      diagnose_level(level);
     freeze_level(level);
     last_good = level;
   }

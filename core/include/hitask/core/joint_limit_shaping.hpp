@@ -55,6 +55,17 @@ enum JointShapingFlag : std::uint8_t {
   joint_invalid_input = 1u << 4,
 };
 
+/// Which limit set one side of a joint's box (JointLimitShaper::lower_source, upper_source).
+/// The braking bound counts as the position limit it brakes for; a position range narrowed by
+/// the torque range (q -+ K^-1 tau_max) counts as torque.
+enum class BoundSource : std::uint8_t {
+  none = 0,  ///< no limit on that side (infinite), or invalid input
+  position = 1,
+  velocity = 2,
+  acceleration = 3,
+  torque = 4,
+};
+
 struct JointLimitShapingOptions {
   /// Control period T, s. > 0.
   double period = 0.002;
@@ -107,6 +118,9 @@ class JointLimitShaper {
   const std::vector<std::uint8_t>& flags() const { return flags_; }
   /// OR of all joints' flags.
   std::uint8_t combined_flags() const { return combined_; }
+  /// Per joint, the limit that set lower() and upper() in the last shape() call.
+  const std::vector<BoundSource>& lower_source() const { return lower_source_; }
+  const std::vector<BoundSource>& upper_source() const { return upper_source_; }
 
   const JointLimitShapingOptions& options() const { return options_; }
 
@@ -125,6 +139,8 @@ class JointLimitShaper {
   Eigen::VectorXd torque_;   // K (q_v - q)
   Eigen::VectorXd product_;  // T K safe_
   std::vector<std::uint8_t> flags_;
+  std::vector<BoundSource> lower_source_;
+  std::vector<BoundSource> upper_source_;
   std::uint8_t combined_ = 0;
 };
 

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "hitask/core/active_set.hpp"
+#include "hitask/core/conflict_diagnosis.hpp"
 #include "hitask/core/impedance.hpp"
 #include "hitask/core/joint_limit_shaping.hpp"
 #include "hitask/core/qp_backend.hpp"
@@ -98,6 +99,11 @@ struct ResolverOptions {
   /// clock is a virtual machine's kvm-clock, 0.3 us of a four-level cycle). Off, those times
   /// stay 0 and the cycle is otherwise the same. Default on.
   bool measure_time = true;
+  /// Attribute every unmet task's error to what blocks it (conflict_diagnosis.hpp), each cycle,
+  /// into report().levels[i].conflicts. Default off in the library; `hitask run` turns it on.
+  bool diagnose_conflicts = false;
+  /// The attribution's tolerances.
+  ConflictSettings conflict;
   /// Damping lambda of the wrench estimator's pseudo-inverse, >= 0 (units of J's singular
   /// values). Default 1e-3.
   double wrench_damping = 1e-3;
@@ -163,6 +169,10 @@ class Resolver {
   /// The backend given at construction. It solves level 1; levels 2.. use fresh instances of
   /// it (QpBackend::fresh_instance) when it provides them, else it solves every level.
   QpBackend& backend() { return *backend_; }
+  /// Where each row of level i's QP comes from this cycle: its own soft rows that kept a slack
+  /// (same_level_task), the frozen rows of the levels above (higher_task, with level and task),
+  /// the torque rows (joint_torque, index = joint). Allocates; for recordings and tools.
+  std::vector<ConstraintOrigin> row_origins(int level) const;
   /// The backend that solves level i.
   QpBackend& level_backend(int level) { return *level_backend_[static_cast<std::size_t>(level)]; }
 
@@ -194,6 +204,8 @@ class Resolver {
   void prepare_warm_start(int level) noexcept;
   void freeze_level(int level) noexcept;
   void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
+  void setup_diagnosis();
+  void diagnose_level(int level) noexcept;
 
   const RobotModel& model_;
   std::unique_ptr<QpBackend> owned_backend_;
@@ -257,6 +269,8 @@ class Resolver {
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
   std::vector<std::uint8_t> has_previous_;
+  ConflictAnalyzer analyzer_;
+  Eigen::VectorXd normal_;  // one row of A or C, contiguous, for the analyzer
   ResolverReport report_;
 };
 

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hitask/core/conflict_diagnosis.hpp"
 #include "hitask/core/qp_status.hpp"
 
 namespace hitask {
@@ -36,6 +37,9 @@ struct LevelReport {
   /// s*, size rows (a view into preallocated storage).
   Eigen::VectorBlock<const Eigen::VectorXd> slack() const { return slack_storage.head(rows); }
   Eigen::VectorXd slack_storage;
+  /// One per task of the level, in order: why it is not met this cycle (unmet = false for met
+  /// tasks, for levels not solved, and when ResolverOptions::diagnose_conflicts is off).
+  std::vector<TaskConflict> conflicts;
 };
 
 enum class ResolveOutcome : std::uint8_t {
