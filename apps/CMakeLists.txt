@@ -4,6 +4,7 @@ find_package(nlohmann_json REQUIRED)
 
 # Everything of the command-line tool but main(), so the scenario tests can run experiments.
 add_library(hitask_app STATIC
+  src/conflict_log.cpp
   src/csv_table.cpp
   src/experiment.cpp
   src/plots.cpp

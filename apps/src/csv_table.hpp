@@ -17,6 +17,10 @@ class CsvTable {
 
   /// Values for the current row, by column index; unset values are written as empty fields.
   void set(int column, double value) { row_[static_cast<std::size_t>(column)] = value; }
+  /// A text value for the current row, written instead of the number (quoted if it must be).
+  void set_text(int column, const std::string& text) {
+    text_[static_cast<std::size_t>(column)] = text;
+  }
   /// Writes the current row and starts a new one.
   void end_row();
 
@@ -24,6 +28,7 @@ class CsvTable {
   std::ofstream out_;
   std::vector<std::string> columns_;
   std::vector<double> row_;
+  std::vector<std::string> text_;
 };
 
 }  // namespace hitask::app

@@ -74,6 +74,13 @@ std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& level
   c.push_back("outcome");
   c.push_back("qp_us");
   c.push_back("cycle_us");
+  // The top cause of each task's unmet error this cycle (docs/resolver.md) and its share.
+  for (const LevelInfo& level : levels) {
+    for (const LevelTaskInfo& task : level.tasks) {
+      c.push_back(task.name + ".blocker");
+      c.push_back(task.name + ".blocker_share");
+    }
+  }
   return c;
 }
 
@@ -196,6 +203,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     sim_spec.duration = *overrides.duration;
 
   ResolverOptions options = resolver_options(stack);
+  options.diagnose_conflicts = overrides.diagnose;
   options.validate();
   // Fewer than one cycle would run nothing and leave an empty summary and empty plots.
   if (sim_spec.duration < options.period) {
@@ -236,6 +244,15 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   log.columns = make_columns(n, log.levels);
   log.acceleration_step_bound = options.acceleration_step_bound;
   log.acceleration_overrides.assign(static_cast<std::size_t>(n), 0);
+  log.diagnosed = overrides.diagnose;
+  for (std::size_t c = 0; c < log.columns.size(); ++c) {
+    const std::string& name = log.columns[c];
+    if (name.size() > 8 && name.compare(name.size() - 8, 8, ".blocker") == 0)
+      log.label_columns.push_back(static_cast<int>(c));
+  }
+  ConflictLog conflicts(log.levels, log.joint_names);
+  std::vector<int> top;
+  std::vector<double> top_share;
   log.warnings = setup_warnings(file, stack, robot, sim_spec);
   if (warn) {
     for (const std::string& w : log.warnings)
@@ -297,6 +314,13 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     row[c++] = static_cast<double>(report.outcome);
     row[c++] = 1e-3 * static_cast<double>(report.qp_time_ns);
     row[c++] = 1e-3 * static_cast<double>(report.total_time_ns);
+    if (log.diagnosed)
+      conflicts.add_cycle(report, top, top_share);
+    for (std::size_t t = 0; t < conflicts.tasks().size(); ++t) {
+      const bool unmet = log.diagnosed && top[t] >= 0;
+      row[c++] = unmet ? top[t] : std::nan("");
+      row[c++] = unmet ? top_share[t] : std::nan("");
+    }
     log.rows.push_back(row);
     log.cycle_ns.push_back(report.total_time_ns);
     log.qp_ns.push_back(report.qp_time_ns);
@@ -317,6 +341,8 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   }
   if (progress)
     progress(sim_spec.duration, sim_spec.duration);
+  log.conflicts = conflicts.tasks();
+  log.blocker_labels = conflicts.labels();
   return log;
 }
 

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "conflict_log.hpp"
 #include "hitask/core/robot_model.hpp"
 
 namespace hitask::app {
@@ -21,6 +22,9 @@ struct RunOverrides {
   std::optional<double> duration;  ///< s
   /// Write every level QP of every cycle to this JSON Lines file (docs/qp-recording.md).
   std::optional<std::string> record_qps;
+  /// Attribute every unmet task's error to its blockers each cycle (ResolverOptions::
+  /// diagnose_conflicts). On by default; its cost is part of the cycle's latency.
+  bool diagnose = true;
 };
 
 /// One task of a priority level and where its rows sit among the level's rows.
@@ -68,6 +72,14 @@ struct RunLog {
   /// Per joint: cycles in which position or torque safety overrode the acceleration step bound
   /// (JointShapingFlag joint_acceleration_relaxed), so the step of qd_v could exceed a_max T.
   std::vector<int> acceleration_overrides;
+
+  /// Whether the conflict attribution ran (RunOverrides::diagnose); per task (flattened
+  /// priority order) what held it back, and the labels the `<task>.blocker` columns index.
+  bool diagnosed = false;
+  std::vector<TaskConflictLog> conflicts;
+  std::vector<std::string> blocker_labels;
+  /// Columns whose values are indices into blocker_labels (-1 or NaN: none).
+  std::vector<int> label_columns;
 
   /// Setup warnings, each "file:line:column: message" (start pose outside the position limits,
   /// a joint target outside them, a Cartesian target beyond the arm's reach); the run went on.

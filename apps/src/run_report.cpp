@@ -140,6 +140,61 @@ PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
   return panel;
 }
 
+// "position (level 3), unmet in 412 of 6000 cycles: 61.0 % orientation (level 2), ..." for each
+// task that was not always in band and had unmet cycles, causes of at least 0.5 % by share.
+std::string blockers_section(const RunLog& log) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1);
+  bool any = false;
+  for (const TaskConflictLog& task : log.conflicts) {
+    const LevelInfo& info = log.levels[static_cast<std::size_t>(task.level)];
+    const LevelTaskInfo& rows = info.tasks[static_cast<std::size_t>(task.task)];
+    const double in_band = share_in_band_rows(log, task.level, rows.first_row, rows.rows, 0);
+    if (task.unmet_cycles == 0 || in_band >= 0.9995)
+      continue;
+    if (!any) {
+      out << "\nwhy tasks are not met (mean share of each cause over the cycles the task missed "
+             "its rate; docs/resolver.md)\n";
+      any = true;
+    }
+    std::vector<std::pair<double, std::string>> causes;
+    const double cycles = static_cast<double>(task.unmet_cycles);
+    for (const BlockerTotal& blocker : task.blockers) {
+      std::string what = blocker.label;
+      if (blocker.level >= 0)
+        what += " (level " + std::to_string(blocker.level + 1) + ")";
+      causes.emplace_back(blocker.share_sum / cycles, what);
+    }
+    causes.emplace_back(task.unreachable_sum / cycles, kUnreachableLabel);
+    causes.emplace_back(task.regularization_sum / cycles, kRegularizationLabel);
+    std::stable_sort(causes.begin(), causes.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::string line = "  " + task.name + " (level " + std::to_string(task.level + 1) +
+                       "), unmet in " + std::to_string(task.unmet_cycles) + " of " +
+                       std::to_string(log.rows.size()) + " cycles:";
+    std::size_t width = line.size();
+    bool first = true;
+    for (const auto& [share, what] : causes) {
+      if (share < 0.005)
+        continue;
+      std::ostringstream item;
+      item << std::fixed << std::setprecision(1) << 100.0 * share << " % " << what;
+      const std::string text = item.str();
+      if (!first)
+        line += ",";
+      if (width + text.size() + 2 > 100) {  // wrap, indented under the task's name
+        line += "\n    ";
+        width = 4;
+      }
+      line += " " + text;
+      width += text.size() + 2;
+      first = false;
+    }
+    out << line << "\n";
+  }
+  return out.str();
+}
+
 }  // namespace
 
 double percentile(std::vector<double> values, double p) {
@@ -173,6 +228,7 @@ std::string summary_table(const RunLog& log) {
     for (const LevelTaskInfo& task : log.levels[l].tasks)
       out << task_summary_line(log, static_cast<int>(l), task);
   }
+  out << blockers_section(log);
 
   out << "\njoints (peaks over the run against the limits; near torque limit: share of cycles "
          "with |tau| >= "
@@ -247,6 +303,12 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
     for (const auto& row : log.rows) {
       for (std::size_t c = 0; c < row.size(); ++c)
         table.set(static_cast<int>(c), row[c]);
+      // A task's top cause is written by name.
+      for (int c : log.label_columns) {
+        const double index = row[static_cast<std::size_t>(c)];
+        if (index >= 0 && index < static_cast<double>(log.blocker_labels.size()))
+          table.set_text(c, log.blocker_labels[static_cast<std::size_t>(index)]);
+      }
       table.end_row();
     }
   }
