@@ -6,14 +6,17 @@ find_package(nlohmann_json REQUIRED)
 add_library(hitask_app STATIC
   src/conflict_log.cpp
   src/csv_table.cpp
+  src/level_origins.cpp
   src/experiment.cpp
+  src/explain.cpp
   src/plots.cpp
   src/progress.cpp
   src/qp_recorder.cpp
   src/qp_replay.cpp
   src/run_report.cpp
   src/setup_checks.cpp
-  src/simulation_section.cpp)
+  src/simulation_section.cpp
+  src/summary_json.cpp)
 target_include_directories(hitask_app PUBLIC src)
 target_link_libraries(hitask_app
   PUBLIC hitask::core hitask::solvers hitask::robots hitask::tasks

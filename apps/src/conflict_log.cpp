@@ -1,6 +1,7 @@
 #include "conflict_log.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "experiment.hpp"
 
@@ -100,6 +101,17 @@ void ConflictLog::add_cycle(const ResolverReport& report, std::vector<int>& top,
     if (!conflict.unmet)
       continue;
     ++log.unmet_cycles;
+    ++bounds_.attributions;
+    bounds_.worst_sum_error =
+        std::max(bounds_.worst_sum_error, std::abs(conflict.total_share() - 1.0));
+    for (double share : {conflict.unreachable, conflict.regularization}) {
+      bounds_.smallest = std::min(bounds_.smallest, share);
+      bounds_.largest = std::max(bounds_.largest, share);
+    }
+    for (const Blocker& blocker : conflict.blockers()) {
+      bounds_.smallest = std::min(bounds_.smallest, blocker.share);
+      bounds_.largest = std::max(bounds_.largest, blocker.share);
+    }
     log.unreachable_sum += conflict.unreachable;
     log.regularization_sum += conflict.regularization;
     std::string best = kRegularizationLabel;

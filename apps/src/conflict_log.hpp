@@ -41,6 +41,14 @@ struct TaskConflictLog {
 inline constexpr const char* kUnreachableLabel = "unreachable direction";
 inline constexpr const char* kRegularizationLabel = "regularization rho";
 
+/// The invariants of the attribution over a run (checked by the tests).
+struct ShareBounds {
+  double worst_sum_error = 0.0;
+  double smallest = 0.0;
+  double largest = 0.0;
+  long attributions = 0;  ///< unmet task-cycles
+};
+
 /// Aggregates the attribution of every cycle and gives each cycle's top cause per task.
 class ConflictLog {
  public:
@@ -52,6 +60,9 @@ class ConflictLog {
                  std::vector<double>& top_share);
 
   const std::vector<TaskConflictLog>& tasks() const { return tasks_; }
+  /// Over every unmet task of every cycle so far: the largest |sum of shares - 1| and the
+  /// smallest and largest single share (unreachable and regularization included).
+  const ShareBounds& share_bounds() const { return bounds_; }
   /// Every cause label seen so far (the CSV writes these for the top-cause index).
   const std::vector<std::string>& labels() const { return labels_; }
 
@@ -64,6 +75,7 @@ class ConflictLog {
   std::vector<std::string> joint_names_;
   std::vector<TaskConflictLog> tasks_;
   std::vector<std::string> labels_;
+  ShareBounds bounds_;
 };
 
 /// A higher task: "<task> upper bound" / "<task> lower bound" (its name alone for a band held on

@@ -218,14 +218,25 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   std::unique_ptr<QpBackend> backend = make_backend(options.backend);
   RecordingBackend* recorder = nullptr;
   std::unique_ptr<QpJsonlWriter> writer;
+  // The recorded rows' origins (for replay --explain) come from the resolver, made below.
+  const Resolver* recorded_resolver = nullptr;
   if (overrides.record_qps) {
     writer = std::make_unique<QpJsonlWriter>(*overrides.record_qps);
     auto recording = std::make_unique<RecordingBackend>(
-        std::move(backend), [w = writer.get()](const RecordedQp& r) { w->write(r); });
+        std::move(backend), [w = writer.get(), &recorded_resolver, &robot](const RecordedQp& r) {
+          if (recorded_resolver == nullptr) {
+            w->write(r);
+            return;
+          }
+          const LevelOrigins origins =
+              level_origins(*recorded_resolver, r.level, robot.joint_names());
+          w->write(r, &origins);
+        });
     recorder = recording.get();
     backend = std::move(recording);
   }
   Resolver resolver(robot, stack.stiffness, stack.levels, std::move(backend), options);
+  recorded_resolver = &resolver;
 
   ImpedanceSimulator sim(robot, stack.stiffness, sim_spec.environment, sim_spec.simulator);
   sim.reset(sim_spec.start_pose);
@@ -339,9 +350,14 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     if (progress && k % 50 == 0)
       progress(sim.time(), sim_spec.duration);
   }
+  if (recorder != nullptr) {
+    recorder->begin_cycle(cycles);  // writes a pending record while the resolver is whole
+    recorded_resolver = nullptr;
+  }
   if (progress)
     progress(sim_spec.duration, sim_spec.duration);
   log.conflicts = conflicts.tasks();
+  log.share_bounds = conflicts.share_bounds();
   log.blocker_labels = conflicts.labels();
   return log;
 }

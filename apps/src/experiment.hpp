@@ -77,6 +77,7 @@ struct RunLog {
   /// priority order) what held it back, and the labels the `<task>.blocker` columns index.
   bool diagnosed = false;
   std::vector<TaskConflictLog> conflicts;
+  ShareBounds share_bounds;
   std::vector<std::string> blocker_labels;
   /// Columns whose values are indices into blocker_labels (-1 or NaN: none).
   std::vector<int> label_columns;

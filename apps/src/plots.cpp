@@ -1,5 +1,6 @@
 #include "plots.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 
@@ -41,12 +42,23 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
       gp << "set title " << quoted(panel.title) << "\n";
       gp << "set xlabel \"t [s]\"\n";
       gp << "set ylabel " << quoted(panel.ylabel) << "\n";
+      const bool shares = std::any_of(panel.series.begin(), panel.series.end(),
+                                      [](const PlotSeries& s) { return s.share_axis; });
+      if (shares) {
+        gp << "set y2range [0:1.05]\nset y2tics 0, 0.25\nset y2label \"share of the error\"\n";
+      } else {
+        gp << "unset y2tics\nunset y2label\n";
+      }
       gp << "plot ";
       for (std::size_t i = 0; i < panel.series.size(); ++i) {
         const PlotSeries& s = panel.series[i];
         if (i)
           gp << ", \\\n     ";
-        if (s.column.empty()) {
+        if (!s.label_column.empty()) {
+          gp << quoted(csv_path) << " using \"t\":(strcol(" << quoted(s.label_column) << ") eq "
+             << quoted(s.label) << " ? column(" << quoted(s.column) << ") : NaN)"
+             << (s.share_axis ? " axes x1y2" : "") << " with points pt 7 ps 0.3 lt ";
+        } else if (s.column.empty()) {
           gp << quoted(csv_path) << " using \"t\":(" << s.constant << ") with lines lt ";
         } else if (s.error_from_constant) {
           gp << quoted(csv_path) << " using \"t\":(" << s.constant << " - column("
@@ -54,7 +66,10 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
         } else {
           gp << quoted(csv_path) << " using \"t\":" << quoted(s.column) << " with lines lt ";
         }
-        gp << (s.color + 1) << (s.bound ? " dt 3 lw 1" : " dt 1 lw 1.5")
+        gp << (s.color + 1)
+           << (!s.label_column.empty() ? ""
+               : s.bound               ? " dt 3 lw 1"
+                                       : " dt 1 lw 1.5")
            << (s.title.empty() ? " notitle" : " title " + quoted(s.title));
       }
       gp << "\n";

@@ -15,6 +15,11 @@ struct PlotSeries {
   int color = 0;       ///< gnuplot line type index, reused for a series and its bounds
   /// Draw `constant - column` instead of the column: an error against a target.
   bool error_from_constant = false;
+  /// Draw the column only in rows where the text column `label_column` equals `label`.
+  std::string label_column{};
+  std::string label{};
+  /// On the right-hand axis, 0..1 (a share).
+  bool share_axis = false;
 };
 
 struct PlotPanel {

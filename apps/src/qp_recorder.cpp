@@ -83,7 +83,7 @@ QpJsonlWriter::QpJsonlWriter(const std::string& path) : path_(path), out_(path) 
     throw InvalidArgument("cannot write the QP recording file '" + path + "'");
 }
 
-void QpJsonlWriter::write(const RecordedQp& r) {
+void QpJsonlWriter::write(const RecordedQp& r, const LevelOrigins* origins) {
   const QpProblem& p = *r.problem;
   nlohmann::json line;
   line["cycle"] = r.cycle;
@@ -104,6 +104,27 @@ void QpJsonlWriter::write(const RecordedQp& r) {
   line["solve_ns"] = r.solve_ns;
   if (r.warm_retry)
     line["warm_retry"] = true;
+  if (origins != nullptr) {
+    line["format"] = kRecordingFormat;
+    line["dof"] = origins->dof;
+    line["own_rows"] = origins->own_rows;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const ConstraintOrigin& o : origins->rows) {
+      const bool task =
+          o.kind == BlockerKind::higher_task || o.kind == BlockerKind::same_level_task;
+      rows.push_back({task ? o.level : -1, o.index});
+    }
+    line["row_origin"] = rows;
+    for (const auto& [name, sources] : {std::pair{"lower_source", &origins->lower_source},
+                                        std::pair{"upper_source", &origins->upper_source}}) {
+      nlohmann::json list = nlohmann::json::array();
+      for (BoundSource source : *sources)
+        list.push_back(std::string(to_string(source)));
+      line[name] = list;
+    }
+    line["tasks"] = origins->tasks;
+    line["joints"] = origins->joints;
+  }
   out_ << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   if (!out_) {
     failed_ = true;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "hitask/core/qp_backend.hpp"
+#include "level_origins.hpp"
 
 namespace hitask::app {
 
@@ -68,12 +69,14 @@ class RecordingBackend final : public QpBackend {
 };
 
 /// Writes one JSON object per line: cycle, level, n, m, H, g, C (row-major), lbC, ubC, lb, ub
-/// (infinite bounds as null), x, status, solver, iterations, solve_ns.
+/// (infinite bounds as null), x, status, solver, iterations, solve_ns; with origins, also the
+/// format 2 fields (format, dof, own_rows, row_origin, lower_source, upper_source, tasks,
+/// joints).
 class QpJsonlWriter {
  public:
   explicit QpJsonlWriter(const std::string& path);  ///< throws InvalidArgument if not writable
   /// Writes one line; throws InvalidArgument if the stream has failed (e.g. disk full).
-  void write(const RecordedQp& record);
+  void write(const RecordedQp& record, const LevelOrigins* origins = nullptr);
   /// Flushes; if any write failed, prints a warning naming the file to stderr, because the
   /// recording backend must swallow write errors to keep the control result unchanged.
   ~QpJsonlWriter();

@@ -152,6 +152,79 @@ json distribution_json(const Distribution& d) {
           {"p99", d.p99},     {"p99.9", d.p999}, {"max", d.max}};
 }
 
+const json& array_field(const json& obj, std::string_view name, long size, const LineError& err) {
+  const json& a = require(obj, name, err);
+  if (!a.is_array())
+    err.field(name, "expected an array, got " + type_name(a));
+  if (size >= 0 && static_cast<long>(a.size()) != size) {
+    err.field(name,
+              "expected " + std::to_string(size) + " entries, got " + std::to_string(a.size()));
+  }
+  return a;
+}
+
+std::vector<std::string> string_list(const json& a, std::string_view name, const LineError& err) {
+  std::vector<std::string> out;
+  for (const json& e : a) {
+    if (!e.is_string())
+      err.field(name, "expected strings, got " + type_name(e));
+    out.push_back(e.get<std::string>());
+  }
+  return out;
+}
+
+// The format 2 fields: row origins and bound sources against the record's n and m, names.
+LevelOrigins parse_origins(const json& obj, long n, long m, const LineError& err) {
+  LevelOrigins o;
+  o.dof = static_cast<int>(integer_field(require(obj, "dof", err), "dof", 1, err));
+  if (o.dof > n)
+    err.field("dof", "value " + std::to_string(o.dof) + " is larger than n = " + std::to_string(n));
+  o.own_rows = static_cast<int>(integer_field(require(obj, "own_rows", err), "own_rows", 0, err));
+  const int level = static_cast<int>(obj.at("level").get<long>());
+  for (const json& t : array_field(obj, "tasks", -1, err)) {
+    if (!t.is_array())
+      err.field("tasks", "expected one array of task names per level, got " + type_name(t));
+    o.tasks.push_back(string_list(t, "tasks", err));
+  }
+  if (level >= static_cast<int>(o.tasks.size())) {
+    err.field("tasks", "names " + std::to_string(o.tasks.size()) + " levels, the record is level " +
+                           std::to_string(level));
+  }
+  o.joints = string_list(array_field(obj, "joints", o.dof, err), "joints", err);
+  long index = 0;
+  for (const json& e : array_field(obj, "row_origin", m, err)) {
+    const std::string where = "entry " + std::to_string(index++);
+    if (!e.is_array() || e.size() != 2 || !e[0].is_number_integer() || !e[1].is_number_integer())
+      err.field("row_origin", where + ": expected [level, task] or [-1, joint]");
+    const int l = e[0].get<int>();
+    const int i = e[1].get<int>();
+    if (l == -1) {
+      if (i < 0 || i >= o.dof)
+        err.field("row_origin", where + ": joint " + std::to_string(i) + " out of range");
+      o.rows.push_back({BlockerKind::joint_torque, -1, i});
+      continue;
+    }
+    if (l < 0 || l > level || i < 0 ||
+        i >= static_cast<int>(o.tasks[static_cast<std::size_t>(l)].size())) {
+      err.field("row_origin", where + ": [" + std::to_string(l) + ", " + std::to_string(i) +
+                                  "] names no task of this or a higher level");
+    }
+    o.rows.push_back({l == level ? BlockerKind::same_level_task : BlockerKind::higher_task, l, i});
+  }
+  for (const auto& [name, out] :
+       {std::pair{"lower_source", &o.lower_source}, std::pair{"upper_source", &o.upper_source}}) {
+    for (const std::string& s : string_list(array_field(obj, name, o.dof, err), name, err)) {
+      BoundSource source{};
+      if (!bound_source_from_name(s, source)) {
+        err.field(name, "unknown limit \"" + s +
+                            "\", expected position, velocity, acceleration, torque or none");
+      }
+      out->push_back(source);
+    }
+  }
+  return o;
+}
+
 }  // namespace
 
 QpRecord parse_qp_record(std::string_view text, int line, std::string_view source) {
@@ -239,6 +312,11 @@ QpRecord parse_qp_record(std::string_view text, int line, std::string_view sourc
     r.iterations = static_cast<int>(integer_field(*it, "iterations", 0, err));
   if (const auto it = obj.find("solve_ns"); it != obj.end())
     r.solve_ns = integer_field(*it, "solve_ns", 0, err);
+  if (const auto it = obj.find("format"); it != obj.end()) {
+    const long format = integer_field(*it, "format", 1, err);
+    if (format >= 2)
+      r.origins = parse_origins(obj, n, m, err);
+  }
   return r;
 }
 

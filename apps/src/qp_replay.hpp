@@ -18,6 +18,7 @@
 #include "hitask/core/qp_problem.hpp"
 #include "hitask/core/qp_solution.hpp"
 #include "hitask/core/qp_status.hpp"
+#include "level_origins.hpp"
 
 namespace hitask::app {
 
@@ -33,6 +34,8 @@ struct QpRecord {
   std::string solver;          ///< "" if absent
   int iterations = -1;         ///< -1 if absent
   std::int64_t solve_ns = -1;  ///< -1 if absent
+  /// The format 2 fields (row origins, bound sources, names), if the line has "format" >= 2.
+  std::optional<LevelOrigins> origins;
 };
 
 /// Parses one line of a recording. Throws InvalidArgument "<source>:<line>: ..." naming the field

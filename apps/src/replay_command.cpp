@@ -6,6 +6,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
+#include "explain.hpp"
 #include "hitask/core/error.hpp"
 #include "hitask/solvers/registry.hpp"
 #include "qp_replay.hpp"
@@ -27,6 +28,7 @@ void add_replay_command(CLI::App& app) {
     std::optional<long> max_cycles;
     std::optional<double> budget_us;
     std::string clock = "wall";
+    std::optional<long> explain;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("FILE", args->file, "QP recording, JSON Lines (docs/qp-recording.md)")
@@ -61,7 +63,12 @@ void add_replay_command(CLI::App& app) {
                   "replaying thread (for shared machines)")
       ->check(CLI::IsMember({"wall", "thread_cpu"}))
       ->capture_default_str();
-  cmd->callback([args, write_solutions, cycle_times, max_cycles, budget_us] {
+  CLI::Option* explain = cmd->add_option(
+      "--explain", args->explain,
+      "Print why each unmet task of recorded cycle CYCLE (>= 0) misses its rate and what "
+      "removing each cause recovers (re-solved with the first --solver, default active_set); "
+      "no replay");
+  cmd->callback([args, write_solutions, cycle_times, max_cycles, budget_us, explain] {
     // Every check and every output file before the first replay, which can take minutes (Ipopt).
     ReplayOptions options;
     options.warm_start =
@@ -79,6 +86,15 @@ void add_replay_command(CLI::App& app) {
     std::vector<std::string> solvers = args->solvers;
     for (const std::string& solver : solvers)
       check_backend_choice("--solver", solver);
+    const std::optional<long> explain_cycle_number =
+        checked_option(*explain, args->explain, ">= 0", [](long v) { return v >= 0; });
+    if (explain_cycle_number) {
+      const QpRecording recording = read_qp_recording(args->file);
+      const std::string solver = solvers.empty() ? "active_set" : solvers.front();
+      std::cout << explain_text(explain_cycle(recording, *explain_cycle_number, solver),
+                                *explain_cycle_number, recording);
+      return;
+    }
     if (solvers.empty()) {
       for (const BackendInfo& info : backends()) {
         if (info.available)

@@ -20,6 +20,7 @@ void add_run_command(CLI::App& app) {
     std::optional<double> duration;
     std::string out = "out";
     std::string record_qps;
+    bool no_diagnosis = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("STACK", args->stack, "Task-stack YAML file with a simulation: section")
@@ -33,11 +34,15 @@ void add_run_command(CLI::App& app) {
       cmd->add_option("--duration", args->duration,
                       "Simulated seconds, finite and at least one control period (1 / "
                       "control_rate); default: the file's");
-  cmd->add_option("--out", args->out, "Output directory for run.csv, fig4.png, positions.png")
+  cmd->add_option("--out", args->out,
+                  "Output directory for run.csv, summary.json, fig4.png, positions.png")
       ->capture_default_str();
   CLI::Option* record = cmd->add_option(
       "--record-qps", args->record_qps,
       "Write every level QP of every cycle to FILE as JSON Lines (docs/qp-recording.md)");
+  cmd->add_flag("--no-diagnosis", args->no_diagnosis,
+                "Skip the conflict attribution (why a task is not met: printed, in run.csv and "
+                "summary.json); it is part of each cycle's measured latency");
   cmd->callback([args, solver, rho, duration, record] {
     RunOverrides overrides;
     // An option given as "" is an error, not "not given": count() tells them apart.
@@ -48,6 +53,7 @@ void add_run_command(CLI::App& app) {
         checked_option(*duration, args->duration, "> 0 s", [](double v) { return v > 0; });
     if (record->count() > 0)
       overrides.record_qps = args->record_qps;
+    overrides.diagnose = !args->no_diagnosis;
     Progress bar(1.0);
     const RunLog log = run_experiment(
         args->stack, overrides,
@@ -56,8 +62,8 @@ void add_run_command(CLI::App& app) {
     bar.finish();
     std::cout << summary_table(log);
     write_run_outputs(log, args->out);
-    std::cout << "\nwrote " << args->out << "/run.csv, " << args->out << "/fig4.png, " << args->out
-              << "/positions.png\n";
+    std::cout << "\nwrote " << args->out << "/run.csv, " << args->out << "/summary.json, "
+              << args->out << "/fig4.png, " << args->out << "/positions.png\n";
   });
 }
 

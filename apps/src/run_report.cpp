@@ -10,6 +10,7 @@
 #include "csv_table.hpp"
 #include "hitask/core/error.hpp"
 #include "plots.hpp"
+#include "summary_json.hpp"
 
 namespace hitask::app {
 
@@ -137,6 +138,29 @@ PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
     if (std::isfinite(hi) && hi != lo)
       panel.series.push_back({"", "", hi, true, color});
   }
+  // Where the task was blocked and by what: the top cause's share, one colour per cause, for
+  // the three causes with the largest mean share over the run.
+  for (const TaskConflictLog& conflict : log.conflicts) {
+    if (conflict.level != level || conflict.name != task.name || conflict.unmet_cycles == 0)
+      continue;
+    std::vector<std::pair<double, std::string>> causes;
+    for (const BlockerTotal& blocker : conflict.blockers)
+      causes.emplace_back(blocker.share_sum, blocker.label);
+    causes.emplace_back(conflict.unreachable_sum, kUnreachableLabel);
+    causes.emplace_back(conflict.regularization_sum, kRegularizationLabel);
+    std::stable_sort(causes.begin(), causes.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t c = 0; c < causes.size() && c < 3; ++c) {
+      if (!(causes[c].first > 0.0))
+        break;
+      PlotSeries blocked{task.name + ".blocker_share", "blocked: " + causes[c].second, 0.0, false,
+                         5 + static_cast<int>(c)};
+      blocked.label_column = task.name + ".blocker";
+      blocked.label = causes[c].second;
+      blocked.share_axis = true;
+      panel.series.push_back(blocked);
+    }
+  }
   return panel;
 }
 
@@ -207,6 +231,57 @@ double percentile(std::vector<double> values, double p) {
   return values[rank - 1];
 }
 
+std::vector<JointPeaks> joint_peaks(const RunLog& log) {
+  std::vector<JointPeaks> peaks(static_cast<std::size_t>(log.dof));
+  for (int j = 0; j < log.dof; ++j) {
+    const std::string idx = std::to_string(j + 1);
+    JointPeaks& p = peaks[static_cast<std::size_t>(j)];
+    p.position = max_abs(log.series("q_" + idx));
+    const std::vector<double> qd = log.series("qd_v_" + idx);
+    p.velocity = max_abs(qd);
+    p.acceleration = max_step(qd) / log.period;
+    const std::vector<double> tau = log.series("tau_" + idx);
+    p.torque = max_abs(tau);
+    const double limit = log.limits.torque_max(j);
+    const auto near = std::count_if(
+        tau.begin(), tau.end(), [&](double t) { return std::abs(t) >= kNearTorqueLimit * limit; });
+    p.near_torque_limit =
+        tau.empty() ? 0.0 : static_cast<double>(near) / static_cast<double>(tau.size());
+    const auto jj = static_cast<std::size_t>(j);
+    p.acceleration_overrides =
+        jj < log.acceleration_overrides.size() ? log.acceleration_overrides[jj] : 0;
+  }
+  return peaks;
+}
+
+namespace {
+LatencyFigures latency_of(const std::vector<std::int64_t>& ns) {
+  std::vector<double> us;
+  us.reserve(ns.size());
+  for (auto t : ns)
+    us.push_back(1e-3 * static_cast<double>(t));
+  return {percentile(us, 50), percentile(us, 99), percentile(us, 100)};
+}
+}  // namespace
+
+LatencyFigures cycle_latency(const RunLog& log) {
+  return latency_of(log.cycle_ns);
+}
+
+LatencyFigures qp_latency(const RunLog& log) {
+  return latency_of(log.qp_ns);
+}
+
+long cycles_over_period(const RunLog& log) {
+  return std::count_if(log.cycle_ns.begin(), log.cycle_ns.end(), [&](std::int64_t ns) {
+    return 1e-9 * static_cast<double>(ns) > log.period;
+  });
+}
+
+double task_share_in_band(const RunLog& log, int level, const LevelTaskInfo& task) {
+  return share_in_band_rows(log, level, task.first_row, task.rows, 0);
+}
+
 double share_in_band(const RunLog& log, int level, std::size_t first_row) {
   const LevelInfo& info = log.levels.at(static_cast<std::size_t>(level));
   return share_in_band_rows(log, level, 0, info.rows, first_row);
@@ -239,55 +314,40 @@ std::string summary_table(const RunLog& log) {
       << "max |qd_v| [deg/s]" << std::setw(24) << "max |qdd_v| [deg/s^2]" << std::setw(18)
       << "max |tau| [Nm]" << std::setw(20) << "near torque limit"
       << "accel. overrides\n";
+  const std::vector<JointPeaks> peaks = joint_peaks(log);
   for (int j = 0; j < log.dof; ++j) {
-    const std::string idx = std::to_string(j + 1);
-    const double q_max = max_abs(log.series("q_" + idx));
-    const std::vector<double> qd = log.series("qd_v_" + idx);
-    const double qd_max = max_abs(qd);
-    const double qdd_max = max_step(qd) / log.period;
-    const std::vector<double> tau = log.series("tau_" + idx);
-    const double tau_max = max_abs(tau);
-    const double tau_limit = log.limits.torque_max(j);
+    const auto jj = static_cast<std::size_t>(j);
+    const JointPeaks& p = peaks[jj];
     const double q_limit =
         std::max(std::abs(log.limits.position_min(j)), std::abs(log.limits.position_max(j)));
-    const auto near_limit = std::count_if(tau.begin(), tau.end(), [&](double t) {
-      return std::abs(t) >= kNearTorqueLimit * tau_limit;
-    });
     std::ostringstream a, b, c, d, e;
-    a << std::setprecision(1) << std::fixed << q_max * kDeg << " / " << q_limit * kDeg;
-    b << std::setprecision(1) << std::fixed << qd_max * kDeg << " / "
+    a << std::setprecision(1) << std::fixed << p.position * kDeg << " / " << q_limit * kDeg;
+    b << std::setprecision(1) << std::fixed << p.velocity * kDeg << " / "
       << log.limits.velocity_max(j) * kDeg;
-    c << std::setprecision(0) << std::fixed << qdd_max * kDeg << " / "
+    c << std::setprecision(0) << std::fixed << p.acceleration * kDeg << " / "
       << log.limits.acceleration_max(j) * kDeg;
-    d << std::setprecision(2) << std::fixed << tau_max << " / " << tau_limit;
-    e << std::setprecision(1) << std::fixed
-      << (tau.empty() ? 0.0
-                      : 100.0 * static_cast<double>(near_limit) / static_cast<double>(tau.size()))
-      << " %";
-    const std::size_t jj = static_cast<std::size_t>(j);
+    d << std::setprecision(2) << std::fixed << p.torque << " / " << log.limits.torque_max(j);
+    e << std::setprecision(1) << std::fixed << 100.0 * p.near_torque_limit << " %";
     out << std::setw(8)
-        << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[jj] : idx)
+        << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[jj]
+                                                         : std::to_string(j + 1))
         << std::setw(22) << a.str() << std::setw(22) << b.str() << std::setw(24) << c.str()
-        << std::setw(18) << d.str() << std::setw(20) << e.str()
-        << (jj < log.acceleration_overrides.size() ? log.acceleration_overrides[jj] : 0) << "\n";
+        << std::setw(18) << d.str() << std::setw(20) << e.str() << p.acceleration_overrides << "\n";
   }
   if (!log.acceleration_step_bound)
     out << "  (the acceleration step bound is off: limits.acceleration_step is false)\n";
 
-  std::vector<double> cycle_us, qp_us;
-  for (auto ns : log.cycle_ns)
-    cycle_us.push_back(1e-3 * static_cast<double>(ns));
-  for (auto ns : log.qp_ns)
-    qp_us.push_back(1e-3 * static_cast<double>(ns));
-  const auto over = std::count_if(cycle_us.begin(), cycle_us.end(),
-                                  [&](double us) { return us > 1e6 * log.period; });
-  out << "\nsolver latency per cycle (resolve(): kinematics, task rows, shaping, all levels)\n";
-  out << std::setprecision(1) << "  whole cycle: median " << percentile(cycle_us, 50) << " us, p99 "
-      << percentile(cycle_us, 99) << " us, max " << percentile(cycle_us, 100) << " us\n";
-  out << "  QP part:     median " << percentile(qp_us, 50) << " us, p99 " << percentile(qp_us, 99)
-      << " us, max " << percentile(qp_us, 100) << " us\n";
-  out << "  cycles over the " << 1e3 * log.period << " ms period: " << over << " of "
-      << cycle_us.size() << "; cycles with a failed level: " << log.failed_cycles << "\n";
+  const LatencyFigures cycle = cycle_latency(log);
+  const LatencyFigures qp = qp_latency(log);
+  out << "\nsolver latency per cycle (resolve(): kinematics, task rows, shaping, all levels"
+      << (log.diagnosed ? ", conflict attribution" : "") << ")\n";
+  out << std::setprecision(1) << "  whole cycle: median " << cycle.median << " us, p99 "
+      << cycle.p99 << " us, max " << cycle.max << " us\n";
+  out << "  QP part:     median " << qp.median << " us, p99 " << qp.p99 << " us, max " << qp.max
+      << " us\n";
+  out << "  cycles over the " << 1e3 * log.period << " ms period: " << cycles_over_period(log)
+      << " of " << log.cycle_ns.size() << "; cycles with a failed level: " << log.failed_cycles
+      << "\n";
   return out.str();
 }
 
@@ -340,6 +400,7 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
   panels.push_back(q_norm);
   panels.push_back(qd);
   panels.push_back(tau);
+  write_summary_json(log, directory + "/summary.json");
   plot_panels(csv_path, directory + "/fig4.png",
               "hitask run " + log.stack_path + " (solver " + log.solver + ")", panels);
 

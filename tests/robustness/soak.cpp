@@ -89,6 +89,8 @@ std::string SoakResult::report() const {
       << " spikes; " << target_changes << " targets (" << far_targets << " 2 m away), " << walls
       << " walls, " << contact_cycles << " cycles in contact, max contact force "
       << max_contact_force << " N\n";
+  out << "conflict attribution: " << attributions
+      << " unmet task-cycles, worst |sum of shares - 1| " << worst_share_sum_error << "\n";
   out << "limits: non-finite commands " << limits.nonfinite_commands
       << ", nonzero invalid_input commands " << limits.invalid_input_nonzero
       << ", worst box violation " << limits.worst_box_violation << " rad/s, worst |qd_v| - v_max "
@@ -106,7 +108,8 @@ SoakResult run_soak(const SoakOptions& options) {
   const bool debug = std::getenv("HITASK_SOAK_DEBUG") != nullptr;
   keeping->keep = debug;
   int printed = 0;
-  Controller c(table2_stack_path(), std::move(owned));
+  Controller c(table2_stack_path(), std::move(owned),
+               [&](ResolverOptions& o) { o.diagnose_conflicts = options.diagnose; });
   const int n = c.robot.dof();
   const double T = c.resolver->options().period;
   QuasiStaticPlant plant(c.robot, c.stack.stiffness);
@@ -196,6 +199,15 @@ SoakResult run_soak(const SoakOptions& options) {
     for (const LevelReport& level : report->levels)
       ++res.level_status[static_cast<std::size_t>(level.status)];
     c.check(q, q_v, qd_v, *report, res.limits);
+    for (const LevelReport& level : report->levels) {
+      for (const TaskConflict& conflict : level.conflicts) {
+        if (!conflict.unmet)
+          continue;
+        ++res.attributions;
+        res.worst_share_sum_error =
+            std::max(res.worst_share_sum_error, std::abs(conflict.total_share() - 1.0));
+      }
+    }
     if (debug && report->failed_level >= 0 && printed < 3) {
       ++printed;
       const int l = report->failed_level;

@@ -20,6 +20,8 @@ struct SoakOptions {
   std::uint64_t seed = 1;
   /// Print a line every this many cycles to stderr (0: never).
   long progress_every = 0;
+  /// Run the conflict attribution in every resolve() (ResolverOptions::diagnose_conflicts).
+  bool diagnose = true;
 };
 
 inline constexpr int kQpStatusCount = static_cast<int>(QpStatus::invalid_problem) + 1;
@@ -42,6 +44,8 @@ struct SoakResult {
   long contact_cycles = 0;
   double max_contact_force = 0.0;  ///< N
   LimitRecord limits;
+  long attributions = 0;             ///< unmet task-cycles attributed (diagnose on)
+  double worst_share_sum_error = 0;  ///< max |sum of a task's shares - 1| over them
 
   /// Human-readable report (several lines).
   std::string report() const;

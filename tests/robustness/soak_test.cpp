@@ -32,6 +32,10 @@ TEST(Soak, RandomizedTargetsAndContactsHoldEveryLimitWithoutAllocating) {
   EXPECT_LE(r.limits.worst_position_excess, 1e-9);
   EXPECT_LE(r.limits.worst_torque_excess, 1e-6);
   EXPECT_TRUE(soak_statuses_documented(r));
+  // With the conflict attribution on (as `hitask run` has it): its shares partition every
+  // unmet task's error, and it allocated nothing either (counted above).
+  EXPECT_GT(r.attributions, 1000);
+  EXPECT_LE(r.worst_share_sum_error, 1e-9);
   // The run is not vacuous: targets moved, walls were touched, faults were injected.
   EXPECT_GE(r.target_changes, 5);
   EXPECT_GT(r.contact_cycles, 0);
