@@ -8,7 +8,9 @@
 // Counters (from the resolver's own steady_clock timing): median and p99 of the full cycle and
 // of its QP part, and the rest (cycle - QP), and the slowest cycle, in ns. The `untimed`
 // variant turns the resolver's clock reads off and times the cycle around resolve(): the
-// cycle a loop pays that does not read the per-level times, without the QP part.
+// cycle a loop pays that does not read the per-level times, without the QP part. The
+// `diagnosis` variant adds the conflict attribution (ResolverOptions::diagnose_conflicts): its
+// cost is in the cycle and in `rest`, not in the QP part.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -105,6 +107,7 @@ double percentile(std::vector<double>& values, double p) {
 struct Variant {
   hitask::EqualitySlacks equality_slacks = hitask::EqualitySlacks::keep;
   bool untimed = false;
+  bool diagnose = false;  // the conflict attribution of every unmet task (as `hitask run` has it)
 };
 
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
@@ -112,6 +115,7 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   Setup setup = load(file);
   setup.options.equality_slacks = variant.equality_slacks;
   setup.options.measure_time = !variant.untimed;
+  setup.options.diagnose_conflicts = variant.diagnose;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
@@ -180,7 +184,8 @@ int main(int argc, char** argv) {
           {"/equality_slacks:single_joint", {EqualitySlacks::single_joint, false}},
           {"/equality_slacks:all", {EqualitySlacks::all, false}},
           {"/untimed", {EqualitySlacks::keep, true}},
-          {"/equality_slacks:single_joint/untimed", {EqualitySlacks::single_joint, true}}};
+          {"/equality_slacks:single_joint/untimed", {EqualitySlacks::single_joint, true}},
+          {"/diagnosis", {EqualitySlacks::keep, false, true}}};
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         if (!is_default && info.name != "active_set")

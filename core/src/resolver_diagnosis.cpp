@@ -53,6 +53,17 @@ std::vector<ConstraintOrigin> Resolver::row_origins(int level) const {
   return origins;
 }
 
+std::string_view Resolver::blocker_name(const Blocker& blocker) const {
+  if (blocker.level < 0) {
+    const std::vector<std::string>& joints = model_.joint_names();
+    const auto j = static_cast<std::size_t>(blocker.index);
+    return j < joints.size() ? std::string_view(joints[j]) : std::string_view();
+  }
+  return levels_.at(static_cast<std::size_t>(blocker.level))
+      .tasks.at(static_cast<std::size_t>(blocker.index))
+      ->name();
+}
+
 void Resolver::diagnose_level(int level) noexcept {
   const auto i = static_cast<std::size_t>(level);
   const TaskLevel& current = levels_[i];

@@ -293,6 +293,49 @@ TEST_F(Cli, ReplayWithAGivenBudgetSucceeds) {
   expect_contains(read_file(path("t.tsv")), {"solver\tcycle\tns\n", "active_set\t0\t"});
 }
 
+TEST_F(Cli, RunSaysWhyATaskIsNotMetAndWritesSummaryJson) {
+  const fs::path stack = write("stack.yaml", kStack);
+  Result r = hitask("run " + quoted(stack) + " --out " + quoted(path("out")));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  // 0.2 s are far too short to reach the target: the task is never in band.
+  expect_contains(r.out, {"why tasks are not met",
+                          "home (level 1), unmet in 100 of 100 cycles:", "summary.json"});
+  const std::string summary = read_file(path("out") / "summary.json");
+  expect_contains(summary, {"\"format\": 1", "\"name\": \"home\"", "\"blockers\": [",
+                            "\"diagnosis\": true", "\"latency_us\""});
+  expect_contains(read_file(path("out") / "run.csv"), {",home.blocker,home.blocker_share"});
+
+  r = hitask("run " + quoted(stack) + " --no-diagnosis --out " + quoted(path("plain")));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.find("why tasks are not met"), std::string::npos) << r.out;
+  expect_contains(read_file(path("plain") / "summary.json"), {"\"diagnosis\": false"});
+}
+
+TEST_F(Cli, ReplayExplainsARecordedCycleAndRefusesWhatItCannotExplain) {
+  const fs::path stack = write("stack.yaml", kStack);
+  const fs::path qps = path("qps.jsonl");
+  Result r = hitask("run " + quoted(stack) + " --record-qps " + quoted(qps) + " --out " +
+                    quoted(path("out")));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  r = hitask("replay " + quoted(qps) + " --explain 40");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  expect_contains(r.out, {"cycle 40 of", "home (level 1), |s| = ", "recovered if removed",
+                          "regularization rho"});
+  EXPECT_EQ(r.err.find("replaying with"), std::string::npos) << r.err;
+
+  r = hitask("replay " + quoted(qps) + " --explain 5000");
+  EXPECT_EQ(r.code, 1) << r.out;
+  expect_contains(r.err, {"--explain: cycle 5000 is not in", "(its cycles run from 0 to 99)"});
+  r = hitask("replay " + quoted(qps) + " --explain -1");
+  EXPECT_EQ(r.code, 1) << r.out;
+  expect_contains(r.err, {"--explain must be >= 0, got -1"});
+  const fs::path old = write("old.jsonl", kRecord);
+  r = hitask("replay " + quoted(old) + " --explain 0");
+  EXPECT_EQ(r.code, 1) << r.out;
+  expect_contains(r.err,
+                  {old.string() + ":1: --explain needs the row origins of recording format 2"});
+}
+
 TEST_F(Cli, RobotRejectsNonFiniteNumbers) {
   Result r = hitask("robot info lbr4 --tool 0 nan 0");
   EXPECT_EQ(r.code, 1) << r.out << r.err;

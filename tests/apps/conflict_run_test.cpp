@@ -14,7 +14,10 @@
 #include "experiment.hpp"
 #include "explain.hpp"
 #include "hitask/core/error.hpp"
+#include "hitask/core/resolver.hpp"
+#include "hitask/robots/kdl_robot.hpp"
 #include "hitask/solvers/registry.hpp"
+#include "hitask/tasks/builtin_tasks.hpp"
 #include "qp_replay.hpp"
 #include "summary_json.hpp"
 
@@ -44,6 +47,31 @@ TEST(ConflictRun, SharesPartitionEveryUnmetTaskInEveryCycleOfTableIIAndTableIII)
     EXPECT_GE(log.share_bounds.smallest, 0.0);
     EXPECT_LE(log.share_bounds.largest, 1.0 + 1e-12);
   }
+}
+
+// The LBR IV stretched straight up (q = 0): no joint moves the tool point along the arm, so a
+// position task asking to go higher is unmet along an unreachable direction, and nothing else.
+TEST(ConflictRun, MotionAlongTheStretchedArmIsUnreachable) {
+  KdlRobot robot = KdlRobot::builtin("lbr4");
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  Pose tool;
+  robot.forward_kinematics(q, tool);
+  CartesianPoseTask up("up");
+  up.set_subspace(Eigen::MatrixXd::Identity(6, 6).topRows(3));
+  up.set_target(tool.position + Eigen::Vector3d(0.0, 0.0, 0.1));
+  std::vector<Task*> stack{&up};
+  ResolverOptions options;
+  options.diagnose_conflicts = true;
+  Resolver resolver(robot, 200.0 * Eigen::MatrixXd::Identity(7, 7), stack,
+                    make_backend("active_set"), options);
+  Eigen::VectorXd qd(7);
+  const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(7), qd);
+  ASSERT_EQ(report.outcome, ResolveOutcome::ok);
+  const TaskConflict& conflict = report.levels[0].conflicts[0];
+  ASSERT_TRUE(conflict.unmet);
+  EXPECT_NEAR(conflict.unreachable, 1.0, 1e-9);
+  EXPECT_NEAR(conflict.total_share(), 1.0, 1e-12);
+  EXPECT_LT(qd.norm(), 1e-9);  // nothing to gain by moving
 }
 
 // Binding constraints of a re-solved level in the cascade's order, the test's own way: one

@@ -18,6 +18,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hitask/core/active_set.hpp"
@@ -173,6 +174,8 @@ class Resolver {
   /// (same_level_task), the frozen rows of the levels above (higher_task, with level and task),
   /// the torque rows (joint_torque, index = joint). Allocates; for recordings and tools.
   std::vector<ConstraintOrigin> row_origins(int level) const;
+  /// The blocking task's name, or the joint's name for a joint limit (no allocation).
+  std::string_view blocker_name(const Blocker& blocker) const;
   /// The backend that solves level i.
   QpBackend& level_backend(int level) { return *level_backend_[static_cast<std::size_t>(level)]; }
 
