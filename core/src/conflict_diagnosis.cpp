@@ -131,6 +131,11 @@ void ConflictAnalyzer::push(const Candidate& candidate,
   Candidate& slot = candidates_[static_cast<std::size_t>(count_)];
   slot = candidate;
   slot.column = count_;
+  // The group and its place in the cascade's order: stage, level, index, kind.
+  slot.key = (static_cast<std::uint64_t>(candidate.stage) << 56) |
+             (static_cast<std::uint64_t>(candidate.origin.level + 1) << 40) |
+             (static_cast<std::uint64_t>(candidate.origin.index) << 8) |
+             static_cast<std::uint64_t>(candidate.origin.kind);
   normals_.col(count_) = normal;
   ++count_;
 }
@@ -178,20 +183,47 @@ void ConflictAnalyzer::add_hard_row(const ConstraintOrigin& origin,
   push(candidate, normal);
 }
 
+namespace {
+// w -= (q_k . w) q_k for the rank columns q_k of a column-major basis. Plain loops: the vectors
+// have a handful of entries, where Eigen's dynamic-size kernels cost more in setup than in work.
+void orthogonalize(const double* basis, Eigen::Index stride, int rank, int size, double* w) {
+  for (int k = 0; k < rank; ++k) {
+    const double* q = basis + k * stride;
+    double dot = 0.0;
+    for (int i = 0; i < size; ++i)
+      dot += q[i] * w[i];
+    for (int i = 0; i < size; ++i)
+      w[i] -= dot * q[i];
+  }
+}
+double norm_of(const double* w, int size) {
+  double sum = 0.0;
+  for (int i = 0; i < size; ++i)
+    sum += w[i] * w[i];
+  return std::sqrt(sum);
+}
+}  // namespace
+
 bool ConflictAnalyzer::extend_basis(Eigen::Ref<Eigen::MatrixXd> basis, int& rank,
                                     Eigen::Ref<Eigen::VectorXd> w) const {
-  const double norm = w.norm();
+  const auto size = static_cast<int>(w.size());
+  double* data = w.data();
+  const double norm = norm_of(data, size);
   if (rank >= basis.rows() || !(norm > 0.0))
     return false;
-  // Classical Gram-Schmidt twice: one pass loses orthogonality for nearly dependent rows.
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int k = 0; k < rank; ++k)
-      w -= basis.col(k).dot(w) * basis.col(k);
+  // Classical Gram-Schmidt, repeated once where the first pass cancelled most of w (nearly
+  // dependent rows): "twice is enough" for orthogonality to rounding.
+  orthogonalize(basis.data(), basis.outerStride(), rank, size, data);
+  double rest = norm_of(data, size);
+  if (rank > 0 && rest < 0.5 * norm) {
+    orthogonalize(basis.data(), basis.outerStride(), rank, size, data);
+    rest = norm_of(data, size);
   }
-  const double rest = w.norm();
   if (!(rest > settings_.rank_tolerance * norm))
     return false;
-  basis.col(rank) = w / rest;
+  double* column = basis.data() + rank * basis.outerStride();
+  for (int i = 0; i < size; ++i)
+    column[i] = data[i] / rest;
   ++rank;
   return true;
 }
@@ -254,18 +286,17 @@ void ConflictAnalyzer::analyse_task(int task, TaskConflict& out) {
     if (row.binding && !(row.stage == kSameLevel && row.task == task))
       order_[static_cast<std::size_t>(candidates++)] = c;
   }
-  const auto key = [this](int c) {
-    const Candidate& row = candidates_[static_cast<std::size_t>(c)];
-    return std::make_tuple(row.stage, row.origin.level, row.origin.index,
-                           static_cast<int>(row.origin.kind), c);
-  };
-  std::sort(order_.begin(), order_.begin() + candidates,
-            [&](int a, int b) { return key(a) < key(b); });
+  std::sort(order_.begin(), order_.begin() + candidates, [this](int a, int b) {
+    const auto& ka = candidates_[static_cast<std::size_t>(a)].key;
+    const auto& kb = candidates_[static_cast<std::size_t>(b)].key;
+    return ka != kb ? ka < kb : a < b;
+  });
 
   rank = 0;
   double explained = 0.0;
   const auto storage = static_cast<int>(out.blocker_storage.size());
-  for (int g = 0; g < candidates;) {
+  // Stop once the basis spans joint space or v is explained: later groups add nothing.
+  for (int g = 0; g < candidates && rank < n_ && explained < 1.0 - 1e-15;) {
     const Candidate& first =
         candidates_[static_cast<std::size_t>(order_[static_cast<std::size_t>(g)])];
     double gained = 0.0;
@@ -274,10 +305,8 @@ void ConflictAnalyzer::analyse_task(int task, TaskConflict& out) {
     for (; end < candidates; ++end) {
       const Candidate& row =
           candidates_[static_cast<std::size_t>(order_[static_cast<std::size_t>(end)])];
-      if (row.stage != first.stage || row.origin.level != first.origin.level ||
-          row.origin.index != first.origin.index || row.origin.kind != first.origin.kind) {
+      if (row.key != first.key)
         break;
-      }
       if (row.side != side)
         side = ActiveSide::equality;  // a band held at both sides by different rows
       work_ = normals_.col(row.column);

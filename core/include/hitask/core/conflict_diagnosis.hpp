@@ -140,6 +140,7 @@ class ConflictAnalyzer {
     int column = 0;  // normal in normals_
     int task = -1;   // own task (same-level candidates), else -1
     bool binding = false;
+    std::uint64_t key = 0;  // group and order (set by push)
   };
   void push(const Candidate& candidate, const Eigen::Ref<const Eigen::VectorXd>& normal);
   void analyse_task(int task, TaskConflict& out);
