@@ -231,6 +231,8 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   log.dof = n;
   log.joint_names = robot.joint_names();
   log.limits = stack.limits;
+  log.model = std::make_shared<const KdlRobot>(robot);
+  log.environment = sim_spec.environment;
   for (const TaskLevel& level : stack.levels)
     log.levels.push_back(level_info(level, log.joint_names));
   log.columns = make_columns(n, log.levels);

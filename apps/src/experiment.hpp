@@ -5,12 +5,15 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "hitask/core/robot_model.hpp"
+#include "hitask/robots/environment.hpp"
+#include "hitask/robots/kdl_robot.hpp"
 
 namespace hitask::app {
 
@@ -57,6 +60,10 @@ struct RunLog {
   std::vector<std::string> joint_names;
   JointLimits limits;
   std::vector<LevelInfo> levels;
+  /// The run's robot model (with the stack's limits) and environment, for drawing the run
+  /// (view.html): link poses come from the model, not from the log.
+  std::shared_ptr<const KdlRobot> model;
+  Environment environment;
 
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;  ///< one per cycle, values in column order

@@ -5,6 +5,7 @@
 #include "experiment.hpp"
 #include "progress.hpp"
 #include "run_report.hpp"
+#include "view_page.hpp"
 
 namespace hitask::app {
 
@@ -20,6 +21,7 @@ void add_run_command(CLI::App& app) {
     std::optional<double> duration;
     std::string out = "out";
     std::string record_qps;
+    bool no_view = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("STACK", args->stack, "Task-stack YAML file with a simulation: section")
@@ -33,11 +35,14 @@ void add_run_command(CLI::App& app) {
       cmd->add_option("--duration", args->duration,
                       "Simulated seconds, finite and at least one control period (1 / "
                       "control_rate); default: the file's");
-  cmd->add_option("--out", args->out, "Output directory for run.csv, fig4.png, positions.png")
+  cmd->add_option("--out", args->out,
+                  "Output directory for run.csv, fig4.png, positions.png, view.html")
       ->capture_default_str();
   CLI::Option* record = cmd->add_option(
       "--record-qps", args->record_qps,
       "Write every level QP of every cycle to FILE as JSON Lines (docs/qp-recording.md)");
+  cmd->add_flag("--no-view", args->no_view,
+                "Do not write view.html (the run in 3D with plots, one self-contained page)");
   cmd->callback([args, solver, rho, duration, record] {
     RunOverrides overrides;
     // An option given as "" is an error, not "not given": count() tells them apart.
@@ -56,8 +61,16 @@ void add_run_command(CLI::App& app) {
     bar.finish();
     std::cout << summary_table(log);
     write_run_outputs(log, args->out);
+    std::string view;
+    if (!args->no_view && view_available()) {
+      view = args->out + "/view.html";
+      write_view_page(log, view);
+    } else if (!args->no_view) {
+      std::cerr << "hitask: note: view.html not written: this build has no three.js "
+                   "(HITASK_WITH_VIEW, docs/view.md)\n";
+    }
     std::cout << "\nwrote " << args->out << "/run.csv, " << args->out << "/fig4.png, " << args->out
-              << "/positions.png\n";
+              << "/positions.png" << (view.empty() ? "" : ", " + view) << "\n";
   });
 }
 

@@ -252,6 +252,10 @@ const std::vector<BodyInertial>& KdlRobot::bodies() const {
   return impl_->data.bodies;
 }
 
+const std::vector<VisualShape>& KdlRobot::visuals() const {
+  return impl_->data.visuals;
+}
+
 void KdlRobot::set_limits(const JointLimits& limits) {
   limits.validate(dof(), impl_->data.source + " joint limits");
   impl_->data.limits = limits;

@@ -141,6 +141,43 @@ BodyInertial body_of(const urdf::Link& link, const std::string& source) {
   return body;
 }
 
+// The box, cylinder and sphere visuals of a link (meshes are skipped: the viewer draws a
+// capsule for a link without primitives). `body` is the link's index in ChainData::bodies.
+void add_visuals(const urdf::Link& link, int body, const std::string& source,
+                 std::vector<VisualShape>& out) {
+  for (const urdf::VisualSharedPtr& visual : link.visual_array) {
+    if (!visual || !visual->geometry)
+      continue;
+    VisualShape shape;
+    shape.body = body;
+    const urdf::Geometry& g = *visual->geometry;
+    if (g.type == urdf::Geometry::BOX) {
+      const auto& dim = static_cast<const urdf::Box&>(g).dim;
+      shape.kind = VisualShape::Kind::box;
+      shape.size = Eigen::Vector3d(dim.x, dim.y, dim.z);
+    } else if (g.type == urdf::Geometry::CYLINDER) {
+      const auto& c = static_cast<const urdf::Cylinder&>(g);
+      shape.kind = VisualShape::Kind::cylinder;
+      shape.size = Eigen::Vector3d(c.radius, c.length, 0.0);
+    } else if (g.type == urdf::Geometry::SPHERE) {
+      shape.kind = VisualShape::Kind::sphere;
+      shape.size = Eigen::Vector3d(static_cast<const urdf::Sphere&>(g).radius, 0.0, 0.0);
+    } else {
+      continue;
+    }
+    if (!shape.size.allFinite() || (shape.size.array() < 0.0).any()) {
+      throw InvalidArgument(source + ": link '" + link.name +
+                            "': visual geometry sizes must be finite and >= 0");
+    }
+    double x = 0, y = 0, z = 0, w = 1;
+    visual->origin.rotation.getQuaternion(x, y, z, w);
+    shape.origin.rotation = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+    shape.origin.position = Eigen::Vector3d(visual->origin.position.x, visual->origin.position.y,
+                                            visual->origin.position.z);
+    out.push_back(shape);
+  }
+}
+
 KDL::RigidBodyInertia to_kdl(const BodyInertial& body) {
   const Eigen::Matrix3d& I = body.inertia;
   return KDL::RigidBodyInertia(
@@ -214,6 +251,7 @@ ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
   data.base_link = base;
   data.tip_link = tip;
 
+  add_visuals(*base_link, -1, source, data.visuals);
   std::vector<double> lower, upper, velocity, effort;
   for (const urdf::LinkConstSharedPtr& link : path) {
     const urdf::Joint& joint = *link->parent_joint;
@@ -273,6 +311,7 @@ ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
                               "fixed joints");
     }
     BodyInertial body = body_of(*link, source);
+    add_visuals(*link, static_cast<int>(data.bodies.size()), source, data.visuals);
     data.chain.addSegment(KDL::Segment(link->name, kdl_joint, origin, to_kdl(body)));
     data.bodies.push_back(std::move(body));
   }

@@ -19,6 +19,7 @@ struct ChainData {
   std::vector<JointKind> joint_kinds;
   JointLimits limits;
   std::vector<BodyInertial> bodies;
+  std::vector<VisualShape> visuals;
 };
 
 /// Parses URDF text and extracts the chain. `source` names the text in error messages.

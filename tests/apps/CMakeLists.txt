@@ -8,6 +8,25 @@ target_compile_definitions(hitask_app_tests PRIVATE HITASK_SOURCE_DIR="${PROJECT
 if(TARGET hitask)
   hitask_add_test(hitask_cli_tests SOURCES cli_test.cpp)
   target_compile_definitions(hitask_cli_tests PRIVATE HITASK_CLI="$<TARGET_FILE:hitask>"
-    HITASK_EXPECTED_VERSION="${PROJECT_VERSION}")
+    HITASK_EXPECTED_VERSION="${PROJECT_VERSION}"
+    HITASK_VIEW_AVAILABLE=$<BOOL:${HITASK_VIEW_AVAILABLE}>)
   add_dependencies(hitask_cli_tests hitask)
+endif()
+
+find_package(nlohmann_json REQUIRED)
+# view.html: self-contained, holds the data, small enough; a URDF's primitives reach the page.
+hitask_add_test(hitask_view_tests SOURCES view_page_test.cpp
+  LIBS hitask_app nlohmann_json::nlohmann_json)
+target_compile_definitions(hitask_view_tests PRIVATE HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The page in a real browser (headless Chromium with software WebGL): the robot is drawn and
+# moves with the time; no console errors. Skipped (exit code 77) where chromium is missing.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(TARGET hitask AND HITASK_VIEW_AVAILABLE AND Python3_Interpreter_FOUND)
+  add_test(NAME ViewPage.InHeadlessChromium
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/view_browser_test.py
+            --hitask $<TARGET_FILE:hitask>
+            --scenario ${PROJECT_SOURCE_DIR}/scenarios/table2_point_to_point.yaml
+            --work ${CMAKE_CURRENT_BINARY_DIR}/view_browser_test)
+  set_tests_properties(ViewPage.InHeadlessChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

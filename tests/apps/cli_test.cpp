@@ -148,6 +148,24 @@ TEST_F(Cli, ShortRunSucceedsWithTheGivenDuration) {
   EXPECT_EQ(lines, 51);
 }
 
+TEST_F(Cli, RunWritesTheViewPageUnlessNoView) {
+  const fs::path stack = write("stack.yaml", kStack);
+  const Result r = hitask("run " + quoted(stack) + " --duration 0.1 --out " + quoted(path("out")));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+#if HITASK_VIEW_AVAILABLE
+  expect_contains(r.out, {path("out").string() + "/view.html\n"});
+  EXPECT_GT(fs::file_size(path("out") / "view.html"), 100000u);  // three.js alone is 850 kB
+#else
+  expect_contains(r.err, {"view.html not written"});
+#endif
+  const Result no_view =
+      hitask("run " + quoted(stack) + " --duration 0.1 --no-view --out " + quoted(path("bare")));
+  ASSERT_EQ(no_view.code, 0) << no_view.out << no_view.err;
+  EXPECT_EQ(no_view.out.find("view.html"), std::string::npos) << no_view.out;
+  EXPECT_TRUE(fs::exists(path("bare") / "run.csv"));
+  EXPECT_FALSE(fs::exists(path("bare") / "view.html"));
+}
+
 TEST_F(Cli, RunRejectsNonFiniteNumbers) {
   const fs::path stack = write("stack.yaml", kStack);
   for (const std::string option : {"--rho", "--duration"}) {

@@ -40,6 +40,19 @@ struct BodyInertial {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, kg m^2, body axes
 };
 
+/// A primitive shape of a link's URDF `<visual>`, for drawing only (no computation uses it).
+/// Meshes are not read: a link whose visuals are all meshes has no entry.
+struct VisualShape {
+  enum class Kind { box, cylinder, sphere };
+  Kind kind = Kind::box;
+  /// The link that carries it: -1 for the base link, otherwise the index into `bodies()`.
+  int body = -1;
+  /// m. box: edge lengths along x, y, z; cylinder: radius, length (along its z axis), 0;
+  /// sphere: radius, 0, 0.
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  Pose origin;  ///< in the link frame
+};
+
 /// Robot model built from a URDF chain. Kinematics calls (`forward_kinematics`, `jacobian`,
 /// `pose_and_jacobian`, `body_pose`) use preallocated workspaces and do not allocate or throw;
 /// they expect q of size dof() with finite entries (use `check_configuration` off the hot path).
@@ -86,6 +99,8 @@ class KdlRobot final : public RobotModel, public ArmDynamics {
 
   /// The bodies of the chain, base excluded, in chain order.
   const std::vector<BodyInertial>& bodies() const;
+  /// The box, cylinder and sphere visuals of the base link and of the chain's bodies.
+  const std::vector<VisualShape>& visuals() const;
   /// Pose of body `index` (0 <= index < bodies().size()) in the base frame. No allocation.
   void body_pose(const Eigen::Ref<const Eigen::VectorXd>& q, int index, Pose& pose) const;
 
