@@ -24,6 +24,8 @@ packages=(
   jq                 # scripts/latency-report.sh reads the benchmark JSON
   # The Python module (pybind11, the interpreter's headers), its tests and examples.
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  libjs-three  # three.js, inlined into the view.html of `hitask run` (HITASK_WITH_VIEW)
+  chromium     # the view.html test in a headless browser, docs/img/view.png (docs/view.md)
 )
 
 missing=()

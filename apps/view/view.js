@@ -100,8 +100,9 @@
     return robot;
   }
 
-  var physical = makeRobot(new THREE.MeshLambertMaterial({ color: 0xe8741c }), true, 1);
-  var ghost = makeRobot(new THREE.MeshLambertMaterial({
+  // Phong shades per pixel (Lambert per vertex streaks along the long capsules).
+  var physical = makeRobot(new THREE.MeshPhongMaterial({ color: 0xe8741c, shininess: 8 }), true, 1);
+  var ghost = makeRobot(new THREE.MeshPhongMaterial({ shininess: 8,
     color: 0x3a6fd8, transparent: true, opacity: 0.25, depthWrite: false }), false, 1.18);
   function showGhost(on) {
     ghost.groups.forEach(function (g) { g.visible = on; });
@@ -175,7 +176,7 @@
   var pathGeometry = new THREE.BufferGeometry();
   pathGeometry.setAttribute('position', new THREE.Float32BufferAttribute(path, 3));
   scene.add(new THREE.Line(pathGeometry, new THREE.LineBasicMaterial({ color: 0x999999 })));
-  // Pushes: an arrow that ends at the tool, 1 cm per newton.
+  // Pushes: an arrow towards the tool, 1 cm per newton, its tip just outside the capsule.
   var arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xd62020);
   arrow.visible = false;
   scene.add(arrow);
@@ -220,7 +221,7 @@
     if (f) {
       var force = new THREE.Vector3().fromArray(f), length = 0.01 * force.length();
       var dir = force.clone().normalize();
-      arrow.position.copy(physical.groups[tool].position).addScaledVector(dir, -length);
+      arrow.position.copy(physical.groups[tool].position).addScaledVector(dir, -length - 1.6 * radius);
       arrow.setDirection(dir);
       arrow.setLength(length, Math.min(0.3 * length, 0.05), Math.min(0.15 * length, 0.03));
     }
