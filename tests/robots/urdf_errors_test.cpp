@@ -52,6 +52,51 @@ TEST(UrdfLoading, ToyChainLoads) {
   EXPECT_DOUBLE_EQ(robot.limits().velocity_max(1), 2.0);
 }
 
+// `urdf` with `text` inserted right after the opening tag of link `link`.
+std::string with_in_link(std::string urdf, const std::string& link, const std::string& text) {
+  const std::string tag = "<link name=\"" + link + "\">";
+  const std::size_t at = urdf.find(tag);
+  if (at != std::string::npos)
+    return urdf.insert(at + tag.size(), text);
+  const std::string empty = "<link name=\"" + link + "\"/>";
+  return urdf.replace(urdf.find(empty), empty.size(), tag + text + "</link>");
+}
+
+TEST(UrdfLoading, VisualPrimitivesAreReadAndMeshesSkipped) {
+  std::string urdf = with_in_link(urdf_with(kRevolute2), "base",
+                                  R"(<visual><origin xyz="0 0 0.05"/><geometry>
+      <box size="0.3 0.2 0.1"/></geometry></visual>
+    <visual><geometry><mesh filename="package://toy/base.stl"/></geometry></visual>)");
+  urdf = with_in_link(urdf, "l2", R"(<visual><origin xyz="0 0 0.25" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.5"/></geometry></visual>
+    <visual><geometry><sphere radius="0.06"/></geometry></visual>)");
+  const KdlRobot robot = KdlRobot::from_urdf_string(urdf);
+  const std::vector<VisualShape>& v = robot.visuals();
+  ASSERT_EQ(v.size(), 3u);  // the mesh is not read
+  EXPECT_EQ(v[0].kind, VisualShape::Kind::box);
+  EXPECT_EQ(v[0].body, -1);  // the base link
+  EXPECT_TRUE(v[0].size.isApprox(Eigen::Vector3d(0.3, 0.2, 0.1)));
+  EXPECT_DOUBLE_EQ(v[0].origin.position.z(), 0.05);
+  EXPECT_EQ(v[1].kind, VisualShape::Kind::cylinder);
+  EXPECT_EQ(robot.bodies()[static_cast<std::size_t>(v[1].body)].name, "l2");
+  EXPECT_TRUE(v[1].size.isApprox(Eigen::Vector3d(0.04, 0.5, 0.0)));
+  // rpy (pi/2, 0, 0): the cylinder's axis z lies along the link's -y.
+  EXPECT_TRUE(
+      (v[1].origin.rotation * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_EQ(v[2].kind, VisualShape::Kind::sphere);
+  EXPECT_DOUBLE_EQ(v[2].size.x(), 0.06);
+  EXPECT_TRUE(KdlRobot::builtin("lbr4").visuals().empty());
+}
+
+TEST(UrdfErrors, NegativeVisualSizeNamesTheLink) {
+  const std::string urdf = with_in_link(urdf_with(kRevolute2), "l1",
+                                        R"(<visual><geometry><sphere radius="-0.1"/></geometry>
+    </visual>)");
+  const std::string message = message_of(urdf);
+  EXPECT_CONTAINS(message, "test.urdf");
+  EXPECT_CONTAINS(message, "l1");
+}
+
 TEST(UrdfLoading, PrismaticAndContinuousJoints) {
   const std::string joint2 = R"(<joint name="j2" type="prismatic">
     <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.5"/><axis xyz="1 0 0"/>
