@@ -9,6 +9,7 @@ Exit code 77 (ctest SKIP_RETURN_CODE) when no chromium is installed. Flags: docs
 """
 import argparse
 import os
+import pathlib
 import re
 import shutil
 import subprocess
@@ -54,7 +55,7 @@ def chromium(binary, url, extra, work):
 
 def open_page(binary, page, t, work):
     """The page's status (attributes of #status), its error box and a screenshot at time t."""
-    url = "file://%s#t=%g" % (page, t)
+    url = "%s#t=%g" % (pathlib.Path(page).as_uri(), t)
     dom = chromium(binary, url, ["--dump-dom"], work)
     status = re.search(r'<div id="status"([^>]*)>', dom.stdout)
     if not status:

@@ -93,8 +93,7 @@ TEST(UrdfErrors, NegativeVisualSizeNamesTheLink) {
                                         R"(<visual><geometry><sphere radius="-0.1"/></geometry>
     </visual>)");
   const std::string message = message_of(urdf);
-  EXPECT_CONTAINS(message, "test.urdf");
-  EXPECT_CONTAINS(message, "l1");
+  EXPECT_CONTAINS(message, "test.urdf: link 'l1': visual geometry sizes must be finite and >= 0");
 }
 
 TEST(UrdfLoading, PrismaticAndContinuousJoints) {
