@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The figures of docs/view.md: runs the Table II scenario (12 s at 500 Hz), prints the size of its
-# view.html and of the parts inside it, and takes docs/img/view.png with headless Chromium.
+# view.html and of the parts inside it, and takes docs/img/view.png and view_table3.png with
+# headless Chromium.
 # Usage: bash scripts/view-figures.sh   (HITASK=path/to/hitask to use another build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,11 +24,18 @@ print("view.html: %d bytes; data %d, three.js %d, the rest (OrbitControls, view.
       % (len(page), len(data), len(three), len(page) - len(data) - len(three)))
 PY
 # The flags of tests/apps/view_browser_test.py (docs/view.md explains them).
-profile=$(mktemp -d)
-trap 'rm -rf "${profile}"' EXIT
-chromium --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
-  --disable-background-networking --disable-component-update --disable-sync --no-first-run \
-  --disable-quic --disable-extensions --hide-scrollbars --user-data-dir="${profile}" \
-  --window-size=1280,800 --virtual-time-budget=10000 --screenshot="$(pwd)/docs/img/view.png" \
-  "file://${page}#t=4" 2>/dev/null
-echo "wrote docs/img/view.png"
+shot() {  # shot PAGE TIME PNG
+  local profile
+  profile=$(mktemp -d)
+  chromium --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
+    --disable-background-networking --disable-component-update --disable-sync --no-first-run \
+    --disable-quic --disable-extensions --hide-scrollbars --user-data-dir="${profile}" \
+    --window-size=1280,800 --virtual-time-budget=10000 --screenshot="$(pwd)/$3" \
+    "file://$1#t=$2" 2>/dev/null
+  rm -rf "${profile}"
+  echo "wrote $3"
+}
+shot "${page}" 4 docs/img/view.png
+# Table III: the task's box as a wireframe and the push as an arrow.
+"${hitask}" run scenarios/table3_cup_holding.yaml --out out/table3_cup_holding >/dev/null 2>&1
+shot "$(pwd)/out/table3_cup_holding/view.html" 3 docs/img/view_table3.png
