@@ -12,6 +12,7 @@
 #include "hitask/tasks/registry.hpp"
 #include "hitask/tasks/task_stack.hpp"
 #include "qp_recorder.hpp"
+#include "run_report.hpp"
 #include "setup_checks.hpp"
 #include "simulation_section.hpp"
 
@@ -215,6 +216,19 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     throw FileError(sim_spec.duration_at, "simulation.duration: " + what);
   }
 
+  // Every cycle is kept in memory (about 1 kB each): a bound far above any experiment that
+  // turns an absurd duration into a clear error instead of a failed allocation.
+  constexpr double kMaxCycles = 1e7;
+  if (sim_spec.duration / options.period > kMaxCycles) {
+    const std::string what =
+        format(sim_spec.duration) + " s is " + format(sim_spec.duration / options.period) +
+        " control cycles; at most 1e7 cycles (" + format(kMaxCycles * options.period / 3600.0) +
+        " h at " + format(stack.control_rate) + " Hz) are supported";
+    if (overrides.duration)
+      throw InvalidArgument("--duration " + what);
+    throw FileError(sim_spec.duration_at, "simulation.duration: " + what);
+  }
+
   std::unique_ptr<QpBackend> backend = make_backend(options.backend);
   RecordingBackend* recorder = nullptr;
   std::unique_ptr<QpJsonlWriter> writer;
@@ -271,6 +285,9 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     for (const std::string& w : log.warnings)
       warn(w);
   }
+
+  if (overrides.output_directory)
+    prepare_output_directory(*overrides.output_directory);
 
   const long cycles = std::lround(sim_spec.duration / options.period);
   log.rows.reserve(static_cast<std::size_t>(cycles));

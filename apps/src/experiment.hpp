@@ -28,6 +28,9 @@ struct RunOverrides {
   /// Attribute every unmet task's error to its blockers each cycle (ResolverOptions::
   /// diagnose_conflicts). On by default; its cost is part of the cycle's latency.
   bool diagnose = true;
+  /// Where the run's files will go: created and checked for writing after setup, before the
+  /// first cycle (prepare_output_directory), so that a bad --out fails before a long run.
+  std::optional<std::string> output_directory;
 };
 
 /// One task of a priority level and where its rows sit among the level's rows.

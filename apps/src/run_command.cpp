@@ -58,6 +58,7 @@ void add_run_command(CLI::App& app) {
     if (record->count() > 0)
       overrides.record_qps = args->record_qps;
     overrides.diagnose = !args->no_diagnosis;
+    overrides.output_directory = args->out;
     Progress bar(1.0);
     const RunLog log = run_experiment(
         args->stack, overrides,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <numbers>
 #include <sstream>
@@ -349,6 +350,23 @@ std::string summary_table(const RunLog& log) {
       << " of " << log.cycle_ns.size() << "; cycles with a failed level: " << log.failed_cycles
       << "\n";
   return out.str();
+}
+
+void prepare_output_directory(const std::string& directory) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) {
+    throw InvalidArgument("--out: cannot create the output directory '" + directory +
+                          "': " + ec.message());
+  }
+  // A directory that exists but cannot take files (read-only, another user's) fails here, not
+  // after a simulation of minutes.
+  const std::filesystem::path probe = std::filesystem::path(directory) / ".hitask-write-test";
+  const bool writable = static_cast<bool>(std::ofstream(probe));
+  std::filesystem::remove(probe, ec);
+  if (!writable)
+    throw InvalidArgument("--out: cannot write files into the output directory '" + directory +
+                          "'");
 }
 
 void write_run_outputs(const RunLog& log, const std::string& directory) {

@@ -36,6 +36,10 @@ double task_share_in_band(const RunLog& log, int level, const LevelTaskInfo& tas
 /// solver latency. Several lines of text.
 std::string summary_table(const RunLog& log);
 
+/// Creates DIR if needed and checks that a file can be written there, before a run: throws
+/// InvalidArgument "--out: ..." naming the directory and the reason.
+void prepare_output_directory(const std::string& directory);
+
 /// Writes DIR/run.csv, DIR/summary.json (docs/summary-json.md), DIR/fig4.png (the paper's Fig. 4
 /// layout) and DIR/positions.png; creates DIR if needed. Throws InvalidArgument if a file cannot be
 /// written or gnuplot fails.

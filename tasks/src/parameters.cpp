@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -90,10 +91,22 @@ std::string ParameterValue::describe() const {
       if (scalar)
         return "the number " + format_number(numbers.front());
       return "a list of " + std::to_string(numbers.size()) + " numbers";
-    case Kind::words:
+    case Kind::words: {
+      // YAML reads inf and nan as words: its infinity is .inf.
+      std::string hint;
+      for (const std::string& w : words) {
+        std::string lower;
+        for (char c : w)
+          lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (lower == "inf" || lower == "+inf" || lower == "-inf" || lower == "infinity" ||
+            lower == "-infinity" || lower == "nan") {
+          hint = " (YAML writes infinity as .inf or -.inf; NaN is never valid)";
+        }
+      }
       if (scalar)
-        return "the word '" + words.front() + "'";
-      return "a list of " + std::to_string(words.size()) + " words";
+        return "the word '" + words.front() + "'" + hint;
+      return "a list of " + std::to_string(words.size()) + " words" + hint;
+    }
     case Kind::matrix:
       return "a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix";
   }

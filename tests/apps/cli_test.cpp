@@ -239,6 +239,25 @@ TEST_F(Cli, TaskStackNumbersYamlDoesNotReadAreNamed) {
   const std::string head = kStack.substr(0, kStack.find("tasks:"));
   expect_error(head + "tasks: []\n" + kStack.substr(kStack.find("simulation:")),
                {bad + ":5:1:", "'tasks': empty stack: at least one task"});
+  // YAML reads inf as a word; the message says how YAML writes infinity.
+  expect_error(replaced(kStack, "position_deg: 120", "position_deg: inf"),
+               {bad + ":4:", "got the word 'inf' (YAML writes infinity as .inf or -.inf"});
+}
+
+TEST_F(Cli, AnAbsurdDurationOrAnUnwritableOutputFailsBeforeTheRun) {
+  const fs::path stack = write("stack.yaml", kStack);
+  Result r = hitask("run " + quoted(stack) + " --duration 1e300 --out " + quoted(path("out")));
+  EXPECT_EQ(r.code, 1) << r.out;
+  expect_contains(r.err, {"--duration 1e+300 s is 5e+302 control cycles; at most 1e7 cycles"});
+  r = hitask("run " + quoted(stack) + " --out " + quoted((stack / "out").string()));
+  EXPECT_EQ(r.code, 1) << r.out;
+  expect_contains(r.err,
+                  {"--out: cannot create the output directory '" + (stack / "out").string()});
+  EXPECT_EQ(r.out.find("tasks (final sigma"), std::string::npos) << "reported after the run";
+  const fs::path in_file = write("long.yaml", replaced(kStack, "duration: 0.2", "duration: 1e12"));
+  r = hitask("run " + quoted(in_file) + " --out " + quoted(path("out")));
+  EXPECT_EQ(r.code, 1) << r.out;
+  expect_contains(r.err, {in_file.string() + ":11:", "simulation.duration: 1e+12 s is"});
 }
 
 TEST_F(Cli, SetupWarningsGoToStderrAndTheRunGoesOn) {
