@@ -13,6 +13,7 @@
 #include <kdl/segment.hpp>
 #include <limits>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "hitask/core/error.hpp"
@@ -58,6 +59,48 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& urdf, const std::string& 
                           (captured.text().empty() ? std::string() : ": " + captured.text()));
   }
   return model;
+}
+
+// Every link must hang below the root. urdfdom accepts links that form a closed loop apart from
+// the root (a -> b -> a): walking their parents would never end, so they are refused here,
+// named, before any walk.
+void check_tree(const urdf::ModelInterface& model, const std::string& source) {
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  std::set<std::string> reached;
+  std::vector<urdf::LinkConstSharedPtr> stack{model.getRoot()};
+  while (!stack.empty()) {
+    const urdf::LinkConstSharedPtr link = stack.back();
+    stack.pop_back();
+    if (!link || !reached.insert(link->name).second)
+      continue;
+    for (const auto& child : link->child_links)
+      stack.push_back(child);
+  }
+  for (const auto& link : links) {
+    if (reached.count(link->name) != 0)
+      continue;
+    // Follow the parents until a link repeats: that part is the loop.
+    std::vector<std::string> walk;
+    urdf::LinkConstSharedPtr at = link;
+    while (at && std::find(walk.begin(), walk.end(), at->name) == walk.end() &&
+           reached.count(at->name) == 0) {
+      walk.push_back(at->name);
+      at = at->getParent();
+    }
+    if (at && reached.count(at->name) == 0) {
+      std::string cycle;
+      const auto start = std::find(walk.begin(), walk.end(), at->name);
+      for (auto it = start; it != walk.end(); ++it)
+        cycle = "'" + *it + "'" + (cycle.empty() ? "" : " -> ") + cycle;
+      throw InvalidArgument(
+          source + ": links " + cycle + " -> '" + walk.back() +
+          "' (parent -> child) form a closed kinematic loop, not connected to the root link '" +
+          model.getRoot()->name + "'; hitask needs a tree (cut the loop)");
+    }
+    throw InvalidArgument(source + ": link '" + link->name +
+                          "' is not connected to the root link '" + model.getRoot()->name + "'");
+  }
 }
 
 std::string link_list(const urdf::ModelInterface& model) {
@@ -190,6 +233,7 @@ KDL::RigidBodyInertia to_kdl(const BodyInertial& body) {
 ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
                           const std::string& source) {
   const urdf::ModelInterfaceSharedPtr model = parse(urdf, source);
+  check_tree(*model, source);
   ChainData data;
   data.robot_name = model->getName();
   data.source = source;

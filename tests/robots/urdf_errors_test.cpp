@@ -188,6 +188,32 @@ TEST(UrdfErrors, TipNotBelowBase) {
   EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "is the base link");
 }
 
+// Two links that are each other's parent, apart from the root: walking up from either never
+// ends, so the loop is refused at load, named, for any choice of tip (it used to hang).
+TEST(UrdfErrors, ClosedLoopIsNamedNeverWalked) {
+  const std::string joint = R"(<joint name="%s" type="revolute"><parent link="%s"/>
+    <child link="%s"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+    </joint>)";
+  const auto make = [&](const char* name, const char* parent, const char* child) {
+    char buffer[512];
+    std::snprintf(buffer, sizeof buffer, joint.c_str(), name, parent, child);
+    return std::string(buffer);
+  };
+  const std::string urdf =
+      std::string(R"(<robot name="loop"><link name="base"/><link name="a"/>)") +
+      R"(<link name="b"/><link name="tool"/>)" + make("j0", "base", "tool") + make("j1", "a", "b") +
+      make("j2", "b", "a") + "</robot>";
+  for (const char* tip : {"tool", "a", ""}) {
+    ChainOptions options;
+    options.tip_link = tip;
+    const std::string message = message_of(urdf, options);
+    EXPECT_CONTAINS(message, "test.urdf: links ");
+    EXPECT_CONTAINS(message, "form a closed kinematic loop, not connected to the root link 'base'");
+    EXPECT_CONTAINS(message, "'a'");
+    EXPECT_CONTAINS(message, "'b'");
+  }
+}
+
 TEST(UrdfErrors, UnsupportedJointTypes) {
   for (const char* type : {"floating", "planar"}) {
     const std::string joint2 = std::string("<joint name=\"j2\" type=\"") + type +
