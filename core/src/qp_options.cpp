@@ -1,6 +1,8 @@
 #include "hitask/core/qp_options.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "hitask/core/error.hpp"
@@ -22,8 +24,22 @@ void require_at_least_one(int value, const char* field) {
 }
 }  // namespace
 
+int QpOptions::iteration_cap(QpDims dims, int at_least) const {
+  if (max_iterations > 0)
+    return max_iterations;
+  const long long size =
+      static_cast<long long>(std::max(dims.variables, 0)) + std::max(dims.rows, 0);
+  const long long automatic = static_cast<long long>(iterations_per_size) * size;
+  return static_cast<int>(
+      std::clamp<long long>(automatic, std::max(at_least, 1), std::numeric_limits<int>::max()));
+}
+
 void QpOptions::validate() const {
-  require_at_least_one(max_iterations, "max_iterations");
+  if (max_iterations < 0) {
+    throw InvalidArgument("QpOptions.max_iterations must be >= 0 (0: automatic), got " +
+                          std::to_string(max_iterations));
+  }
+  require_at_least_one(iterations_per_size, "iterations_per_size");
   require_positive(primal_tolerance, "primal_tolerance");
   require_positive(dual_tolerance, "dual_tolerance");
   require_positive(proximal_weight, "proximal_weight");

@@ -82,6 +82,8 @@ void bind_dims_and_options(py::module_& m) {
   py::class_<QpOptions>(m, "QpOptions")
       .def(py::init<>())
       .def_readwrite("max_iterations", &QpOptions::max_iterations)
+      .def_readwrite("iterations_per_size", &QpOptions::iterations_per_size)
+      .def("iteration_cap", &QpOptions::iteration_cap, py::arg("dims"), py::arg("at_least") = 1)
       .def_readwrite("primal_tolerance", &QpOptions::primal_tolerance)
       .def_readwrite("dual_tolerance", &QpOptions::dual_tolerance)
       .def_readwrite("proximal_weight", &QpOptions::proximal_weight)

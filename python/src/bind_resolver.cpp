@@ -37,6 +37,13 @@ void bind_enums(py::module_& m) {
       .value("previous_cycle", WarmStartMode::previous_cycle)
       .value("previous_cycle_or_level_above", WarmStartMode::previous_cycle_or_level_above)
       .value("level_above", WarmStartMode::level_above);
+  py::enum_<BlockerKind>(m, "BlockerKind")
+      .value("joint_position", BlockerKind::joint_position)
+      .value("joint_velocity", BlockerKind::joint_velocity)
+      .value("joint_acceleration", BlockerKind::joint_acceleration)
+      .value("joint_torque", BlockerKind::joint_torque)
+      .value("higher_task", BlockerKind::higher_task)
+      .value("same_level_task", BlockerKind::same_level_task);
   py::enum_<ResolveOutcome>(m, "ResolveOutcome")
       .value("ok", ResolveOutcome::ok)
       .value("level_failed", ResolveOutcome::level_failed)
@@ -45,6 +52,12 @@ void bind_enums(py::module_& m) {
 }
 
 void bind_options(py::module_& m) {
+  py::class_<ConflictSettings>(m, "ConflictSettings")
+      .def(py::init<>())
+      .def_readwrite("slack_tolerance", &ConflictSettings::slack_tolerance)
+      .def_readwrite("binding_tolerance", &ConflictSettings::binding_tolerance)
+      .def_readwrite("rank_tolerance", &ConflictSettings::rank_tolerance)
+      .def("validate", &ConflictSettings::validate);
   py::class_<ResolverOptions>(m, "ResolverOptions")
       .def(py::init<>())
       .def_readwrite("period", &ResolverOptions::period)
@@ -54,6 +67,8 @@ void bind_options(py::module_& m) {
       .def_readwrite("warm_start", &ResolverOptions::warm_start)
       .def_readwrite("equality_slacks", &ResolverOptions::equality_slacks)
       .def_readwrite("measure_time", &ResolverOptions::measure_time)
+      .def_readwrite("diagnose_conflicts", &ResolverOptions::diagnose_conflicts)
+      .def_readwrite("conflict", &ResolverOptions::conflict)
       .def_readwrite("wrench_damping", &ResolverOptions::wrench_damping)
       .def_readwrite("backend", &ResolverOptions::backend)
       .def_readwrite("qp", &ResolverOptions::qp)
@@ -61,6 +76,36 @@ void bind_options(py::module_& m) {
 }
 
 void bind_reports(py::module_& m) {
+  py::class_<Blocker>(m, "Blocker")
+      .def_readonly("kind", &Blocker::kind)
+      .def_readonly("level", &Blocker::level, "level of the blocking task; -1 for a joint limit")
+      .def_readonly("index", &Blocker::index, "task within its level, or the joint")
+      .def_property_readonly("side",
+                             [](const Blocker& b) {
+                               switch (b.side) {
+                                 case ActiveSide::lower:
+                                   return "lower";
+                                 case ActiveSide::upper:
+                                   return "upper";
+                                 case ActiveSide::equality:
+                                   return "both";
+                                 case ActiveSide::inactive:
+                                   break;
+                               }
+                               return "none";
+                             })
+      .def_readonly("share", &Blocker::share);
+  py::class_<TaskConflict>(m, "TaskConflict")
+      .def_readonly("unmet", &TaskConflict::unmet)
+      .def_readonly("slack_norm", &TaskConflict::slack_norm)
+      .def_readonly("unreachable", &TaskConflict::unreachable)
+      .def_readonly("regularization", &TaskConflict::regularization)
+      .def_property_readonly("blockers",
+                             [](const TaskConflict& c) {
+                               return std::vector<Blocker>(c.blockers().begin(),
+                                                           c.blockers().end());
+                             })
+      .def("total_share", &TaskConflict::total_share);
   py::class_<LevelReport>(m, "LevelReport")
       .def_readonly("status", &LevelReport::status)
       .def_readonly("rows", &LevelReport::rows)
@@ -70,7 +115,9 @@ void bind_reports(py::module_& m) {
       .def_readonly("iterations", &LevelReport::iterations)
       .def_readonly("solve_time_ns", &LevelReport::solve_time_ns)
       .def_readonly("warm_start_source", &LevelReport::warm_start_source)
-      .def_property_readonly("slack", [](const LevelReport& r) { return VectorXd(r.slack()); });
+      .def_property_readonly("slack", [](const LevelReport& r) { return VectorXd(r.slack()); })
+      .def_readonly("conflicts", &LevelReport::conflicts,
+                    "one TaskConflict per task (ResolverOptions.diagnose_conflicts)");
   py::class_<ResolverReport>(m, "ResolverReport")
       .def_readonly("outcome", &ResolverReport::outcome)
       .def_readonly("failed_level", &ResolverReport::failed_level)
@@ -119,6 +166,12 @@ void bind_resolver_class(py::module_& m) {
                              [](const PyResolver& r) { return r.resolver().level_count(); })
       .def_property_readonly("levels", &PyResolver::levels)
       .def_property_readonly("robot", &PyResolver::robot)
+      .def(
+          "blocker_name",
+          [](const PyResolver& r, const Blocker& b) {
+            return std::string(r.resolver().blocker_name(b));
+          },
+          py::arg("blocker"), "the blocking task's or joint's name")
       .def_property_readonly("backend", &PyResolver::backend)
       .def(
           "task_matrix",

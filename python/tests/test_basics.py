@@ -101,3 +101,29 @@ def test_bad_configuration_and_unknown_robot_raise_value_error(lbr4):
         lbr4.jacobian(np.zeros(3))
     with pytest.raises(ValueError, match="no_such_robot"):
         hitask.load_robot("no_such_robot")
+
+
+def test_conflict_attribution_names_what_holds_a_task_back(lbr4):
+    # The tool asked to go 0.3 m up while its height is frozen by the task above: the
+    # higher task takes the whole share, and the shares sum to one.
+    hold = hitask.CartesianPoseTask("hold_height")
+    hold.set_subspace(np.eye(6)[2:3])
+    up = hitask.CartesianPoseTask("go_up")
+    up.set_subspace(np.eye(6)[:3])
+    q = np.radians([45, -50, 0, 60, 0, -70, 0])
+    p, _ = lbr4.forward_kinematics(q)
+    hold.set_target(p[2:3])
+    up.set_target(p + np.array([0.0, 0.0, 0.3]))
+    options = hitask.ResolverOptions()
+    options.diagnose_conflicts = True
+    resolver = hitask.Resolver(lbr4, 200.0 * np.eye(7), [hold, up], "active_set", options)
+    qd, report = resolver.resolve(q, q, np.zeros(7))
+    assert report.outcome == hitask.ResolveOutcome.ok
+    conflict = report.levels[1].conflicts[0]
+    assert conflict.unmet
+    assert abs(conflict.total_share() - 1.0) < 1e-9
+    top = max(conflict.blockers, key=lambda b: b.share)
+    assert top.kind == hitask.BlockerKind.higher_task
+    assert resolver.blocker_name(top) == "hold_height"
+    assert top.share > 0.99
+    assert not report.levels[0].conflicts[0].unmet

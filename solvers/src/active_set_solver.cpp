@@ -29,6 +29,9 @@ constexpr double kNarrowBand = 10.0;
 // A row missed by less than this many roundings of C(i, :) x (per term) is met as far as
 // floating point can tell: it does not confirm an infeasible verdict.
 constexpr double kRowRounding = 16.0;
+// The automatic iteration cap's floor (QpOptions::iteration_cap): a tiny problem at a
+// degenerate vertex still gets room to leave it.
+constexpr int kMinimumIterationCap = 100;
 
 }  // namespace
 
@@ -420,8 +423,8 @@ struct ActiveSetSolver::Impl {
     } else if (semidefinite) {
       x_center.head(n).setZero();
     }
-    const detail::DualSettings settings{options.max_iterations, options.primal_tolerance,
-                                        options.anti_cycling};
+    const detail::DualSettings settings{options.iteration_cap(p.dims(), kMinimumIterationCap),
+                                        options.primal_tolerance, options.anti_cycling};
     int iterations = 0;
     detail::DualOutcome outcome = detail::DualOutcome::optimal;
     bool converged = !semidefinite;

@@ -87,7 +87,9 @@ void IpoptBackend::setup(QpDims capacity, const QpOptions& options) {
   set_option(list, "constr_viol_tol", options.primal_tolerance);
   set_option(list, "dual_inf_tol", options.dual_tolerance);
   set_option(list, "compl_inf_tol", options.dual_tolerance);
-  set_option(list, "max_iter", options.max_iterations);
+  // Interior-point iteration counts hardly grow with the size: the automatic cap keeps at least
+  // the 1000 that Ipopt needs on small, badly conditioned problems.
+  set_option(list, "max_iter", options.iteration_cap(capacity, 1000));
   // Ipopt relaxes every bound by bound_relax_factor (1e-8 by default) and would then report
   // rows violated by that much; keep the relaxation below our primal tolerance.
   set_option(list, "bound_relax_factor", 0.1 * options.primal_tolerance);

@@ -186,7 +186,11 @@ QpStatus NloptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
   const int evaluations_per_iteration = algorithm_ == NloptAlgorithm::slsqp
                                             ? kSlsqpEvaluationsPerIteration
                                             : kAuglagEvaluationsPerIteration;
-  const int max_evaluations = options_.max_iterations * evaluations_per_iteration;
+  // The automatic cap keeps at least 1000 iterations (NLopt's counts hardly grow with the size).
+  const long long capped = static_cast<long long>(options_.iteration_cap(problem.dims(), 1000)) *
+                           evaluations_per_iteration;
+  const int max_evaluations =
+      static_cast<int>(std::min<long long>(capped, std::numeric_limits<int>::max()));
   const double xtol = kStoppingMargin * options_.primal_tolerance;
   const double ftol = kStoppingMargin * options_.dual_tolerance;
 

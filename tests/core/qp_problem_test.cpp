@@ -86,7 +86,7 @@ TEST(QpOptions, ValidateNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("primal_tolerance"), std::string::npos);
   }
   o = QpOptions{};
-  o.max_iterations = 0;
+  o.max_iterations = -1;
   EXPECT_THROW(o.validate(), InvalidArgument);
 }
 

@@ -100,7 +100,7 @@ TEST(ResolverOptions, DefaultsAreValidAndMisuseIsNamed) {
   bad.period = 0.0;
   EXPECT_NE(message(bad).find("period"), std::string::npos);
   bad = options;
-  bad.qp.max_iterations = 0;
+  bad.qp.max_iterations = -1;
   EXPECT_NE(message(bad).find("qp"), std::string::npos);
   bad = options;
   bad.backend.clear();

@@ -38,7 +38,7 @@ TEST(ActiveSetSolver, IsTheRegistryDefault) {
 
 TEST(ActiveSetSolver, SetupNamesTheBadOption) {
   QpOptions o;
-  o.max_iterations = 0;
+  o.max_iterations = -1;
   EXPECT_NE(setup_error(o).find("max_iterations"), std::string::npos);
   o = QpOptions{};
   o.primal_tolerance = -1.0;
@@ -278,6 +278,39 @@ TEST(ActiveSetSolver, RecoversFromRandomWarmStarts) {
       EXPECT_NEAR(s.objective, c.objective, 1e-8 * (1.0 + std::abs(c.objective)));
     }
   }
+}
+
+TEST(ActiveSetSolver, AutomaticIterationCapGrowsWithTheProblem) {
+  QpOptions options;
+  EXPECT_EQ(options.max_iterations, 0);  // automatic by default
+  EXPECT_EQ(options.iteration_cap({250, 300}), 5500);
+  EXPECT_EQ(options.iteration_cap({2, 1}, 100), 100);
+  EXPECT_EQ(options.iteration_cap({1 << 30, 1 << 30}), std::numeric_limits<int>::max());
+  options.max_iterations = 7;
+  EXPECT_EQ(options.iteration_cap({250, 300}), 7);  // an explicit cap is kept
+  options = QpOptions{};
+  options.iterations_per_size = 0;
+  EXPECT_NE(setup_error(options).find("iterations_per_size"), std::string::npos);
+
+  // 1050 bounds that all end up active: a cold start adds one per iteration, beyond the fixed
+  // cap of 1000 this solver used to have.
+  const int n = 1050;
+  QpProblem p({n, 0});
+  p.H().setIdentity();
+  p.g().setConstant(-2.0);
+  p.lb().setConstant(-1.0);
+  p.ub().setConstant(1.0);
+  ActiveSetSolver solver;
+  solver.setup(p.dims(), QpOptions{});
+  QpSolution s(p.dims());
+  ASSERT_EQ(solver.solve(p, s), QpStatus::solved);
+  EXPECT_GE(s.iterations, 1000);
+  EXPECT_LE(kkt_scaled(p, s), 1e-9);
+  EXPECT_TRUE(s.x().isApproxToConstant(1.0));
+  QpOptions fixed;
+  fixed.max_iterations = 1000;
+  solver.setup(p.dims(), fixed);
+  EXPECT_EQ(solver.solve(p, s), QpStatus::iteration_limit);
 }
 
 TEST(ActiveSetSolver, IterationCapReturnsAProjectedIterate) {
