@@ -26,20 +26,6 @@ json numbers(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return out;
 }
 
-const char* side_name(ActiveSide side) {
-  switch (side) {
-    case ActiveSide::lower:
-      return "lower";
-    case ActiveSide::upper:
-      return "upper";
-    case ActiveSide::equality:
-      return "both";
-    case ActiveSide::inactive:
-      break;
-  }
-  return nullptr;
-}
-
 json blockers_of(const TaskConflictLog& task) {
   json out = json::array();
   if (task.unmet_cycles == 0)
@@ -50,9 +36,8 @@ json blockers_of(const TaskConflictLog& task) {
            {"kind", std::string(to_string(blocker.kind))},
            {"level", blocker.level + 1},  // 0: the joint limits, the hard top level
            {"share", blocker.share_sum / cycles}};
-    const char* side = side_name(blocker.side);
-    if (blocker.kind == BlockerKind::higher_task && side != nullptr)
-      b["side"] = side;
+    if (blocker.kind == BlockerKind::higher_task && blocker.side != ActiveSide::inactive)
+      b["side"] = std::string(side_name(blocker.side));
     out.push_back(std::move(b));
   }
   return out;

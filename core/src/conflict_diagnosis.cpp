@@ -51,6 +51,20 @@ std::string_view to_string(BlockerKind kind) {
   return "unknown";
 }
 
+std::string_view side_name(ActiveSide side) {
+  switch (side) {
+    case ActiveSide::lower:
+      return "lower";
+    case ActiveSide::upper:
+      return "upper";
+    case ActiveSide::equality:
+      return "both";
+    case ActiveSide::inactive:
+      break;
+  }
+  return "none";
+}
+
 BlockerKind blocker_kind(BoundSource source) {
   switch (source) {
     case BoundSource::velocity:

@@ -81,19 +81,7 @@ void bind_reports(py::module_& m) {
       .def_readonly("level", &Blocker::level, "level of the blocking task; -1 for a joint limit")
       .def_readonly("index", &Blocker::index, "task within its level, or the joint")
       .def_property_readonly("side",
-                             [](const Blocker& b) {
-                               switch (b.side) {
-                                 case ActiveSide::lower:
-                                   return "lower";
-                                 case ActiveSide::upper:
-                                   return "upper";
-                                 case ActiveSide::equality:
-                                   return "both";
-                                 case ActiveSide::inactive:
-                                   break;
-                               }
-                               return "none";
-                             })
+                             [](const Blocker& b) { return std::string(side_name(b.side)); })
       .def_readonly("share", &Blocker::share);
   py::class_<TaskConflict>(m, "TaskConflict")
       .def_readonly("unmet", &TaskConflict::unmet)

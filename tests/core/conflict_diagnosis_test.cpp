@@ -16,11 +16,6 @@ namespace {
 
 using test::LinearTask;
 
-#define REQUIRE_DEFAULT_BACKEND(var)                        \
-  std::unique_ptr<QpBackend> var = test::default_backend(); \
-  if (!var)                                                 \
-  GTEST_SKIP() << "the default backend cannot be created in this build"
-
 ResolverOptions diagnosing(double rho = 0.01) {
   ResolverOptions options;
   options.rho = rho;

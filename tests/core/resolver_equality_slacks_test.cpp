@@ -19,11 +19,6 @@ namespace {
 
 using test::LinearTask;
 
-#define REQUIRE_DEFAULT_BACKEND(var)                        \
-  std::unique_ptr<QpBackend> var = test::default_backend(); \
-  if (!var)                                                 \
-  GTEST_SKIP() << "the default backend cannot be created in this build"
-
 constexpr int kDof = 7;
 
 // Level 1: a one-row band (inequality); level 2: three targets; level 3: a target row and a band

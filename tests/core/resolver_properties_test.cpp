@@ -41,14 +41,14 @@ struct Rig {
   }
 };
 
-#define REQUIRE_DEFAULT_BACKEND()                                          \
+#define REQUIRE_A_BACKEND()                                                \
   if (!test::default_backend()) {                                          \
     GTEST_SKIP() << "the default backend cannot be created in this build"; \
   }
 
 // qd = A1^+ sd1 + (A2 N1)^+ (sd2 - A2 A1^+ sd1) + ... (the authors' earlier method).
 TEST(ResolverProperties, FeasibleEqualitiesMatchNullspaceProjection) {
-  REQUIRE_DEFAULT_BACKEND();
+  REQUIRE_A_BACKEND();
   const int n = 7;
   FreeModel model(test::box_limits(n, 100.0, 100.0));
   std::mt19937 rng(42);
@@ -128,7 +128,7 @@ std::unique_ptr<LinearTask> random_task(std::mt19937& rng, int n, const std::str
 // command of the stack cut after level j (which is level j's own optimum), for every j, in both
 // freeze modes; changing the lowest level changes nothing above it.
 TEST(ResolverProperties, LowerLevelsNeverWorsenHigherLevels) {
-  REQUIRE_DEFAULT_BACKEND();
+  REQUIRE_A_BACKEND();
   const int n = 7;
   FreeModel model(test::box_limits(n, 2.0, 1.0));
   const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
@@ -184,7 +184,7 @@ TEST(ResolverProperties, LowerLevelsNeverWorsenHigherLevels) {
 
 // An inequality task with sigma well inside its bounds leaves the levels below free.
 TEST(ResolverProperties, InactiveInequalityDoesNotRestrictLowerLevels) {
-  REQUIRE_DEFAULT_BACKEND();
+  REQUIRE_A_BACKEND();
   const int n = 7;
   FreeModel model(test::box_limits(n, 3.0, 2.0));
   const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
@@ -228,7 +228,7 @@ TEST(ResolverProperties, InactiveInequalityDoesNotRestrictLowerLevels) {
 // Whatever the tasks demand, the command stays inside the shaped box (and the torque rows of a
 // coupled K), and a set point inside its limits stays inside after the step.
 TEST(ResolverProperties, ShapedJointBoundsAreNeverViolated) {
-  REQUIRE_DEFAULT_BACKEND();
+  REQUIRE_A_BACKEND();
   const int n = 7;
   hitask::test::DhRobot robot = hitask::test::lbr4_dh();
   JointLimits limits = robot.limits();

@@ -21,11 +21,6 @@ using test::LinearTask;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-#define REQUIRE_DEFAULT_BACKEND(var)                        \
-  std::unique_ptr<QpBackend> var = test::default_backend(); \
-  if (!var)                                                 \
-  GTEST_SKIP() << "the default backend cannot be created in this build"
-
 // Wraps a backend and makes the level solve with index `fail_at` (0-based, counted since arm())
 // fail, including the resolver's cold retry of a failed warm-started solve.
 class FailingBackend : public QpBackend {

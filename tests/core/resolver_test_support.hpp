@@ -12,6 +12,12 @@
 #include "hitask/core/task.hpp"
 #include "hitask/solvers/registry.hpp"
 
+/// Declares `var`, a new instance of the tests' backend, or skips the test if there is none.
+#define REQUIRE_DEFAULT_BACKEND(var)                        \
+  std::unique_ptr<QpBackend> var = test::default_backend(); \
+  if (!var)                                                 \
+  GTEST_SKIP() << "the default backend cannot be created in this build"
+
 namespace hitask::test {
 
 /// sigma = B q_v, A = B: the rows' Jacobian is constant, ideal for property tests.

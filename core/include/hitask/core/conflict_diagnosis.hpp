@@ -44,6 +44,8 @@ enum class BlockerKind : std::uint8_t {
 
 /// "joint_position", "joint_velocity", ..., "higher_task", "same_level_task".
 std::string_view to_string(BlockerKind kind);
+/// "lower", "upper", "both" (equality) or "none" (inactive): the side a blocker holds at.
+std::string_view side_name(ActiveSide side);
 /// The kind of a joint bound whose limit is `source`.
 BlockerKind blocker_kind(BoundSource source);
 
