@@ -4,6 +4,8 @@ hitask_add_module(NAME core
     src/conflict_diagnosis.cpp
     src/impedance.cpp
     src/joint_limit_shaping.cpp
+    src/level_backends.cpp
+    src/level_builder.cpp
     src/qp_check.cpp
     src/qp_options.cpp
     src/qp_problem.cpp
@@ -11,6 +13,9 @@ hitask_add_module(NAME core
     src/qp_status.cpp
     src/resolver.cpp
     src/resolver_diagnosis.cpp
+    src/resolver_options.cpp
+    src/resolver_report.cpp
     src/robot_model.cpp
     src/task.cpp
+    src/warm_start.cpp
   PUBLIC_DEPS Eigen3::Eigen)

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/level_backends.hpp"
 #include "hitask/core/qp_backend.hpp"
 #include "hitask/core/qp_check.hpp"
 #include "hitask/solvers/registry.hpp"
@@ -406,19 +407,11 @@ BackendReplay replay_backend(const QpRecording& recording, std::string_view name
   const auto levels = static_cast<std::size_t>(recording.max_level + 1);
   // As in the resolver: one backend instance and one problem workspace per level when the
   // backend can be duplicated, else one of each for every level.
-  std::vector<std::unique_ptr<QpBackend>> backends;
-  backends.push_back(make_backend(name));
-  for (std::size_t level = 1; level < levels; ++level) {
-    std::unique_ptr<QpBackend> fresh = backends.front()->fresh_instance();
-    if (!fresh) {
-      backends.resize(1);
-      break;
-    }
-    backends.push_back(std::move(fresh));
-  }
-  for (const auto& backend : backends)
-    backend->setup(capacity, options.qp);
-  std::vector<QpProblem> workspaces(backends.size());
+  // Unlike the resolver, every backend is sized for the recording's largest QP.
+  const std::unique_ptr<QpBackend> first = make_backend(name);
+  LevelBackends backends(*first, levels);
+  backends.setup(capacity, options.qp);
+  std::vector<QpProblem> workspaces(backends.distinct());
   for (QpProblem& work : workspaces)
     work.reserve(capacity);
 
@@ -455,9 +448,8 @@ BackendReplay replay_backend(const QpRecording& recording, std::string_view name
       ++out.cycles;
     }
     const auto level = static_cast<std::size_t>(r.level);
-    const std::size_t slot = backends.size() == 1 ? 0 : level;
-    QpBackend& backend = *backends[slot];
-    QpProblem& work = workspaces[slot];
+    QpBackend& backend = backends.backend(level);
+    QpProblem& work = workspaces[backends.slot(level)];
     const QpDims dims = r.problem.dims();
     work.resize(dims);
     work.H() = r.problem.H();

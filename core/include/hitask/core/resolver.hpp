@@ -25,6 +25,7 @@
 #include "hitask/core/conflict_diagnosis.hpp"
 #include "hitask/core/impedance.hpp"
 #include "hitask/core/joint_limit_shaping.hpp"
+#include "hitask/core/level_backends.hpp"
 #include "hitask/core/qp_backend.hpp"
 #include "hitask/core/qp_options.hpp"
 #include "hitask/core/qp_problem.hpp"
@@ -177,7 +178,9 @@ class Resolver {
   /// The blocking task's name, or the joint's name for a joint limit (no allocation).
   std::string_view blocker_name(const Blocker& blocker) const;
   /// The backend that solves level i.
-  QpBackend& level_backend(int level) { return *level_backend_[static_cast<std::size_t>(level)]; }
+  QpBackend& level_backend(int level) {
+    return level_backends_.backend(static_cast<std::size_t>(level));
+  }
 
   /// This cycle's stacked task quantities of level i (views, rows() of the level): A, the rate
   /// bounds, sigma and the frozen band the level imposed on the levels below.
@@ -195,18 +198,26 @@ class Resolver {
   }
 
  private:
+  // resolver.cpp: setup and the cycle's steps.
   void setup(const Eigen::MatrixXd& stiffness);
+  void clear_report() noexcept;
   bool fill_tasks() noexcept;
   // The primal tolerance in the solver's scaled units for a row of this squared norm:
   // tol * max(1, |a_r|).
   double scaled_margin(double squared_norm) const noexcept;
+  // Solves level's QP (cold again if a warm start fails) into its solution and report; false if
+  // the status is not usable.
+  bool solve_level(int level, bool timed) noexcept;
+  void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
+  // level_builder.cpp: a level's QP in place, then its slack and frozen rows once solved.
   void build_level(int level) noexcept;
   void select_slack_rows(int level) noexcept;
   void write_condensed_objective(int level) noexcept;
   void store_slack(int level) noexcept;
-  void prepare_warm_start(int level) noexcept;
   void freeze_level(int level) noexcept;
-  void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
+  // warm_start.cpp.
+  void prepare_warm_start(int level) noexcept;
+  // resolver_diagnosis.cpp.
   void setup_diagnosis();
   void diagnose_level(int level) noexcept;
 
@@ -254,8 +265,7 @@ class Resolver {
   Eigen::VectorXd command_;  // the last good level's qd_v, clamped into the shaped box
   // One backend and one problem per level: a level's matrices keep their structure (H, the -I
   // of the slacks) from cycle to cycle, and a backend's caches belong to one level.
-  std::vector<std::unique_ptr<QpBackend>> owned_level_backends_;
-  std::vector<QpBackend*> level_backend_;
+  LevelBackends level_backends_;
   std::vector<QpProblem> problems_;
   std::vector<int> structure_rows_;  // the slack count each level's structure was written for
   // Per level and soft row: 1 if the row keeps its slack in the QP (all of them unless
