@@ -9,5 +9,5 @@ hitask_add_test(hitask_impedance_tests
   LIBS hitask::core)
 hitask_add_test(hitask_resolver_tests
   SOURCES resolver_test.cpp resolver_properties_test.cpp resolver_equality_slacks_test.cpp
-    conflict_diagnosis_test.cpp
+    conflict_diagnosis_test.cpp level_backends_test.cpp
   LIBS hitask::core hitask::solvers)
