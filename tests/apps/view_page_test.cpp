@@ -6,10 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <string>
 
 #include "experiment.hpp"
@@ -34,6 +35,48 @@ double max_of(const std::vector<double>& v) {
   return *std::max_element(v.begin(), v.end());
 }
 
+// True if some src= or href= (any case, spaces and a quote allowed) starts with //, http:// or
+// https://. A scan rather than std::regex, which GCC 12 warns about under the sanitizers.
+bool references_network(const std::string& page) {
+  std::string lower(page.size(), ' ');
+  std::transform(page.begin(), page.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const std::string attribute : {"src", "href"}) {
+    for (std::size_t at = lower.find(attribute); at != std::string::npos;
+         at = lower.find(attribute, at + 1)) {
+      std::size_t i = at + attribute.size();
+      const auto skip_spaces = [&] {
+        while (i < lower.size() && std::isspace(static_cast<unsigned char>(lower[i])))
+          ++i;
+      };
+      skip_spaces();
+      if (i >= lower.size() || lower[i] != '=')
+        continue;
+      ++i;
+      skip_spaces();
+      if (i < lower.size() && (lower[i] == '"' || lower[i] == '\''))
+        ++i;
+      skip_spaces();
+      for (const char* scheme : {"https:", "http:"}) {
+        if (lower.compare(i, std::strlen(scheme), scheme) == 0) {
+          i += std::strlen(scheme);
+          break;
+        }
+      }
+      if (lower.compare(i, 2, "//") == 0)
+        return true;
+    }
+  }
+  return false;
+}
+
+TEST(ViewPage, ReferencesNetworkFindsEveryFormOfAnAddress) {
+  EXPECT_TRUE(references_network(R"(<img SRC = "https://x/y.png">)"));
+  EXPECT_TRUE(references_network("<a href='//cdn/x.js'>"));
+  EXPECT_TRUE(references_network("<link href=http://x/s.css>"));
+  EXPECT_FALSE(references_network(R"(<img src="data:image/png;base64,AAAA"> xmlns="http://w3")"));
+}
+
 TEST(ViewPage, Table2PageIsSelfContainedCarriesTheRunAndStaysUnderTenMegabytes) {
   if (!view_available())
     GTEST_SKIP() << "built without three.js (HITASK_WITH_VIEW)";
@@ -46,8 +89,7 @@ TEST(ViewPage, Table2PageIsSelfContainedCarriesTheRunAndStaysUnderTenMegabytes) 
   // Nothing is loaded from elsewhere: no script or stylesheet by address, no network URL as a
   // source or link (three.js's comments and XML namespaces mention http:// as plain text).
   EXPECT_EQ(page.find("<script src"), std::string::npos);
-  EXPECT_FALSE(std::regex_search(
-      page, std::regex(R"((src|href)\s*=\s*["']?\s*(https?:)?//)", std::regex::icase)));
+  EXPECT_FALSE(references_network(page));
   EXPECT_EQ(page.find("<link"), std::string::npos);
   EXPECT_NE(page.find("THREE.OrbitControls"), std::string::npos);  // inlined, not referenced
   EXPECT_NE(page.find("WebGLRenderer"), std::string::npos);
