@@ -77,8 +77,9 @@ void check_tree(const urdf::ModelInterface& model, const std::string& source) {
     for (const auto& child : link->child_links)
       stack.push_back(child);
   }
+  std::string problem;
   for (const auto& link : links) {
-    if (reached.count(link->name) != 0)
+    if (reached.count(link->name) != 0 || !problem.empty())
       continue;
     // Follow the parents until a link repeats: that part is the loop.
     std::vector<std::string> walk;
@@ -93,14 +94,26 @@ void check_tree(const urdf::ModelInterface& model, const std::string& source) {
       const auto start = std::find(walk.begin(), walk.end(), at->name);
       for (auto it = start; it != walk.end(); ++it)
         cycle = "'" + *it + "'" + (cycle.empty() ? "" : " -> ") + cycle;
-      throw InvalidArgument(
-          source + ": links " + cycle + " -> '" + walk.back() +
-          "' (parent -> child) form a closed kinematic loop, not connected to the root link '" +
-          model.getRoot()->name + "'; hitask needs a tree (cut the loop)");
+      problem = "links " + cycle + " -> '" + walk.back() +
+                "' (parent -> child) form a closed kinematic loop, not connected to the root "
+                "link '" +
+                model.getRoot()->name + "'; hitask needs a tree (cut the loop)";
+    } else {
+      problem = "link '" + link->name + "' is not connected to the root link '" +
+                model.getRoot()->name + "'";
     }
-    throw InvalidArgument(source + ": link '" + link->name +
-                          "' is not connected to the root link '" + model.getRoot()->name + "'");
   }
+  if (problem.empty())
+    return;
+  // The links of a loop own each other (child_links are shared pointers): cut their ties so
+  // that the refused model is freed.
+  for (const auto& link : links) {
+    if (reached.count(link->name) == 0) {
+      link->child_links.clear();
+      link->child_joints.clear();
+    }
+  }
+  throw InvalidArgument(source + ": " + problem);
 }
 
 std::string link_list(const urdf::ModelInterface& model) {
