@@ -23,6 +23,11 @@ target_compile_definitions(hitask_view_tests PRIVATE HITASK_SOURCE_DIR="${PROJEC
 
 # The page in a real browser (headless Chromium with software WebGL): the robot is drawn and
 # moves with the time; no console errors. Skipped (exit code 77) where chromium is missing.
+# Debian's interpreter, which has the python3-numpy and python3-matplotlib that install-deps.sh
+# installs (an interpreter first on PATH, e.g. pyenv's, may lack them and the test would skip).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the hitask module")
+endif()
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(TARGET hitask AND HITASK_VIEW_AVAILABLE AND Python3_Interpreter_FOUND)
   add_test(NAME ViewPage.InHeadlessChromium
