@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string_view>
+#include <utility>
 
 #include "hitask/core/error.hpp"
 #include "view_assets.hpp"
@@ -67,6 +68,29 @@ void key(std::string& out, std::string_view name) {
 }
 
 // Position and quaternion (x, y, z, w) of a pose: 7 numbers, appended without brackets.
+// Writes [{"first": [...], "second": [...]}, ...], one object per item, for shapes given by two
+// vectors (a plane's point and normal, a box's corners).
+template <typename Items, typename Split>
+void vector_pairs(std::string& out, const Items& items, const char* first, const char* second,
+                  Split split) {
+  out += '[';
+  for (const auto& item : items) {
+    const auto [a, b] = split(item);
+    if (out.back() != '[')
+      out += ',';
+    out += "{\"";
+    out += first;
+    out += "\":";
+    array(out, a);
+    out += ",\"";
+    out += second;
+    out += "\":";
+    array(out, b);
+    out += '}';
+  }
+  out += ']';
+}
+
 void pose_numbers(std::string& out, const Pose& pose) {
   const Eigen::Quaterniond r(pose.rotation);
   const double values[7] = {
@@ -257,25 +281,13 @@ std::string view_data_json(const RunLog& log, const ViewOptions& options) {
 
   // The environment and the task bands on the tool point (Table III's box).
   key(out, "planes");
-  out += '[';
-  for (const ContactPlane& p : log.environment.planes) {
-    out += out.back() == '[' ? "{\"point\":" : ",{\"point\":";
-    array(out, p.point);
-    out += ",\"normal\":";
-    array(out, p.normal);
-    out += '}';
-  }
-  out += ']';
+  vector_pairs(out, log.environment.planes, "point", "normal", [](const ContactPlane& p) {
+    return std::pair{p.point, p.normal};
+  });
   key(out, "boxes");
-  out += '[';
-  for (const ContactBox& b : log.environment.boxes) {
-    out += out.back() == '[' ? "{\"min\":" : ",{\"min\":";
-    array(out, b.min);
-    out += ",\"max\":";
-    array(out, b.max);
-    out += '}';
-  }
-  out += ']';
+  vector_pairs(out, log.environment.boxes, "min", "max", [](const ContactBox& b) {
+    return std::pair{b.min, b.max};
+  });
   key(out, "regions");
   out += '[';
   for (const LevelInfo& level : log.levels) {
