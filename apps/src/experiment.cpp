@@ -40,6 +40,44 @@ double RunLog::value(std::size_t row, const std::string& name) const {
 }
 
 namespace {
+constexpr JointUnits kLinearUnits{true, "m", "m/s", "m/s^2", "N"};
+}  // namespace
+
+JointUnits joint_units(const RunLog& log, int joint) {
+  JointUnits units;
+  if (log.model != nullptr &&
+      log.model->joint_kinds()[static_cast<std::size_t>(joint)] == JointKind::prismatic)
+    units = kLinearUnits;
+  return units;
+}
+
+std::string joint_units_label(const RunLog& log, const char* JointUnits::*quantity) {
+  bool angular = false;
+  bool linear = false;
+  for (int j = 0; j < log.dof; ++j)
+    (joint_units(log, j).linear ? linear : angular) = true;
+  const std::string rad = JointUnits{}.*quantity;
+  const std::string m = kLinearUnits.*quantity;
+  if (angular && linear)
+    return rad + " | " + m;
+  return linear ? m : rad;
+}
+
+std::string task_units(const RunLog& log, const LevelTaskInfo& task) {
+  if (task.position_only)
+    return "m";
+  if (task.type == "wrench")
+    return "N | Nm";
+  if (task.type == "cartesian_pose")
+    return "m | rad";
+  if (task.type == "joint_position")
+    return joint_units_label(log, &JointUnits::position);
+  if (task.type == "joint_torque")
+    return joint_units_label(log, &JointUnits::effort);
+  return "task units";
+}
+
+namespace {
 
 std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& levels) {
   std::vector<std::string> c{"t"};

@@ -101,6 +101,22 @@ struct RunLog {
   double value(std::size_t row, const std::string& name) const;
 };
 
+/// The SI units of one joint's position, velocity, acceleration and effort: rad, rad/s, rad/s^2
+/// and Nm for revolute and continuous joints; m, m/s, m/s^2 and N for prismatic ones.
+struct JointUnits {
+  bool linear = false;
+  const char* position = "rad";
+  const char* velocity = "rad/s";
+  const char* acceleration = "rad/s^2";
+  const char* effort = "Nm";
+};
+/// Joint `joint`'s units, from the run's model (revolute where the log carries no model).
+JointUnits joint_units(const RunLog& log, int joint);
+/// One quantity's unit over all joints: "rad/s" or "m/s", or "rad/s | m/s" where the kinds mix.
+std::string joint_units_label(const RunLog& log, const char* JointUnits::*quantity);
+/// The unit of a task's sigma rows ("m | rad" for a pose task, "N | Nm" for a wrench task).
+std::string task_units(const RunLog& log, const LevelTaskInfo& task);
+
 using ProgressCallback = std::function<void(double simulated_seconds, double total_seconds)>;
 /// Sees each setup warning ("file:line:column: message") once setup is done, before the run.
 using WarningCallback = std::function<void(const std::string& warning)>;

@@ -37,21 +37,6 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
-std::string units_of(const LevelTaskInfo& task) {
-  const std::string& type = task.type;
-  if (task.position_only)
-    return "m";
-  if (type == "wrench")
-    return "N | Nm";
-  if (type == "cartesian_pose")
-    return "m | rad";
-  if (type == "joint_position")
-    return "rad";
-  if (type == "joint_torque")
-    return "Nm";
-  return "task units";
-}
-
 // The share of cycles from `first_row` on in which the level's rows first .. first + count - 1
 // are all in band (a level's rows may come from several tasks).
 double share_in_band_rows(const RunLog& log, int level, int first, int count,
@@ -115,7 +100,7 @@ std::string task_summary_line(const RunLog& log, int level, const LevelTaskInfo&
       << std::setw(16) << task.type << std::setw(30) << s << std::setw(30) << b
       << std::setprecision(1)
       << 100.0 * share_in_band_rows(log, level, task.first_row, task.rows, 0) << " %  ["
-      << units_of(task) << "]\n";
+      << task_units(log, task) << "]\n";
   return out.str();
 }
 
@@ -124,7 +109,7 @@ PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
   const LevelInfo& info = log.levels[static_cast<std::size_t>(level)];
   PlotPanel panel{
       "priority " + std::to_string(level + 1) + ": " + task.name + " (" + task.type + ")",
-      units_of(task),
+      task_units(log, task),
       {}};
   for (int k = 1; k <= task.rows; ++k) {
     const int row = task.first_row + k;  // 1-based within the level
@@ -311,9 +296,9 @@ std::string summary_table(const RunLog& log) {
       << std::setprecision(0) << 100.0 * kNearTorqueLimit
       << " % of the limit; accel. overrides: cycles in which position or torque safety "
          "overrode the acceleration bound)\n";
-  out << std::setw(8) << "joint" << std::setw(22) << "max |q| [deg]" << std::setw(22)
-      << "max |qd_v| [deg/s]" << std::setw(24) << "max |qdd_v| [deg/s^2]" << std::setw(18)
-      << "max |tau| [Nm]" << std::setw(20) << "near torque limit"
+  out << std::setw(8) << "joint" << std::setw(22) << "max |q|" << std::setw(22) << "max |qd_v|"
+      << std::setw(24) << "max |qdd_v|" << std::setw(20) << "max |tau|" << std::setw(20)
+      << "near torque limit"
       << "accel. overrides\n";
   const std::vector<JointPeaks> peaks = joint_peaks(log);
   for (int j = 0; j < log.dof; ++j) {
@@ -321,19 +306,31 @@ std::string summary_table(const RunLog& log) {
     const JointPeaks& p = peaks[jj];
     const double q_limit =
         std::max(std::abs(log.limits.position_min(j)), std::abs(log.limits.position_max(j)));
-    std::ostringstream a, b, c, d, e;
-    a << std::setprecision(1) << std::fixed << p.position * kDeg << " / " << q_limit * kDeg;
-    b << std::setprecision(1) << std::fixed << p.velocity * kDeg << " / "
-      << log.limits.velocity_max(j) * kDeg;
-    c << std::setprecision(0) << std::fixed << p.acceleration * kDeg << " / "
-      << log.limits.acceleration_max(j) * kDeg;
-    d << std::setprecision(2) << std::fixed << p.torque << " / " << log.limits.torque_max(j);
+    // Angles read best in degrees; lengths stay in metres, with the digits a millimetre needs.
+    const JointUnits units = joint_units(log, j);
+    const double scale = units.linear ? 1.0 : kDeg;
+    const auto peak = [&](double value, double limit, int digits, const char* unit) {
+      std::ostringstream cell;
+      cell << std::setprecision(digits) << std::fixed << value * scale << " / " << limit * scale
+           << " " << unit;
+      return cell.str();
+    };
+    const std::string a =
+        units.linear ? peak(p.position, q_limit, 3, "m") : peak(p.position, q_limit, 1, "deg");
+    const std::string b = units.linear ? peak(p.velocity, log.limits.velocity_max(j), 3, "m/s")
+                                       : peak(p.velocity, log.limits.velocity_max(j), 1, "deg/s");
+    const std::string c = units.linear
+                              ? peak(p.acceleration, log.limits.acceleration_max(j), 2, "m/s^2")
+                              : peak(p.acceleration, log.limits.acceleration_max(j), 0, "deg/s^2");
+    std::ostringstream d, e;
+    d << std::setprecision(2) << std::fixed << p.torque << " / " << log.limits.torque_max(j) << " "
+      << units.effort;
     e << std::setprecision(1) << std::fixed << 100.0 * p.near_torque_limit << " %";
     out << std::setw(8)
         << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[jj]
                                                          : std::to_string(j + 1))
-        << std::setw(22) << a.str() << std::setw(22) << b.str() << std::setw(24) << c.str()
-        << std::setw(18) << d.str() << std::setw(20) << e.str() << p.acceleration_overrides << "\n";
+        << std::setw(22) << a << std::setw(22) << b << std::setw(24) << c << std::setw(20)
+        << d.str() << std::setw(20) << e.str() << p.acceleration_overrides << "\n";
   }
   if (!log.acceleration_step_bound)
     out << "  (the acceleration step bound is off: limits.acceleration_step is false)\n";
@@ -397,8 +394,8 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
       panels.push_back(task_panel(log, static_cast<int>(l), task));
   }
   PlotPanel q_norm{"normalized joint positions q_norm in [-1, 1]", "-", {}};
-  PlotPanel qd{"joint velocity commands qd_v", "rad/s", {}};
-  PlotPanel tau{"joint torques tau = K (q_v - q)", "Nm", {}};
+  PlotPanel qd{"joint velocity commands qd_v", joint_units_label(log, &JointUnits::velocity), {}};
+  PlotPanel tau{"joint torques tau = K (q_v - q)", joint_units_label(log, &JointUnits::effort), {}};
   for (int j = 0; j < log.dof; ++j) {
     const std::string idx = std::to_string(j + 1);
     const std::string name = j < static_cast<int>(log.joint_names.size())

@@ -102,6 +102,7 @@ std::string summary_json(const RunLog& log) {
     const JointPeaks& p = peaks[static_cast<std::size_t>(j)];
     joints.push_back({
         {"name", log.joint_names.at(static_cast<std::size_t>(j))},
+        {"position_unit", joint_units(log, j).position},
         {"max_abs_position", p.position},
         {"position_min", number(log.limits.position_min(j))},
         {"position_max", number(log.limits.position_max(j))},

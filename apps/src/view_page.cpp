@@ -153,26 +153,12 @@ struct Panel {
   std::vector<Series> series;
 };
 
-std::string units_of(const LevelTaskInfo& task) {
-  if (task.position_only)
-    return "m";
-  if (task.type == "wrench")
-    return "N | Nm";
-  if (task.type == "cartesian_pose")
-    return "m | rad";
-  if (task.type == "joint_position")
-    return "rad";
-  if (task.type == "joint_torque")
-    return "Nm";
-  return "task units";
-}
-
 std::vector<Panel> panels_of(const RunLog& log) {
   std::vector<Panel> panels;
   for (std::size_t l = 0; l < log.levels.size(); ++l) {
     const std::string level = std::to_string(l + 1);
     for (const LevelTaskInfo& task : log.levels[l].tasks) {
-      Panel panel{level + ". " + task.name + " (" + task.type + ")", units_of(task), {}};
+      Panel panel{level + ". " + task.name + " (" + task.type + ")", task_units(log, task), {}};
       for (int r = 0; r < task.rows; ++r) {
         const std::string k = level + "_" + std::to_string(task.first_row + r + 1);
         const std::string& axis = task.axes[static_cast<std::size_t>(r)];
@@ -206,8 +192,10 @@ std::vector<Panel> panels_of(const RunLog& log) {
     panels.push_back(std::move(panel));
   };
   joints("joint positions, normalized to their limits", "-", "q_norm_", nullptr);
-  joints("joint velocity commands qd_v", "rad/s", "qd_v_", &log.limits.velocity_max);
-  joints("joint torques tau = K (q_v - q)", "Nm", "tau_", &log.limits.torque_max);
+  joints("joint velocity commands qd_v", joint_units_label(log, &JointUnits::velocity), "qd_v_",
+         &log.limits.velocity_max);
+  joints("joint torques tau = K (q_v - q)", joint_units_label(log, &JointUnits::effort), "tau_",
+         &log.limits.torque_max);
   return panels;
 }
 

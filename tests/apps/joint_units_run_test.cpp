@@ -1,0 +1,84 @@
+// A run on a robot with revolute and prismatic joints: every place that shows a joint quantity
+// (the summary's joint table, the plots' axes, the view page's panels) uses the joint's own unit.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "experiment.hpp"
+#include "run_report.hpp"
+#include "summary_json.hpp"
+
+namespace hitask::app {
+namespace {
+
+std::string slider_scenario() {
+  const auto path = std::filesystem::temp_directory_path() / "hitask_joint_units.yaml";
+  std::ofstream(path) << "robot: " << HITASK_SOURCE_DIR << "/tests/data/slider.urdf\n"
+                      << "stiffness: 200\n"
+                         "tasks:\n"
+                         "  - type: joint_position\n"
+                         "    name: reach\n"
+                         "    target: [0.5, 0.2, -0.3]\n"
+                         "    gain: 2\n"
+                         "simulation:\n"
+                         "  duration: 0.5\n"
+                         "  start_pose: [0, 0, 0]\n";
+  return path.string();
+}
+
+// The summary line of joint `name` in the joint table.
+std::string joint_line(const std::string& summary, const std::string& name) {
+  std::istringstream lines(summary.substr(summary.find("\njoints (")));
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.find(name + " ") != std::string::npos && line.find(" / ") != std::string::npos)
+      return line;
+  }
+  return {};
+}
+
+TEST(JointUnitsRun, PrismaticJointsAreShownInMetresAndNewtons) {
+  const RunLog log = run_experiment(slider_scenario());
+  ASSERT_EQ(log.dof, 3);
+  EXPECT_FALSE(joint_units(log, 0).linear);
+  EXPECT_TRUE(joint_units(log, 1).linear);
+  EXPECT_EQ(joint_units_label(log, &JointUnits::velocity), "rad/s | m/s");
+  EXPECT_EQ(joint_units_label(log, &JointUnits::effort), "Nm | N");
+  EXPECT_EQ(task_units(log, log.levels[0].tasks[0]), "rad | m");
+
+  const std::string summary = summary_table(log);
+  const std::string slide = joint_line(summary, "slide");
+  ASSERT_FALSE(slide.empty()) << summary;
+  // Limits from the URDF: 0.4 m, 0.3 m/s, 200 N, in the unit of a length, never in degrees.
+  EXPECT_NE(slide.find("/ 0.400 m "), std::string::npos) << slide;
+  EXPECT_NE(slide.find("/ 0.300 m/s "), std::string::npos) << slide;
+  EXPECT_NE(slide.find("/ 200.00 N "), std::string::npos) << slide;
+  EXPECT_EQ(slide.find("deg"), std::string::npos) << slide;
+  const std::string turn = joint_line(summary, "turn");
+  ASSERT_FALSE(turn.empty()) << summary;
+  EXPECT_NE(turn.find("/ 143.2 deg "), std::string::npos) << turn;  // 2.5 rad
+  EXPECT_NE(turn.find("/ 50.00 Nm "), std::string::npos) << turn;
+  // The task line names both units of its rows.
+  EXPECT_NE(summary.find("[rad | m]"), std::string::npos) << summary;
+
+  // summary.json stays in SI units and says which family each joint's entries are in.
+  const nlohmann::json doc = nlohmann::json::parse(summary_json(log));
+  EXPECT_EQ(doc["joints"][0]["position_unit"], "rad");
+  EXPECT_EQ(doc["joints"][1]["position_unit"], "m");
+  EXPECT_DOUBLE_EQ(doc["joints"][1]["position_max"].get<double>(), 0.4);
+}
+
+TEST(JointUnitsRun, RevoluteOnlyRobotKeepsOneUnit) {
+  RunLog log;  // no model: every joint is taken as revolute
+  log.dof = 2;
+  EXPECT_EQ(joint_units_label(log, &JointUnits::position), "rad");
+  EXPECT_EQ(joint_units_label(log, &JointUnits::acceleration), "rad/s^2");
+  EXPECT_EQ(joint_units_label(log, &JointUnits::effort), "Nm");
+}
+
+}  // namespace
+}  // namespace hitask::app
