@@ -232,6 +232,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
       throw FileError(file.robot.location, std::string("robot: ") + e.what());
     }
   }();
+  refuse_degree_limits_on_prismatic_joints(file, robot);
   const std::vector<std::string_view> names = backend_names();
   TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins(), names);
   robot.set_limits(stack.limits);
@@ -240,6 +241,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   SimulationSpec sim_spec = read_simulation_section(stack_path, n);
   if (overrides.duration)
     sim_spec.duration = *overrides.duration;
+  refuse_degrees_on_prismatic_joints(file, stack, robot, sim_spec);
 
   ResolverOptions options = resolver_options(stack);
   options.diagnose_conflicts = overrides.diagnose;

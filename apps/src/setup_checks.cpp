@@ -41,6 +41,10 @@ std::string bound_key(const TaskParameters& p) {
   return "";
 }
 
+bool is_prismatic(const KdlRobot& robot, int joint) {
+  return robot.joint_kinds()[static_cast<std::size_t>(joint)] == JointKind::prismatic;
+}
+
 std::string band_text(double lo, double hi, double scale, const std::string& unit) {
   std::ostringstream out;
   if (lo == hi)
@@ -54,11 +58,10 @@ std::string at(const SourceLocation& where, const std::string& message) {
   return where.str() + ": " + message;
 }
 
-void check_start_pose(const SimulationSpec& sim, const JointLimits& limits,
-                      const std::vector<std::string>& joint_names, const std::string& file,
-                      std::vector<std::string>& out) {
+void check_start_pose(const SimulationSpec& sim, const JointLimits& limits, const KdlRobot& robot,
+                      const std::string& file, std::vector<std::string>& out) {
+  const std::vector<std::string>& joint_names = robot.joint_names();
   const double scale = sim.start_pose_degrees ? kDeg : 1.0;
-  const std::string unit = sim.start_pose_degrees ? "deg" : "rad";
   const std::string field = sim.start_pose_degrees ? "start_pose_deg" : "start_pose";
   for (int j = 0; j < sim.start_pose.size(); ++j) {
     const double q = sim.start_pose(j);
@@ -67,6 +70,7 @@ void check_start_pose(const SimulationSpec& sim, const JointLimits& limits,
     if (q >= lo - kTolerance && q <= hi + kTolerance)
       continue;
     const auto i = static_cast<std::size_t>(j);
+    const std::string unit = sim.start_pose_degrees ? "deg" : is_prismatic(robot, j) ? "m" : "rad";
     const SourceLocation where =
         i < sim.start_pose_at.size() ? sim.start_pose_at[i] : SourceLocation{file, 0, 0};
     out.push_back(at(where, "simulation." + field + ": joint " + std::to_string(j + 1) + " (" +
@@ -77,13 +81,13 @@ void check_start_pose(const SimulationSpec& sim, const JointLimits& limits,
 }
 
 void check_joint_task(const TaskParameters& p, const Task& task, const JointLimits& limits,
-                      const std::vector<std::string>& joint_names, std::vector<std::string>& out) {
+                      const KdlRobot& robot, std::vector<std::string>& out) {
   const std::string key = bound_key(p);
   if (key.empty())
     return;
+  const std::vector<std::string>& joint_names = robot.joint_names();
   const bool degrees = key.ends_with("_deg");
   const double scale = degrees ? kDeg : 1.0;
-  const std::string unit = degrees ? "deg" : "rad";
   std::string joints;
   for (int r = 0; r < task.rows(); ++r) {
     const std::optional<int> c = unit_column(task.subspace(), r);
@@ -95,6 +99,7 @@ void check_joint_task(const TaskParameters& p, const Task& task, const JointLimi
     const double q_max = limits.position_max(*c);
     if (hi >= q_min - kTolerance && lo <= q_max + kTolerance)
       continue;
+    const std::string unit = degrees ? "deg" : is_prismatic(robot, *c) ? "m" : "rad";
     if (!joints.empty())
       joints += "; ";
     joints += "joint " + std::to_string(*c + 1) + " (" + joint_names[static_cast<std::size_t>(*c)] +
@@ -139,6 +144,16 @@ void check_cartesian_task(const TaskParameters& p, const Task& task, double reac
                        " m, the sum of its link lengths); the task cannot be met"));
 }
 
+// "joint 2 (slide) is prismatic: its <what> is in <unit>; give '<si_field>' in SI units (...)".
+std::string prismatic_message(const KdlRobot& robot, int joint, const std::string& what,
+                              const std::string& unit, const std::string& si_field,
+                              const std::string& rad_unit) {
+  return "joint " + std::to_string(joint + 1) + " (" +
+         robot.joint_names()[static_cast<std::size_t>(joint)] + ") is prismatic: its " + what +
+         " is in " + unit + ", not in degrees; give '" + si_field + "' in SI units (" + rad_unit +
+         " for revolute joints, " + unit + " for prismatic ones)";
+}
+
 }  // namespace
 
 double reach_bound(const KdlRobot& robot) {
@@ -159,10 +174,78 @@ double reach_bound(const KdlRobot& robot) {
   return reach + (pose.position - previous).norm();
 }
 
+void refuse_degree_limits_on_prismatic_joints(const TaskStackFile& file, const KdlRobot& robot) {
+  struct Quantity {
+    const std::optional<TaskStackFile::Limit>* limit;
+    const char* what;
+    const char* unit;
+    const char* rad_unit;
+  };
+  const TaskStackFile::Limits& L = file.limits;
+  const Quantity quantities[] = {
+      {&L.position_min, "position limit", "m", "rad"},
+      {&L.position_max, "position limit", "m", "rad"},
+      {&L.velocity, "velocity limit", "m/s", "rad/s"},
+      {&L.acceleration, "acceleration limit", "m/s^2", "rad/s^2"},
+  };
+  for (const Quantity& quantity : quantities) {
+    const std::optional<TaskStackFile::Limit>& limit = *quantity.limit;
+    if (!limit || !limit->degrees)
+      continue;
+    const int entries = static_cast<int>(limit->value.numbers.size());
+    for (int j = 0; j < robot.dof(); ++j) {
+      // A single number applies to every joint; a list gives one per joint.
+      if (!is_prismatic(robot, j) || (entries > 1 && j >= entries))
+        continue;
+      const std::string si = limit->key.substr(0, limit->key.size() - 4);
+      throw FileError(
+          limit->value.location,
+          "field 'limits." + limit->key + "': " +
+              prismatic_message(robot, j, quantity.what, quantity.unit, si, quantity.rad_unit));
+    }
+  }
+}
+
+void refuse_degrees_on_prismatic_joints(const TaskStackFile& file, const TaskStack& stack,
+                                        const KdlRobot& robot, const SimulationSpec& simulation) {
+  if (simulation.start_pose_degrees) {
+    for (int j = 0; j < simulation.start_pose.size(); ++j) {
+      if (!is_prismatic(robot, j))
+        continue;
+      const auto i = static_cast<std::size_t>(j);
+      throw FileError(
+          i < simulation.start_pose_at.size() ? simulation.start_pose_at[i]
+                                              : SourceLocation{file.source, 0, 0},
+          "field 'simulation.start_pose_deg': " +
+              prismatic_message(robot, j, "position", "m", "simulation.start_pose", "rad"));
+    }
+  }
+  std::size_t k = 0;
+  for (const std::vector<TaskParameters>& level : file.levels) {
+    for (const TaskParameters& p : level) {
+      if (k >= stack.tasks.size())
+        return;
+      const Task& task = *stack.tasks[k++];
+      const std::string key = bound_key(p);
+      if (task.type() != "joint_position" || !key.ends_with("_deg"))
+        continue;
+      for (int r = 0; r < task.rows(); ++r) {
+        const std::optional<int> c = unit_column(task.subspace(), r);
+        if (!c || *c >= robot.dof() || !is_prismatic(robot, *c))
+          continue;
+        const std::string si = key.substr(0, key.size() - 4);
+        throw FileError(p.value(key).location,
+                        p.describe() + ": field '" + key +
+                            "': " + prismatic_message(robot, *c, si, "m", si, "rad"));
+      }
+    }
+  }
+}
+
 std::vector<std::string> setup_warnings(const TaskStackFile& file, const TaskStack& stack,
                                         const KdlRobot& robot, const SimulationSpec& simulation) {
   std::vector<std::string> out;
-  check_start_pose(simulation, stack.limits, robot.joint_names(), file.source, out);
+  check_start_pose(simulation, stack.limits, robot, file.source, out);
   const double reach = reach_bound(robot);
   std::size_t k = 0;
   for (const std::vector<TaskParameters>& level : file.levels) {
@@ -171,7 +254,7 @@ std::vector<std::string> setup_warnings(const TaskStackFile& file, const TaskSta
         return out;
       const Task& task = *stack.tasks[k++];
       if (task.type() == "joint_position")
-        check_joint_task(p, task, stack.limits, robot.joint_names(), out);
+        check_joint_task(p, task, stack.limits, robot, out);
       else if (task.type() == "cartesian_pose")
         check_cartesian_task(p, task, reach, out);
     }

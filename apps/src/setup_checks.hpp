@@ -16,6 +16,16 @@ namespace hitask::app {
 /// joints leave unchanged. Infinity if the chain has a prismatic joint.
 double reach_bound(const KdlRobot& robot);
 
+/// Throws FileError at the field where a value in degrees (`limits.<name>_deg`) applies to a
+/// prismatic joint, whose positions are lengths. Call it before build_task_stack, which would
+/// compare the converted number with the joint's own limit and report that instead.
+void refuse_degree_limits_on_prismatic_joints(const TaskStackFile& file, const KdlRobot& robot);
+
+/// The same for simulation.start_pose_deg and for a joint_position task's target_deg, min_deg or
+/// max_deg on a prismatic joint. `file.levels` and `stack.tasks` as for setup_warnings.
+void refuse_degrees_on_prismatic_joints(const TaskStackFile& file, const TaskStack& stack,
+                                        const KdlRobot& robot, const SimulationSpec& simulation);
+
 /// Warnings, each "file:line:column: message", for
 ///  - a start pose (simulation.start_pose / start_pose_deg) outside stack.limits' position range;
 ///  - a joint_position task whose target or band lies outside a joint's position range;

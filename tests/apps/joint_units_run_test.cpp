@@ -9,25 +9,40 @@
 #include <string>
 
 #include "experiment.hpp"
+#include "hitask/tasks/parameters.hpp"
 #include "run_report.hpp"
 #include "summary_json.hpp"
 
 namespace hitask::app {
 namespace {
 
-std::string slider_scenario() {
+// A stack for tests/data/slider.urdf; `limits`, `task` and `start` replace its parts.
+std::string slider_scenario(const std::string& limits = "",
+                            const std::string& task = "    target: [0.5, 0.2, -0.3]\n",
+                            const std::string& start = "  start_pose: [0, 0, 0]\n") {
   const auto path = std::filesystem::temp_directory_path() / "hitask_joint_units.yaml";
   std::ofstream(path) << "robot: " << HITASK_SOURCE_DIR << "/tests/data/slider.urdf\n"
                       << "stiffness: 200\n"
-                         "tasks:\n"
+                      << limits
+                      << "tasks:\n"
                          "  - type: joint_position\n"
                          "    name: reach\n"
-                         "    target: [0.5, 0.2, -0.3]\n"
-                         "    gain: 2\n"
+                      << task
+                      << "    gain: 2\n"
                          "simulation:\n"
                          "  duration: 0.5\n"
-                         "  start_pose: [0, 0, 0]\n";
+                      << start;
   return path.string();
+}
+
+// The message of the FileError that running `path` throws ("" if it runs).
+std::string run_error(const std::string& path) {
+  try {
+    run_experiment(path);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // The summary line of joint `name` in the joint table.
@@ -70,6 +85,48 @@ TEST(JointUnitsRun, PrismaticJointsAreShownInMetresAndNewtons) {
   EXPECT_EQ(doc["joints"][0]["position_unit"], "rad");
   EXPECT_EQ(doc["joints"][1]["position_unit"], "m");
   EXPECT_DOUBLE_EQ(doc["joints"][1]["position_max"].get<double>(), 0.4);
+}
+
+// Degrees mean nothing for a length: a _deg field that reaches a prismatic joint is refused at
+// the field, never converted by pi / 180.
+TEST(JointUnitsRun, DegreesOnAPrismaticJointAreRefusedAtTheField) {
+  const std::string limit = run_error(slider_scenario("limits:\n  velocity_deg: 20\n"));
+  EXPECT_NE(limit.find("hitask_joint_units.yaml:4:17:"), std::string::npos) << limit;
+  EXPECT_NE(limit.find("field 'limits.velocity_deg': joint 2 (slide) is prismatic: its velocity "
+                       "limit is in m/s, not in degrees; give 'velocity' in SI units"),
+            std::string::npos)
+      << limit;
+
+  // A list whose prismatic entry is left out (shorter than the joints) is an error elsewhere.
+  const std::string per_joint =
+      run_error(slider_scenario("limits:\n  position_deg: [100, 20, 100]\n"));
+  EXPECT_NE(per_joint.find("'limits.position_deg': joint 2 (slide) is prismatic"),
+            std::string::npos)
+      << per_joint;
+
+  const std::string target = run_error(slider_scenario("", "    target_deg: [20, 10, 0]\n"));
+  EXPECT_NE(target.find("task 1 'reach' (joint_position): field 'target_deg': joint 2 (slide) is "
+                        "prismatic: its target is in m"),
+            std::string::npos)
+      << target;
+  // A task on the revolute joints only may use degrees.
+  EXPECT_EQ(run_error(slider_scenario("", "    joints: [1, 3]\n    target_deg: [20, -10]\n")), "");
+
+  const std::string start =
+      run_error(slider_scenario("", "    target: 0\n", "  start_pose_deg: [0, 5, 0]\n"));
+  EXPECT_NE(start.find("hitask_joint_units.yaml:10:23:"), std::string::npos) << start;
+  EXPECT_NE(start.find("field 'simulation.start_pose_deg': joint 2 (slide) is prismatic"),
+            std::string::npos)
+      << start;
+}
+
+TEST(JointUnitsRun, WarningsNameAPrismaticJointsBandInMetres) {
+  const RunLog log = run_experiment(slider_scenario("", "    target: [0.5, 0.6, -0.3]\n"));
+  ASSERT_EQ(log.warnings.size(), 1u);
+  EXPECT_NE(log.warnings[0].find("joint 2 (slide): 0.6 m is outside its position range [-0.4, "
+                                 "0.4] m"),
+            std::string::npos)
+      << log.warnings[0];
 }
 
 TEST(JointUnitsRun, RevoluteOnlyRobotKeepsOneUnit) {
