@@ -71,7 +71,10 @@ KdlRobot load(const RobotArgs& args) {
          Eigen::AngleAxisd(s * args.tool_rpy[0], Eigen::Vector3d::UnitX()))
             .toRotationMatrix();
   }
-  return load_robot(args.robot, options);
+  KdlRobot robot = load_robot(args.robot, options);
+  for (const std::string& warning : robot.load_warnings())
+    std::cerr << "hitask: warning: " << warning << "\n";
+  return robot;
 }
 
 std::string number(double value, int precision) {

@@ -244,7 +244,7 @@ void refuse_degrees_on_prismatic_joints(const TaskStackFile& file, const TaskSta
 
 std::vector<std::string> setup_warnings(const TaskStackFile& file, const TaskStack& stack,
                                         const KdlRobot& robot, const SimulationSpec& simulation) {
-  std::vector<std::string> out;
+  std::vector<std::string> out = robot.load_warnings();
   check_start_pose(simulation, stack.limits, robot, file.source, out);
   const double reach = reach_bound(robot);
   std::size_t k = 0;

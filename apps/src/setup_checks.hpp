@@ -27,6 +27,8 @@ void refuse_degrees_on_prismatic_joints(const TaskStackFile& file, const TaskSta
                                         const KdlRobot& robot, const SimulationSpec& simulation);
 
 /// Warnings, each "file:line:column: message", for
+///  - what the robot's model loaded with but looks wrong (KdlRobot::load_warnings(), which name
+///    the URDF file instead);
 ///  - a start pose (simulation.start_pose / start_pose_deg) outside stack.limits' position range;
 ///  - a joint_position task whose target or band lies outside a joint's position range;
 ///  - a cartesian_pose task whose position target or band lies farther from the base than

@@ -93,6 +93,9 @@ void bind_kdl_robot(py::module_& m) {
       .def_property_readonly("source", &KdlRobot::source)
       .def_property_readonly("base_link", &KdlRobot::base_link)
       .def_property_readonly("tip_link", &KdlRobot::tip_link)
+      .def_property_readonly(
+          "load_warnings", &KdlRobot::load_warnings,
+          "What loaded but looks wrong (a massless moving link), one message each")
       .def(
           "mass_matrix",
           [](const KdlRobot& r, const Eigen::Ref<const VectorXd>& q) {

@@ -103,6 +103,15 @@ def test_bad_configuration_and_unknown_robot_raise_value_error(lbr4):
         hitask.load_robot("no_such_robot")
 
 
+def test_a_massless_moving_link_loads_with_a_warning(root, lbr4):
+    assert lbr4.load_warnings == []
+    urdf = (root / "tests" / "data" / "slider.urdf").read_text()
+    urdf = urdf.replace('<mass value="0.5"/>', '<mass value="0"/>')
+    robot = hitask.KdlRobot.from_urdf_string(urdf, source="slider.urdf")
+    assert len(robot.load_warnings) == 1
+    assert "joint 'wrist' moves link 'hand' with zero mass" in robot.load_warnings[0]
+
+
 def test_conflict_attribution_names_what_holds_a_task_back(lbr4):
     # The tool asked to go 0.3 m up while its height is frozen by the task above: the
     # higher task takes the whole share, and the shares sum to one.

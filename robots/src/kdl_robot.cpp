@@ -248,6 +248,10 @@ const Eigen::Vector3d& KdlRobot::gravity_vector() const {
 const std::vector<JointKind>& KdlRobot::joint_kinds() const {
   return impl_->data.joint_kinds;
 }
+const std::vector<std::string>& KdlRobot::load_warnings() const {
+  return impl_->data.warnings;
+}
+
 const std::vector<BodyInertial>& KdlRobot::bodies() const {
   return impl_->data.bodies;
 }

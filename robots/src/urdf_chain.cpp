@@ -234,6 +234,40 @@ void add_visuals(const urdf::Link& link, int body, const std::string& source,
   }
 }
 
+// A moving joint whose link (with the links fixed to it) has no mass moves nothing of its own;
+// where nothing after it has mass or inertia either, the simulated mass matrix is singular
+// along it. Both load, with a warning: URDFs often carry massless helper links.
+void warn_massless_joints(const std::vector<urdf::LinkConstSharedPtr>& path,
+                          const std::vector<BodyInertial>& bodies, const std::string& source,
+                          std::vector<std::string>& warnings) {
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const urdf::Joint& joint = *path[i]->parent_joint;
+    if (joint.type == urdf::Joint::FIXED)
+      continue;
+    // The joint's link and the links fixed to it move as one body.
+    double own = 0.0;
+    std::string links;
+    std::size_t k = i;
+    do {
+      own += bodies[k].mass;
+      links += (links.empty() ? "link '" : ", '") + path[k]->name + "'";
+      ++k;
+    } while (k < path.size() && path[k]->parent_joint->type == urdf::Joint::FIXED);
+    if (own > 0.0)
+      continue;
+    double outboard = 0.0;
+    for (k = i; k < path.size(); ++k)
+      outboard += bodies[k].mass + bodies[k].inertia.trace();
+    std::string message = source + ": joint '" + joint.name + "' moves " + links +
+                          " with zero mass (no <inertial>, or mass 0)";
+    if (outboard == 0.0)
+      message +=
+          "; nothing after it has mass or inertia, so the simulated mass matrix is "
+          "singular along it";
+    warnings.push_back(message);
+  }
+}
+
 KDL::RigidBodyInertia to_kdl(const BodyInertial& body) {
   const Eigen::Matrix3d& I = body.inertia;
   return KDL::RigidBodyInertia(
@@ -372,6 +406,7 @@ ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
     data.chain.addSegment(KDL::Segment(link->name, kdl_joint, origin, to_kdl(body)));
     data.bodies.push_back(std::move(body));
   }
+  warn_massless_joints(path, data.bodies, source, data.warnings);
   if (data.joint_names.empty()) {
     throw InvalidArgument(source + ": no moving joint between base link '" + base +
                           "' and tip link '" + tip + "'");

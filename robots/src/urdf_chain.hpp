@@ -20,6 +20,7 @@ struct ChainData {
   JointLimits limits;
   std::vector<BodyInertial> bodies;
   std::vector<VisualShape> visuals;
+  std::vector<std::string> warnings;  ///< KdlRobot::load_warnings()
 };
 
 /// Parses URDF text and extracts the chain. `source` names the text in error messages.

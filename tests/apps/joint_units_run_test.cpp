@@ -16,12 +16,15 @@
 namespace hitask::app {
 namespace {
 
-// A stack for tests/data/slider.urdf; `limits`, `task` and `start` replace its parts.
+const std::string kSlider = std::string(HITASK_SOURCE_DIR) + "/tests/data/slider.urdf";
+
+// A stack for tests/data/slider.urdf (or `robot`); `limits`, `task` and `start` replace its parts.
 std::string slider_scenario(const std::string& limits = "",
                             const std::string& task = "    target: [0.5, 0.2, -0.3]\n",
-                            const std::string& start = "  start_pose: [0, 0, 0]\n") {
+                            const std::string& start = "  start_pose: [0, 0, 0]\n",
+                            const std::string& robot = kSlider) {
   const auto path = std::filesystem::temp_directory_path() / "hitask_joint_units.yaml";
-  std::ofstream(path) << "robot: " << HITASK_SOURCE_DIR << "/tests/data/slider.urdf\n"
+  std::ofstream(path) << "robot: " << robot << "\n"
                       << "stiffness: 200\n"
                       << limits
                       << "tasks:\n"
@@ -97,7 +100,7 @@ TEST(JointUnitsRun, DegreesOnAPrismaticJointAreRefusedAtTheField) {
             std::string::npos)
       << limit;
 
-  // A list whose prismatic entry is left out (shorter than the joints) is an error elsewhere.
+  // A per-joint list is refused at its prismatic entry too.
   const std::string per_joint =
       run_error(slider_scenario("limits:\n  position_deg: [100, 20, 100]\n"));
   EXPECT_NE(per_joint.find("'limits.position_deg': joint 2 (slide) is prismatic"),
@@ -125,6 +128,25 @@ TEST(JointUnitsRun, WarningsNameAPrismaticJointsBandInMetres) {
   ASSERT_EQ(log.warnings.size(), 1u);
   EXPECT_NE(log.warnings[0].find("joint 2 (slide): 0.6 m is outside its position range [-0.4, "
                                  "0.4] m"),
+            std::string::npos)
+      << log.warnings[0];
+}
+
+// The model's load warnings (a massless moving link) reach the run's warnings, printed by
+// `hitask run` and kept in summary.json.
+TEST(JointUnitsRun, MasslessLinkReachesTheRunsWarnings) {
+  std::ifstream in(kSlider);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::string hand_mass = R"(<mass value="0.5"/>)";
+  urdf.replace(urdf.find(hand_mass), hand_mass.size(), R"(<mass value="0"/>)");
+  const auto massless = std::filesystem::temp_directory_path() / "hitask_massless_hand.urdf";
+  std::ofstream(massless) << urdf;
+  const RunLog log = run_experiment(slider_scenario(
+      "", "    target: [0.5, 0.2, -0.3]\n", "  start_pose: [0, 0, 0]\n", massless.string()));
+  ASSERT_EQ(log.warnings.size(), 1u);
+  EXPECT_NE(log.warnings[0].find("joint 'wrist' moves link 'hand' with zero mass"),
             std::string::npos)
       << log.warnings[0];
 }

@@ -284,5 +284,41 @@ TEST(UrdfErrors, BadToolOffset) {
   EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "tool offset");
 }
 
+// A massless moving link loads (URDFs carry massless helper links) but is never silent.
+TEST(UrdfLoading, ZeroMassMovingLinkIsWarnedAbout) {
+  const std::string massless =
+      R"(<link name="l2"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>)";
+  std::string urdf = urdf_with(kRevolute2);
+  urdf.replace(urdf.find(massless), massless.size(), R"(<link name="l2"/>)");
+  const KdlRobot tip_massless = KdlRobot::from_urdf_string(urdf, {}, "test.urdf");
+  ASSERT_EQ(tip_massless.load_warnings().size(), 1u);
+  EXPECT_CONTAINS(tip_massless.load_warnings()[0],
+                  "test.urdf: joint 'j2' moves link 'l2' with zero mass (no <inertial>, or mass "
+                  "0); nothing after it has mass or inertia");
+
+  // A massive link fixed to the massless one moves with it: the joint moves mass, no warning.
+  const std::string hand =
+      R"(<link name="hand"><inertial><mass value="0.5"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="flange" type="fixed"><parent link="l2"/><child link="hand"/></joint>)";
+  std::string with_hand = urdf;
+  with_hand.insert(with_hand.rfind("</robot>"), hand);
+  EXPECT_TRUE(KdlRobot::from_urdf_string(with_hand, {}, "test.urdf").load_warnings().empty());
+
+  // A massless link between massive ones: warned, without the singular-matrix clause.
+  std::string middle = urdf_with(kRevolute2);
+  const std::string l1 =
+      R"(<link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>)";
+  middle.replace(
+      middle.find(l1), l1.size(),
+      R"(<link name="l1"><inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>)");
+  const KdlRobot r = KdlRobot::from_urdf_string(middle, {}, "test.urdf");
+  ASSERT_EQ(r.load_warnings().size(), 1u);
+  EXPECT_CONTAINS(r.load_warnings()[0], "joint 'j1' moves link 'l1' with zero mass");
+  EXPECT_EQ(r.load_warnings()[0].find("singular"), std::string::npos);
+
+  for (const std::string& name : builtin_robot_names())
+    EXPECT_TRUE(KdlRobot::builtin(name).load_warnings().empty()) << name;
+}
+
 }  // namespace
 }  // namespace hitask

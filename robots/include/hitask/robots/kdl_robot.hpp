@@ -96,6 +96,9 @@ class KdlRobot final : public RobotModel, public ArmDynamics {
   const Eigen::Vector3d& gravity_vector() const;
   /// Kind of each moving joint, in chain order.
   const std::vector<JointKind>& joint_kinds() const;
+  /// What loaded but looks wrong, one message each naming the source and the joint: a moving
+  /// joint whose link (with the links fixed to it) has zero mass. Empty for the built-in robots.
+  const std::vector<std::string>& load_warnings() const;
 
   /// The bodies of the chain, base excluded, in chain order.
   const std::vector<BodyInertial>& bodies() const;
