@@ -269,7 +269,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
     throw FileError(sim_spec.duration_at, "simulation.duration: " + what);
   }
 
-  std::unique_ptr<QpBackend> backend = make_backend(options.backend);
+  std::unique_ptr<QpBackend> backend = make_backend(stack.backend);
   RecordingBackend* recorder = nullptr;
   std::unique_ptr<QpJsonlWriter> writer;
   // The recorded rows' origins (for replay --explain) come from the resolver, made below.
@@ -298,7 +298,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   RunLog log;
   log.stack_path = stack_path;
   log.robot = file.robot.value;
-  log.solver = options.backend;
+  log.solver = stack.backend;
   log.rho = options.rho;
   log.period = options.period;
   log.dof = n;

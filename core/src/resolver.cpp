@@ -28,18 +28,6 @@ std::int64_t elapsed_ns_if(bool timed, Clock::time_point since) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - since).count();
 }
 
-std::vector<TaskLevel> one_task_per_level(std::span<Task* const> stack) {
-  std::vector<TaskLevel> levels;
-  levels.reserve(stack.size());
-  for (std::size_t i = 0; i < stack.size(); ++i) {
-    if (stack[i] == nullptr) {
-      throw InvalidArgument("resolver: task " + std::to_string(i + 1) + " of the stack is null");
-    }
-    levels.push_back(TaskLevel{stack[i]->name(), {stack[i]}});
-  }
-  return levels;
-}
-
 QpBackend& checked(const std::unique_ptr<QpBackend>& backend) {
   if (!backend)
     throw InvalidArgument("resolver: the QP backend is null");
@@ -48,33 +36,35 @@ QpBackend& checked(const std::unique_ptr<QpBackend>& backend) {
 
 }  // namespace
 
+TaskHierarchy::TaskHierarchy(std::vector<TaskLevel> levels) : levels(std::move(levels)) {}
+
+TaskHierarchy::TaskHierarchy(std::span<Task* const> one_task_per_level) {
+  levels.reserve(one_task_per_level.size());
+  for (std::size_t i = 0; i < one_task_per_level.size(); ++i) {
+    Task* task = one_task_per_level[i];
+    if (task == nullptr)
+      throw InvalidArgument("resolver: task " + std::to_string(i + 1) + " of the stack is null");
+    levels.push_back(TaskLevel{task->name(), {task}});
+  }
+}
+
 Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
-                   std::vector<TaskLevel> levels, QpBackend& backend,
-                   const ResolverOptions& options)
+                   TaskHierarchy hierarchy, QpBackend& backend, const ResolverOptions& options)
     : model_(model),
       backend_(&backend),
       options_(options),
-      levels_(std::move(levels)),
+      levels_(std::move(hierarchy.levels)),
       n_(model.dof()),
       wrench_(std::max(model.dof(), 1), options.wrench_damping) {
   setup(stiffness);
 }
 
 Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
-                   std::span<Task* const> stack, QpBackend& backend, const ResolverOptions& options)
-    : Resolver(model, stiffness, one_task_per_level(stack), backend, options) {}
-
-Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
-                   std::vector<TaskLevel> levels, std::unique_ptr<QpBackend> backend,
+                   TaskHierarchy hierarchy, std::unique_ptr<QpBackend> backend,
                    const ResolverOptions& options)
-    : Resolver(model, stiffness, std::move(levels), checked(backend), options) {
+    : Resolver(model, stiffness, std::move(hierarchy), checked(backend), options) {
   owned_backend_ = std::move(backend);
 }
-
-Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
-                   std::span<Task* const> stack, std::unique_ptr<QpBackend> backend,
-                   const ResolverOptions& options)
-    : Resolver(model, stiffness, one_task_per_level(stack), std::move(backend), options) {}
 
 void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   options_.validate();

@@ -41,15 +41,11 @@ void ResolverOptions::validate() const {
   }
   switch (warm_start) {
     case WarmStartMode::none:
-    case WarmStartMode::previous_cycle:
     case WarmStartMode::previous_cycle_or_level_above:
-    case WarmStartMode::level_above:
       break;
     default:
       fail("warm_start", "a WarmStartMode value", static_cast<int>(warm_start));
   }
-  if (backend.empty())
-    throw InvalidArgument("resolver options: backend name is empty");
   try {
     qp.validate();
   } catch (const InvalidArgument& error) {

@@ -18,32 +18,24 @@ void Resolver::prepare_warm_start(int level) noexcept {
 
   const QpDims dims = problems_[i].dims();
   const bool previous = has_previous_[i] != 0 && solutions_[i].active.dims() == dims;
-  const bool above = level > 0;
-  const bool use_above =
-      above && (options_.warm_start == WarmStartMode::level_above ||
-                (options_.warm_start == WarmStartMode::previous_cycle_or_level_above && !previous));
-  if (!use_above) {
-    if (previous) {
-      warm_.assign(solutions_[i].active);
-      report.warm_start_source = 1;
-    }
+  if (previous) {
+    warm_.assign(solutions_[i].active);
+    report.warm_start_source = 1;
     return;
   }
+  if (level == 0)
+    return;
 
   // The level above's soft rows are this level's first frozen rows (after its own k slack
   // rows), followed by the same frozen and torque rows; its first n bounds are the joint bounds.
-  // An eliminated (equality) row of the level above holds as an equality. Own rows from this
-  // level's previous cycle if available.
+  // An eliminated (equality) row of the level above holds as an equality; this level's own
+  // rows start inactive.
   const ActiveSet& from = solutions_[i - 1].active;
   const int k = slack_count_[i];
   const int m_above = level_rows_[i - 1];
   const int k_above = slack_count_[i - 1];
   warm_.resize(dims);
   warm_.clear();
-  if (previous) {
-    for (int r = 0; r < k; ++r)
-      warm_.set_row(r, solutions_[i].active.row(r));
-  }
   const std::vector<std::uint8_t>& keeps_above = keeps_slack_[i - 1];
   int p = 0;  // the level above's QP row
   for (int r = 0; r < m_above && k + r < dims.rows; ++r) {

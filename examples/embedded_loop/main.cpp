@@ -83,7 +83,7 @@ int main() {
   std::vector<hitask::Task*> stack{&reach, &rest};
 
   hitask::ResolverOptions options;  // 500 Hz, rho = 0.01, the paper's freezing
-  hitask::Resolver resolver(arm, K, stack, hitask::make_backend(options.backend), options);
+  hitask::Resolver resolver(arm, K, stack, hitask::make_backend("active_set"), options);
 
   Eigen::VectorXd q(3), q_v(3), qd_v(3), qd_prev = Eigen::VectorXd::Zero(3);
   q << 0.3, 0.6, 0.3;

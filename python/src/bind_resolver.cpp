@@ -34,9 +34,7 @@ void bind_enums(py::module_& m) {
       .value("all", EqualitySlacks::all);
   py::enum_<WarmStartMode>(m, "WarmStartMode")
       .value("none", WarmStartMode::none)
-      .value("previous_cycle", WarmStartMode::previous_cycle)
-      .value("previous_cycle_or_level_above", WarmStartMode::previous_cycle_or_level_above)
-      .value("level_above", WarmStartMode::level_above);
+      .value("previous_cycle_or_level_above", WarmStartMode::previous_cycle_or_level_above);
   py::enum_<BlockerKind>(m, "BlockerKind")
       .value("joint_position", BlockerKind::joint_position)
       .value("joint_velocity", BlockerKind::joint_velocity)
@@ -70,7 +68,6 @@ void bind_options(py::module_& m) {
       .def_readwrite("diagnose_conflicts", &ResolverOptions::diagnose_conflicts)
       .def_readwrite("conflict", &ResolverOptions::conflict)
       .def_readwrite("wrench_damping", &ResolverOptions::wrench_damping)
-      .def_readwrite("backend", &ResolverOptions::backend)
       .def_readwrite("qp", &ResolverOptions::qp)
       .def("validate", &ResolverOptions::validate);
 }

@@ -90,7 +90,7 @@ void bind_stack(py::module_& m) {
           [](const py::object& self, py::object backend) {
             const auto& loaded = self.cast<const LoadedStack&>();
             if (backend.is_none())
-              backend = py::str(loaded.options.backend);
+              backend = py::str(loaded.stack.backend);
             return PyResolver(loaded.robot, loaded.stack.stiffness, level_entries(self),
                               std::move(backend), loaded.options);
           },

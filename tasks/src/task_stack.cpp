@@ -244,6 +244,18 @@ ParameterValue scaled(ParameterValue v, double scale) {
   return v;
 }
 
+// The index of the word at `node` among `names` (an enum's values in order); an unknown word is
+// an error at the value listing the names.
+int choice(const Reader& r, const YAML::Node& node, const std::string& field,
+           const SourceLocation& key_at, const std::string& unknown,
+           std::span<const std::string_view> names) {
+  const std::string w = r.word(node, field, key_at);
+  const auto found = std::find(names.begin(), names.end(), w);
+  if (found == names.end())
+    r.fail(r.at(node), field, unknown + w + "', expected one of: " + join(names));
+  return static_cast<int>(found - names.begin());
+}
+
 void read_limits(const Reader& r, const YAML::Node& node, const SourceLocation& at,
                  TaskStackFile::Limits& limits) {
   if (!node.IsMap())
@@ -506,20 +518,13 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
             r.fail(r.at(value), key, "expected rho >= 0, got " + format_number(v));
           file.rho = {v, r.at(value)};
         } else if (key == "freezing") {
-          const std::string w = r.word(value, key, key_at);
-          const auto names = freezing_mode_names();
-          if (std::find(names.begin(), names.end(), w) == names.end()) {
-            r.fail(r.at(value), key,
-                   "unknown freezing mode '" + w + "', expected one of: " + join(names));
-          }
-          file.freezing = {w, r.at(value)};
+          const int mode =
+              choice(r, value, key, key_at, "unknown freezing mode '", freezing_mode_names());
+          file.freezing = {static_cast<FreezeMode>(mode), r.at(value)};
         } else if (key == "equality_slacks") {
-          const std::string w = r.word(value, key, key_at);
-          const auto names = equality_slacks_names();
-          if (std::find(names.begin(), names.end(), w) == names.end()) {
-            r.fail(r.at(value), key, "unknown value '" + w + "', expected one of: " + join(names));
-          }
-          file.equality_slacks = {w, r.at(value)};
+          const int mode =
+              choice(r, value, key, key_at, "unknown value '", equality_slacks_names());
+          file.equality_slacks = {static_cast<EqualitySlacks>(mode), r.at(value)};
         } else if (key == "backend") {
           file.backend = {r.word(value, key, key_at), r.at(value)};
         } else if (key == "tasks") {
@@ -667,7 +672,7 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
   stack.control_rate = file.control_rate.value;
   stack.period = 1.0 / file.control_rate.value;
   stack.rho = file.rho.value;
-  stack.freezing = file.freezing.value;
+  stack.freeze_mode = file.freezing.value;
   stack.equality_slacks = file.equality_slacks.value;
   stack.backend = file.backend.value;
   if (!known_backends.empty() && std::find(known_backends.begin(), known_backends.end(),
@@ -725,14 +730,8 @@ ResolverOptions resolver_options(const TaskStack& stack) {
   options.period = stack.period;
   options.rho = stack.rho;
   options.acceleration_step_bound = stack.acceleration_step_bound;
-  options.freeze_mode = stack.freezing == "relax_violated" ? FreezeMode::relax_violated_side
-                                                           : FreezeMode::shifted_band;
-  const auto names = equality_slacks_names();
-  const auto found = std::find(names.begin(), names.end(), stack.equality_slacks);
-  // The loader accepts only these names; anything else (a stack built by hand) keeps the default.
-  if (found != names.end())
-    options.equality_slacks = static_cast<EqualitySlacks>(found - names.begin());
-  options.backend = stack.backend;
+  options.freeze_mode = stack.freeze_mode;
+  options.equality_slacks = stack.equality_slacks;
   return options;
 }
 

@@ -98,9 +98,6 @@ TEST(ResolverOptions, DefaultsAreValidAndMisuseIsNamed) {
   bad.qp.max_iterations = -1;
   EXPECT_NE(message(bad).find("qp"), std::string::npos);
   bad = options;
-  bad.backend.clear();
-  EXPECT_NE(message(bad).find("backend"), std::string::npos);
-  bad = options;
   bad.rho = 0.0;
   EXPECT_NO_THROW(bad.validate());
 }
@@ -125,6 +122,38 @@ TEST(Resolver, SetupRejectsMisuse) {
   EXPECT_THROW(
       Resolver(model, Eigen::MatrixXd::Identity(3, 3), stack, std::unique_ptr<QpBackend>{}),
       InvalidArgument);
+}
+
+// The hierarchy may be given as levels, as a vector or span of tasks, or as a braced list of
+// tasks: every form names each one-task level after its task and resolves the same.
+TEST(Resolver, EveryFormOfTheHierarchyBuildsTheSameLevels) {
+  REQUIRE_DEFAULT_BACKEND(backend);
+  const int n = 3;
+  FreeModel model(test::box_limits(n, 10.0, 10.0));
+  LinearTask first("first", Eigen::MatrixXd::Identity(2, n));
+  first.set_target(Eigen::Vector2d(0.1, -0.2));
+  LinearTask second("second", Eigen::MatrixXd::Identity(n, n));
+  second.set_target(Eigen::Vector3d(0.3, 0.3, 0.3));
+  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
+  std::vector<Task*> tasks{&first, &second};
+  const std::vector<TaskLevel> levels{{"first", {&first}}, {"second", {&second}}};
+
+  Resolver from_levels(model, K, levels, *backend);
+  Resolver from_vector(model, K, tasks, *backend);
+  Resolver from_span(model, K, std::span<Task* const>(tasks), *backend);
+  Resolver from_list(model, K, {&first, &second}, *backend);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(n, 0.1);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd expected(n);
+  from_levels.resolve(q, q, zero, expected);
+  for (Resolver* r : {&from_vector, &from_span, &from_list}) {
+    ASSERT_EQ(r->level_count(), 2);
+    EXPECT_EQ(r->level(0).name, "first");
+    EXPECT_EQ(r->level(1).name, "second");
+    Eigen::VectorXd qd(n);
+    r->resolve(q, q, zero, qd);
+    EXPECT_EQ(qd, expected);
+  }
 }
 
 TEST(Resolver, SingleEqualityTaskReachesItsRate) {

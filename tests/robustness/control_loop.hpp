@@ -151,7 +151,7 @@ struct Controller {
     if (tweak)
       tweak(options);
     if (!backend)
-      backend = make_backend(options.backend);
+      backend = make_backend(stack.backend);
     resolver = std::make_unique<Resolver>(robot, stack.stiffness, stack.levels, std::move(backend),
                                           options);
   }

@@ -77,7 +77,7 @@ TEST(TaskStackFile, TableTwoScenario) {
   EXPECT_DOUBLE_EQ(stack.control_rate, 500.0);
   EXPECT_DOUBLE_EQ(stack.period, 0.002);
   EXPECT_DOUBLE_EQ(stack.rho, 0.01);
-  EXPECT_EQ(stack.freezing, "shifted_band");
+  EXPECT_EQ(stack.freeze_mode, FreezeMode::shifted_band);
   EXPECT_EQ(stack.backend, "active_set");
   EXPECT_TRUE(stack.stiffness.isApprox(200.0 * Eigen::MatrixXd::Identity(7, 7)));
   for (int j = 0; j < 7; ++j) {
@@ -175,8 +175,8 @@ TEST(TaskStackFile, DefaultsForOmittedFields) {
   const TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
   EXPECT_DOUBLE_EQ(stack.control_rate, 500.0);
   EXPECT_DOUBLE_EQ(stack.rho, 0.01);
-  EXPECT_EQ(stack.freezing, "shifted_band");
-  EXPECT_EQ(stack.equality_slacks, "keep");
+  EXPECT_EQ(stack.freeze_mode, FreezeMode::shifted_band);
+  EXPECT_EQ(stack.equality_slacks, EqualitySlacks::keep);
   EXPECT_EQ(resolver_options(stack).equality_slacks, EqualitySlacks::keep);
   EXPECT_TRUE(resolver_options(stack).acceleration_step_bound);
   EXPECT_EQ(stack.backend, "active_set");
@@ -206,7 +206,6 @@ TEST(TaskStackFile, ResolverOptionsFollowTheFile) {
     EXPECT_DOUBLE_EQ(options.period, 1.0 / 250.0);
     EXPECT_DOUBLE_EQ(options.rho, 0.5);
     EXPECT_EQ(options.freeze_mode, FreezeMode::relax_violated_side);
-    EXPECT_EQ(options.backend, "active_set");
   }
 }
 

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <span>
 #include <string>
@@ -63,14 +64,10 @@ enum class EqualitySlacks : std::uint8_t {
 enum class WarmStartMode : std::uint8_t {
   /// Cold start every solve.
   none,
-  /// This level's active set of the previous cycle (when the level's size is unchanged).
-  previous_cycle,
-  /// The previous cycle when available, else the level above's active set of this cycle
-  /// mapped onto this level's frozen rows and joint bounds.
+  /// This level's active set of the previous cycle (when the level's size is unchanged), else
+  /// the level above's active set of this cycle mapped onto this level's frozen rows and joint
+  /// bounds.
   previous_cycle_or_level_above,
-  /// Always the level above's active set of this cycle (own rows from the previous cycle when
-  /// available). For comparison benchmarks.
-  level_above,
 };
 
 struct ResolverOptions {
@@ -109,9 +106,6 @@ struct ResolverOptions {
   /// Damping lambda of the wrench estimator's pseudo-inverse, >= 0 (units of J's singular
   /// values). Default 1e-3.
   double wrench_damping = 1e-3;
-  /// Name of the QP backend for callers that create it by name (solvers/registry.hpp
-  /// make_backend); the Resolver itself is given a backend instance. Default "active_set".
-  std::string backend = "active_set";
   /// Options passed to the backend's setup().
   QpOptions qp;
 
@@ -127,6 +121,21 @@ struct TaskLevel {
   std::vector<Task*> tasks;  ///< not owned; must outlive the resolver
 };
 
+/// The priority levels a Resolver solves, highest first: the levels themselves (several tasks
+/// may share one), or a list of tasks, one per level, each level named after its task.
+/// Converts implicitly from either, so a Resolver is built the same way from both.
+struct TaskHierarchy {
+  TaskHierarchy(std::vector<TaskLevel> levels);
+  TaskHierarchy(std::span<Task* const> one_task_per_level);
+  TaskHierarchy(const std::vector<Task*>& one_task_per_level)
+      : TaskHierarchy(std::span<Task* const>(one_task_per_level)) {}
+  TaskHierarchy(std::initializer_list<Task*> one_task_per_level)
+      : TaskHierarchy(
+            std::span<Task* const>(one_task_per_level.begin(), one_task_per_level.size())) {}
+
+  std::vector<TaskLevel> levels;
+};
+
 /// Setup (constructor; allocates, throws InvalidArgument on misuse), then resolve() every cycle
 /// (no allocation, no exception, no I/O). Not thread-safe; the robot model, tasks and backend
 /// are used by this resolver only while it runs.
@@ -135,15 +144,10 @@ class Resolver {
   /// `model`, the tasks and `backend` are not owned and must outlive the resolver. `stiffness`
   /// is K (n x n, SPD). The tasks are prepare()d for model.dof() and sized now: a task whose
   /// row count later exceeds its size at setup makes resolve() report invalid_input.
-  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::vector<TaskLevel> levels,
+  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, TaskHierarchy hierarchy,
            QpBackend& backend, const ResolverOptions& options = {});
-  /// One task per level, in priority order.
-  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::span<Task* const> stack,
-           QpBackend& backend, const ResolverOptions& options = {});
-  /// As above, owning the backend (e.g. `make_backend(options.backend)` from solvers/).
-  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::vector<TaskLevel> levels,
-           std::unique_ptr<QpBackend> backend, const ResolverOptions& options = {});
-  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, std::span<Task* const> stack,
+  /// As above, owning the backend (e.g. `make_backend("active_set")` from solvers/).
+  Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, TaskHierarchy hierarchy,
            std::unique_ptr<QpBackend> backend, const ResolverOptions& options = {});
 
   Resolver(const Resolver&) = delete;
