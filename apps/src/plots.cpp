@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "hitask/core/error.hpp"
@@ -21,7 +22,7 @@ std::string quoted(const std::string& text) {
 }  // namespace
 
 void plot_panels(const std::string& csv_path, const std::string& png_path, const std::string& title,
-                 const std::vector<PlotPanel>& panels) {
+                 const std::vector<PlotPanel>& panels, bool keep_script) {
   const std::string script_path = png_path + ".gp";
   {
     std::ofstream gp(script_path);
@@ -81,6 +82,11 @@ void plot_panels(const std::string& csv_path, const std::string& png_path, const
   if (std::system(command.c_str()) != 0) {
     throw InvalidArgument("gnuplot failed on '" + script_path + "' (see " + script_path +
                           ".log); is gnuplot installed?");
+  }
+  if (!keep_script) {
+    std::error_code ignored;  // a leftover script is harmless; the plot is written
+    std::filesystem::remove(script_path, ignored);
+    std::filesystem::remove(script_path + ".log", ignored);
   }
 }
 

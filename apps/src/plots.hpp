@@ -28,9 +28,10 @@ struct PlotPanel {
   std::vector<PlotSeries> series;
 };
 
-/// Writes `<png>.gp` next to the PNG and runs gnuplot on it. Throws InvalidArgument if gnuplot
-/// cannot be run or fails.
+/// Writes the gnuplot script `<png>.gp` next to the PNG and runs gnuplot on it, its messages
+/// going to `<png>.gp.log`. Both files are removed after a successful plot unless
+/// `keep_script`; after a failure they stay, and the InvalidArgument thrown names them.
 void plot_panels(const std::string& csv_path, const std::string& png_path, const std::string& title,
-                 const std::vector<PlotPanel>& panels);
+                 const std::vector<PlotPanel>& panels, bool keep_script = false);
 
 }  // namespace hitask::app

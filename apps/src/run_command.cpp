@@ -23,6 +23,7 @@ void add_run_command(CLI::App& app) {
     std::string record_qps;
     bool no_diagnosis = false;
     bool no_view = false;
+    bool keep_plot_scripts = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("STACK", args->stack, "Task-stack YAML file with a simulation: section")
@@ -47,6 +48,9 @@ void add_run_command(CLI::App& app) {
                 "summary.json); it is part of each cycle's measured latency");
   cmd->add_flag("--no-view", args->no_view,
                 "Do not write view.html (the run in 3D with plots, one self-contained page)");
+  cmd->add_flag("--keep-plot-scripts", args->keep_plot_scripts,
+                "Keep the gnuplot scripts and their logs beside the plots (fig4.png.gp, "
+                "fig4.png.gp.log, ...), e.g. to restyle a figure");
   cmd->callback([args, solver, rho, duration, record] {
     RunOverrides overrides;
     // An option given as "" is an error, not "not given": count() tells them apart.
@@ -66,7 +70,7 @@ void add_run_command(CLI::App& app) {
         [](const std::string& warning) { std::cerr << "hitask: warning: " << warning << "\n"; });
     bar.finish();
     std::cout << summary_table(log);
-    write_run_outputs(log, args->out);
+    write_run_outputs(log, args->out, args->keep_plot_scripts);
     std::string view;
     if (!args->no_view && view_available()) {
       view = args->out + "/view.html";

@@ -366,7 +366,7 @@ void prepare_output_directory(const std::string& directory) {
                           "'");
 }
 
-void write_run_outputs(const RunLog& log, const std::string& directory) {
+void write_run_outputs(const RunLog& log, const std::string& directory, bool keep_plot_scripts) {
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   if (ec)
@@ -417,7 +417,8 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
   panels.push_back(tau);
   write_summary_json(log, directory + "/summary.json");
   plot_panels(csv_path, directory + "/fig4.png",
-              "hitask run " + log.stack_path + " (solver " + log.solver + ")", panels);
+              "hitask run " + log.stack_path + " (solver " + log.solver + ")", panels,
+              keep_plot_scripts);
 
   PlotPanel position{"tool position: physical p (solid) and virtual p_v (dotted)", "m", {}};
   PlotPanel force{"wrench estimate h and simulated contact force (dotted)", "N", {}};
@@ -459,7 +460,7 @@ void write_run_outputs(const RunLog& log, const std::string& directory) {
     }
   }
   plot_panels(csv_path, directory + "/positions.png", "tool position and contact force",
-              tool_panels);
+              tool_panels, keep_plot_scripts);
 }
 
 }  // namespace hitask::app

@@ -41,9 +41,11 @@ std::string summary_table(const RunLog& log);
 void prepare_output_directory(const std::string& directory);
 
 /// Writes DIR/run.csv, DIR/summary.json (docs/summary-json.md), DIR/fig4.png (the paper's Fig. 4
-/// layout) and DIR/positions.png; creates DIR if needed. Throws InvalidArgument if a file cannot be
-/// written or gnuplot fails.
-void write_run_outputs(const RunLog& log, const std::string& directory);
+/// layout) and DIR/positions.png; creates DIR if needed. The plots' gnuplot scripts stay beside
+/// them (fig4.png.gp, ...) only with `keep_plot_scripts`. Throws InvalidArgument if a file cannot
+/// be written or gnuplot fails.
+void write_run_outputs(const RunLog& log, const std::string& directory,
+                       bool keep_plot_scripts = false);
 
 /// Share of cycles in which every row of level `level` lies within its bounds up to the
 /// tolerance 1e-3 + 0.01 (max - min), in the level's units.

@@ -83,7 +83,9 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly("summary", &app::summary_table, "The table `hitask run` prints")
       .def("share_in_band", &app::share_in_band, py::arg("level"), py::arg("first_row") = 0)
       .def("write_outputs", &app::write_run_outputs, py::arg("directory"),
-           "Writes run.csv, fig4.png and positions.png (needs gnuplot), as `hitask run --out`");
+           py::arg("keep_plot_scripts") = false,
+           "Writes run.csv, summary.json, fig4.png and positions.png (needs gnuplot), as "
+           "`hitask run --out`");
 
   m.def("run_scenario", &run_scenario, py::arg("path"), py::arg("solver") = py::none(),
         py::arg("duration") = py::none(), py::arg("rho") = py::none(),

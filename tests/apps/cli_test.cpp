@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -146,6 +147,27 @@ TEST_F(Cli, ShortRunSucceedsWithTheGivenDuration) {
   for (std::string line; std::getline(csv, line);)
     ++lines;
   EXPECT_EQ(lines, 51);
+}
+
+// The output directory holds the results only; the plots' gnuplot scripts stay when asked for.
+TEST_F(Cli, RunLeavesNoPlotScriptsUnlessAskedTo) {
+  const fs::path stack = write("stack.yaml", kStack);
+  const Result r =
+      hitask("run " + quoted(stack) + " --duration 0.1 --no-view --out " + quoted(path("out")));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  std::vector<std::string> files;
+  for (const fs::directory_entry& entry : fs::directory_iterator(path("out")))
+    files.push_back(entry.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"fig4.png", "positions.png", "run.csv", "summary.json"}));
+
+  const Result kept =
+      hitask("run " + quoted(stack) + " --duration 0.1 --no-view --keep-plot-scripts --out " +
+             quoted(path("kept")));
+  ASSERT_EQ(kept.code, 0) << kept.out << kept.err;
+  for (const char* name : {"fig4.png.gp", "fig4.png.gp.log", "positions.png.gp"})
+    EXPECT_TRUE(fs::exists(path("kept") / name)) << name;
 }
 
 TEST_F(Cli, RunWritesTheViewPageUnlessNoView) {
