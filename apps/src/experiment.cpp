@@ -39,6 +39,21 @@ double RunLog::value(std::size_t row, const std::string& name) const {
   return rows.at(row)[static_cast<std::size_t>(column(name))];
 }
 
+std::string sigma_column(const LevelInfo& level, int row, std::string_view bound) {
+  for (const LevelTaskInfo& task : level.tasks) {
+    const int k = row - task.first_row;
+    if (k < 0 || k >= task.rows)
+      continue;
+    const std::string& axis = task.axes[static_cast<std::size_t>(k)];
+    std::string name =
+        task.name + "." + (axis.starts_with("row ") ? "row" + std::to_string(k + 1) : axis);
+    if (!bound.empty())
+      name += "." + std::string(bound);
+    return name;
+  }
+  throw InvalidArgument("level '" + level.name + "' has no row " + std::to_string(row + 1));
+}
+
 namespace {
 constexpr JointUnits kLinearUnits{true, "m", "m/s", "m/s^2", "N"};
 }  // namespace
@@ -103,11 +118,10 @@ std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& level
     const std::string level = std::to_string(l + 1);
     c.push_back("slack_norm_" + level);
     c.push_back("status_" + level);
-    for (int k = 1; k <= levels[l].rows; ++k) {
-      const std::string suffix = level + "_" + std::to_string(k);
-      c.push_back("sigma_" + suffix);
-      c.push_back("sigma_min_" + suffix);
-      c.push_back("sigma_max_" + suffix);
+    for (int k = 0; k < levels[l].rows; ++k) {
+      c.push_back(sigma_column(levels[l], k));
+      c.push_back(sigma_column(levels[l], k, "min"));
+      c.push_back(sigma_column(levels[l], k, "max"));
     }
   }
   c.push_back("outcome");

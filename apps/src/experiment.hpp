@@ -46,8 +46,8 @@ struct LevelTaskInfo {
   bool position_only = false;
 };
 
-/// What a run's summary needs to know about one priority level: its stacked rows (the
-/// sigma_<level>_<k> columns, k = 1..rows) and the tasks they come from, in row order.
+/// What a run's summary needs to know about one priority level: its stacked rows and the tasks
+/// they come from, in row order.
 struct LevelInfo {
   std::string name;
   std::vector<LevelTaskInfo> tasks;
@@ -55,6 +55,12 @@ struct LevelInfo {
   Eigen::VectorXd sigma_min;
   Eigen::VectorXd sigma_max;
 };
+
+/// The run.csv column of the level's row `row` (0-based, counted across the level's tasks):
+/// "<task>.<axis>" (position.x, contact_force.fz, joint_centre.A4; a row that selects no single
+/// axis is row<k>, k counted within the task), and with `bound` "min" or "max" the column of its
+/// bound, "<task>.<axis>.min" (docs/experiments.md).
+std::string sigma_column(const LevelInfo& level, int row, std::string_view bound = {});
 
 /// Every cycle of a run, column-wise addressable. Columns are documented in docs/experiments.md.
 struct RunLog {

@@ -44,7 +44,7 @@ double share_in_band_rows(const RunLog& log, int level, int first, int count,
   const LevelInfo& info = log.levels.at(static_cast<std::size_t>(level));
   std::vector<int> columns;
   for (int k = first + 1; k <= first + count; ++k) {
-    columns.push_back(log.column("sigma_" + std::to_string(level + 1) + "_" + std::to_string(k)));
+    columns.push_back(log.column(sigma_column(info, k - 1)));
   }
   std::size_t inside = 0;
   std::size_t total = 0;
@@ -77,8 +77,7 @@ std::string task_summary_line(const RunLog& log, int level, const LevelTaskInfo&
     if (log.rows.empty())
       break;
     const int row = task.first_row + k;  // 1-based within the level
-    sigma << log.rows.back()[static_cast<std::size_t>(
-        log.column("sigma_" + std::to_string(level + 1) + "_" + std::to_string(row)))];
+    sigma << log.rows.back()[static_cast<std::size_t>(log.column(sigma_column(info, row - 1)))];
     if (k > 1)
       bounds << " ";
     const double lo = info.sigma_min(row - 1);
@@ -113,10 +112,9 @@ PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
       {}};
   for (int k = 1; k <= task.rows; ++k) {
     const int row = task.first_row + k;  // 1-based within the level
-    const std::string suffix = std::to_string(level + 1) + "_" + std::to_string(row);
     const int color = k - 1;
-    panel.series.push_back(
-        {"sigma_" + suffix, task.axes[static_cast<std::size_t>(k - 1)], 0.0, false, color});
+    panel.series.push_back({sigma_column(info, row - 1), task.axes[static_cast<std::size_t>(k - 1)],
+                            0.0, false, color});
     const double lo = info.sigma_min(row - 1);
     const double hi = info.sigma_max(row - 1);
     if (std::isfinite(lo))
@@ -449,9 +447,8 @@ void write_run_outputs(const RunLog& log, const std::string& directory, bool kee
                       {}};
       for (int k = 1; k <= task.rows; ++k) {
         const int row = task.first_row + k;
-        PlotSeries s{"sigma_" + std::to_string(l + 1) + "_" + std::to_string(row),
-                     task.axes[static_cast<std::size_t>(k - 1)], info.sigma_max(row - 1), false,
-                     k - 1};
+        PlotSeries s{sigma_column(info, row - 1), task.axes[static_cast<std::size_t>(k - 1)],
+                     info.sigma_max(row - 1), false, k - 1};
         s.error_from_constant = true;
         error.series.push_back(s);
       }

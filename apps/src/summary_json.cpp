@@ -73,8 +73,7 @@ std::string summary_json(const RunLog& log) {
       t["axes"] = task.axes;
       json sigma = json::array();
       for (int k = 1; k <= task.rows && !log.rows.empty(); ++k) {
-        const std::string column =
-            "sigma_" + std::to_string(l + 1) + "_" + std::to_string(task.first_row + k);
+        const std::string column = sigma_column(log.levels[l], task.first_row + k - 1);
         sigma.push_back(number(log.rows.back()[static_cast<std::size_t>(log.column(column))]));
       }
       t["final_sigma"] = sigma;

@@ -160,11 +160,14 @@ std::vector<Panel> panels_of(const RunLog& log) {
     for (const LevelTaskInfo& task : log.levels[l].tasks) {
       Panel panel{level + ". " + task.name + " (" + task.type + ")", task_units(log, task), {}};
       for (int r = 0; r < task.rows; ++r) {
-        const std::string k = level + "_" + std::to_string(task.first_row + r + 1);
+        const LevelInfo& info = log.levels[l];
+        const int row = task.first_row + r;
         const std::string& axis = task.axes[static_cast<std::size_t>(r)];
-        panel.series.push_back({axis, log.series("sigma_" + k), false, r});
-        panel.series.push_back({axis + " min", log.series("sigma_min_" + k), true, r});
-        panel.series.push_back({axis + " max", log.series("sigma_max_" + k), true, r});
+        panel.series.push_back({axis, log.series(sigma_column(info, row)), false, r});
+        panel.series.push_back(
+            {axis + " min", log.series(sigma_column(info, row, "min")), true, r});
+        panel.series.push_back(
+            {axis + " max", log.series(sigma_column(info, row, "max")), true, r});
       }
       panels.push_back(std::move(panel));
     }

@@ -140,8 +140,8 @@ TEST(Table2, ForceBandHoldsTheArmAtTheWallWhileYAndZConverge) {
   // towards its band, and the orientation error grows to about 1.2 mrad; from then on it stays
   // below 0.1 mrad.
   const std::size_t accelerated = row_at(log, 1.0);
-  for (int k = 1; k <= 3; ++k) {
-    const std::vector<double> o = log.series("sigma_2_" + std::to_string(k));
+  for (const char* axis : {"orientation.rx", "orientation.ry", "orientation.rz"}) {
+    const std::vector<double> o = log.series(axis);
     EXPECT_LT(max_abs(o), 2e-3);
     EXPECT_LT(max_abs(o, accelerated), 1e-4);
   }
@@ -211,8 +211,8 @@ TEST(Fig4, ForearmRollReachesItsLimitAndTheRestOfTheTaskIsCompletedWithoutIt) {
       EXPECT_LT(std::abs(log.value(end, "q_norm_" + std::to_string(j))), 0.9) << "joint " << j;
     }
   }
-  for (int k = 1; k <= 3; ++k)
-    EXPECT_LT(std::abs(log.value(end, "sigma_2_" + std::to_string(k))), 1e-4);  // orientation
+  for (const char* axis : {"orientation.rx", "orientation.ry", "orientation.rz"})
+    EXPECT_LT(std::abs(log.value(end, axis)), 1e-4);
   EXPECT_GE(log.value(end, "h_fx"), 5.0 - 0.05);  // force in its band, at the wall
   EXPECT_LE(log.value(end, "h_fx"), 10.0 + 0.05);
   EXPECT_NEAR(log.value(end, "h_true_fx"), log.value(end, "h_fx"), 0.2);
@@ -228,8 +228,8 @@ TEST(Table3, CupStaysLevelAndInItsBoxWhileTheArmYields) {
   expect_limits_held(log);
   EXPECT_EQ(log.failed_cycles, 0);
   // The cup stays level (priority 1): orientation error below 1 mrad.
-  for (int k = 1; k <= 3; ++k)
-    EXPECT_LT(max_abs(log.series("sigma_1_" + std::to_string(k))), 1e-3);
+  for (const char* axis : {"orientation.rx", "orientation.ry", "orientation.rz"})
+    EXPECT_LT(max_abs(log.series(axis)), 1e-3);
   // The virtual tool stays inside the box (priority 2), within 1 mm of rate-bound overshoot.
   const double lo[] = {0.2, 0.2, 0.4};
   const double hi[] = {0.5, 0.5, 0.7};

@@ -53,11 +53,14 @@ TEST(TaskLevelsRun, DocsExampleRunsWithTwoTasksAtLevelTwo) {
   EXPECT_EQ(level.tasks[1].first_row, 3);
   EXPECT_EQ(level.tasks[1].rows, 1);
   EXPECT_EQ(level.rows, 4);
-  // The level's columns run over both tasks' rows; the handle's target is the fourth.
-  EXPECT_NO_THROW(log.column("sigma_2_4"));
-  EXPECT_THROW(log.column("sigma_2_5"), InvalidArgument);
-  EXPECT_DOUBLE_EQ(log.value(0, "sigma_min_2_4"), 60.0 * std::numbers::pi / 180.0);
-  EXPECT_EQ(log.column("sigma_3_1"), log.column("sigma_max_2_4") + 3);  // slack, status between
+  // The level's columns run over both tasks' rows, each named after its task and axis; the
+  // handle's target (joint 7, A6) is the fourth.
+  EXPECT_EQ(sigma_column(level, 0), "goal.x");
+  EXPECT_EQ(sigma_column(level, 3, "min"), "handle.A6.min");
+  EXPECT_THROW(sigma_column(level, 4), InvalidArgument);
+  EXPECT_EQ(log.column("handle.A6"), log.column("goal.z.max") + 1);
+  EXPECT_DOUBLE_EQ(log.value(0, "handle.A6.min"), 60.0 * std::numbers::pi / 180.0);
+  EXPECT_EQ(log.column("posture.A1"), log.column("handle.A6.max") + 3);  // slack, status between
 
   // Both tasks of the level are met by the end (6 s; gains 3/s after the 20 deg/s limit).
   EXPECT_EQ(log.failed_cycles, 0);
@@ -65,13 +68,25 @@ TEST(TaskLevelsRun, DocsExampleRunsWithTwoTasksAtLevelTwo) {
   EXPECT_NEAR(log.value(last, "p_x"), 0.45, 1e-3);
   EXPECT_NEAR(log.value(last, "p_y"), 0.45, 1e-3);
   EXPECT_NEAR(log.value(last, "p_z"), 0.45, 1e-3);
-  EXPECT_NEAR(log.value(last, "sigma_2_4"), 60.0 * std::numbers::pi / 180.0, 1e-3);
+  EXPECT_NEAR(log.value(last, "handle.A6"), 60.0 * std::numbers::pi / 180.0, 1e-3);
 
   // One summary line per task; tasks of one level share its number.
   const std::string summary = summary_table(log);
   EXPECT_NE(summary.find("\n2     goal "), std::string::npos) << summary;
   EXPECT_NE(summary.find("\n2     handle "), std::string::npos) << summary;
   EXPECT_NE(summary.find("\n3     posture "), std::string::npos) << summary;
+}
+
+// A row that selects no single axis (a subspace row mixing components) is named by its place.
+TEST(TaskLevelsRun, ColumnsOfRowsWithoutAnAxisAreNumberedWithinTheirTask) {
+  LevelInfo level;
+  level.name = "a+b";
+  level.tasks = {{"a", "cartesian_pose", 0, 2, {"x", "row 2"}, false},
+                 {"b", "user", 2, 2, {"row 1", "row 2"}, false}};
+  level.rows = 4;
+  EXPECT_EQ(sigma_column(level, 1), "a.row2");
+  EXPECT_EQ(sigma_column(level, 2, "max"), "b.row1.max");
+  EXPECT_EQ(sigma_column(level, 3), "b.row2");
 }
 
 }  // namespace

@@ -130,13 +130,13 @@ TEST(ViewPage, Table2PageIsSelfContainedCarriesTheRunAndStaysUnderTenMegabytes) 
   ASSERT_EQ(force["series"].size(), 3u);  // fx, its min and max
   EXPECT_EQ(force["series"][1]["value"], 5.0);
   EXPECT_EQ(force["series"][2]["value"], 10.0);
-  const double peak = max_of(log.series("sigma_1_1"));
+  const double peak = max_of(log.series("contact_force.fx"));
   EXPECT_NEAR(max_of(force["series"][0]["hi"].get<std::vector<double>>()), peak,
               1e-4 * std::abs(peak));
   // A spike of one cycle (not on a bucket's first cycle) survives the reduction to 1200 points.
   RunLog spiked = log;
-  spiked.rows[2345][static_cast<std::size_t>(log.column("sigma_1_1"))] = 123.0;
-  spiked.rows[4321][static_cast<std::size_t>(log.column("sigma_1_1"))] = -45.0;
+  spiked.rows[2345][static_cast<std::size_t>(log.column("contact_force.fx"))] = 123.0;
+  spiked.rows[4321][static_cast<std::size_t>(log.column("contact_force.fx"))] = -45.0;
   const json spiked_force = json::parse(view_data_json(spiked))["plots"]["panels"][0]["series"][0];
   EXPECT_EQ(max_of(spiked_force["hi"].get<std::vector<double>>()), 123.0);
   const std::vector<double> lows = spiked_force["lo"].get<std::vector<double>>();
