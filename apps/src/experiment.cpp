@@ -1,6 +1,8 @@
 #include "experiment.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <sstream>
 
 #include "hitask/core/error.hpp"
@@ -78,18 +80,41 @@ std::string joint_units_label(const RunLog& log, const char* JointUnits::*quanti
   return linear ? m : rad;
 }
 
-std::string task_units(const RunLog& log, const LevelTaskInfo& task) {
-  if (task.position_only)
+std::string row_units(const RunLog& log, const LevelTaskInfo& task, int row) {
+  const std::string& axis = task.axes.at(static_cast<std::size_t>(row));
+  const auto is = [&](std::initializer_list<const char*> names) {
+    return std::any_of(names.begin(), names.end(), [&](const char* n) { return axis == n; });
+  };
+  const auto joint = [&]() -> int {
+    const auto found = std::find(log.joint_names.begin(), log.joint_names.end(), axis);
+    return found == log.joint_names.end() ? -1 : static_cast<int>(found - log.joint_names.begin());
+  };
+  if (task.type == "cartesian_pose" && is({"x", "y", "z"}))
     return "m";
-  if (task.type == "wrench")
-    return "N | Nm";
-  if (task.type == "cartesian_pose")
-    return "m | rad";
-  if (task.type == "joint_position")
-    return joint_units_label(log, &JointUnits::position);
-  if (task.type == "joint_torque")
-    return joint_units_label(log, &JointUnits::effort);
+  if (task.type == "cartesian_pose" && is({"rx", "ry", "rz"}))
+    return "rad";
+  if (task.type == "wrench" && is({"fx", "fy", "fz"}))
+    return "N";
+  if (task.type == "wrench" && is({"tx", "ty", "tz"}))
+    return "Nm";
+  if ((task.type == "joint_position" || task.type == "joint_torque") && joint() >= 0) {
+    const JointUnits units = joint_units(log, joint());
+    return task.type == "joint_position" ? units.position : units.effort;
+  }
   return "task units";
+}
+
+std::string task_units(const RunLog& log, const LevelTaskInfo& task) {
+  std::vector<std::string> units;
+  for (int r = 0; r < task.rows; ++r) {
+    std::string unit = row_units(log, task, r);
+    if (std::find(units.begin(), units.end(), unit) == units.end())
+      units.push_back(std::move(unit));
+  }
+  std::string out;
+  for (const std::string& unit : units)
+    out += (out.empty() ? "" : " | ") + unit;
+  return out.empty() ? "task units" : out;
 }
 
 namespace {

@@ -120,7 +120,11 @@ struct JointUnits {
 JointUnits joint_units(const RunLog& log, int joint);
 /// One quantity's unit over all joints: "rad/s" or "m/s", or "rad/s | m/s" where the kinds mix.
 std::string joint_units_label(const RunLog& log, const char* JointUnits::*quantity);
-/// The unit of a task's sigma rows ("m | rad" for a pose task, "N | Nm" for a wrench task).
+/// The unit of row `row` (0-based) of a task: m or rad for a pose task's x..z and rx..rz, N or Nm
+/// for a wrench task's fx..fz and tx..tz, the joint's own unit for a joint task's rows, "task
+/// units" where the row selects no known axis.
+std::string row_units(const RunLog& log, const LevelTaskInfo& task, int row);
+/// The units of a task's rows, each once, in row order ("m | rad" for a full pose task).
 std::string task_units(const RunLog& log, const LevelTaskInfo& task);
 
 using ProgressCallback = std::function<void(double simulated_seconds, double total_seconds)>;

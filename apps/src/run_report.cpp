@@ -1,6 +1,7 @@
 #include "run_report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -64,42 +65,65 @@ double share_in_band_rows(const RunLog& log, int level, int first, int count,
   return total > 0 ? static_cast<double>(inside) / static_cast<double>(total) : 0.0;
 }
 
-// One line of the task table: a task's final sigma, bounds and share in band. Tasks that share
-// a level get a line each, with the same level number.
-std::string task_summary_line(const RunLog& log, int level, const LevelTaskInfo& task) {
-  const LevelInfo& info = log.levels[static_cast<std::size_t>(level)];
-  std::ostringstream sigma, bounds;
-  sigma << std::setprecision(3) << std::fixed;
-  bounds << std::setprecision(3) << std::fixed;
-  for (int k = 1; k <= task.rows; ++k) {
-    if (k > 1)
-      sigma << " ";
-    if (log.rows.empty())
-      break;
-    const int row = task.first_row + k;  // 1-based within the level
-    sigma << log.rows.back()[static_cast<std::size_t>(log.column(sigma_column(info, row - 1)))];
-    if (k > 1)
-      bounds << " ";
-    const double lo = info.sigma_min(row - 1);
-    const double hi = info.sigma_max(row - 1);
-    if (lo == hi) {
-      bounds << lo;
-    } else {
-      bounds << lo << ".." << hi;
+// The task table: a line per task row with its final sigma and bounds in the row's unit, the
+// task's share in band on its first row. Columns are as wide as their widest cell, so a long
+// name never runs into the next column and no value is cut.
+std::string task_table(const RunLog& log) {
+  std::vector<std::array<std::string, 7>> lines{
+      {"level", "task", "type", "row", "final sigma", "min .. max", "in band"}};
+  const auto number = [](double v) {
+    std::ostringstream out;
+    // A value that rounds to zero reads 0.000, not -0.000.
+    out << std::setprecision(3) << std::fixed << (std::abs(v) < 5e-4 ? 0.0 : v);
+    return out.str();
+  };
+  for (std::size_t l = 0; l < log.levels.size(); ++l) {
+    const LevelInfo& info = log.levels[l];
+    for (const LevelTaskInfo& task : info.tasks) {
+      for (int k = 0; k < task.rows; ++k) {
+        const int row = task.first_row + k;
+        std::string unit(1, ' ');
+        unit += row_units(log, task, k);
+        const double lo = info.sigma_min(row);
+        const double hi = info.sigma_max(row);
+        std::array<std::string, 7> line;
+        if (k == 0) {
+          std::ostringstream in_band;
+          in_band << std::setprecision(1) << std::fixed
+                  << 100.0 *
+                         share_in_band_rows(log, static_cast<int>(l), task.first_row, task.rows, 0)
+                  << " %";
+          line = {std::to_string(l + 1), task.name, task.type, "", "", "", in_band.str()};
+        }
+        line[3] = task.axes[static_cast<std::size_t>(k)];
+        if (!log.rows.empty())
+          line[4] =
+              number(
+                  log.rows.back()[static_cast<std::size_t>(log.column(sigma_column(info, row)))]) +
+              unit;
+        line[5] = (lo == hi ? number(lo) : number(lo) + " .. " + number(hi)) + unit;
+        lines.push_back(std::move(line));
+      }
     }
   }
-  std::string s = sigma.str();
-  std::string b = bounds.str();
-  if (s.size() > 28)
-    s = s.substr(0, 25) + "...";
-  if (b.size() > 28)
-    b = b.substr(0, 25) + "...";
+  std::array<std::size_t, 7> width{};
+  for (const auto& line : lines) {
+    for (std::size_t c = 0; c < width.size(); ++c)
+      width[c] = std::max(width[c], line[c].size());
+  }
+  width[0] = std::max<std::size_t>(width[0], 5);  // "level" and a space
   std::ostringstream out;
-  out << std::fixed << std::left << std::setw(6) << (level + 1) << std::setw(16) << task.name
-      << std::setw(16) << task.type << std::setw(30) << s << std::setw(30) << b
-      << std::setprecision(1)
-      << 100.0 * share_in_band_rows(log, level, task.first_row, task.rows, 0) << " %  ["
-      << task_units(log, task) << "]\n";
+  for (const auto& line : lines) {
+    std::string text;
+    for (std::size_t c = 0; c < width.size(); ++c) {
+      text += line[c];
+      if (c + 1 < width.size())
+        text += std::string(width[c] - line[c].size() + (c == 0 ? 1 : 2), ' ');
+    }
+    while (!text.empty() && text.back() == ' ')
+      text.pop_back();
+    out << text << "\n";
+  }
   return out.str();
 }
 
@@ -279,14 +303,9 @@ std::string summary_table(const RunLog& log) {
       << "  rho " << std::setprecision(4) << log.rho << "  " << std::setprecision(2) << duration
       << " s, " << log.rows.size() << " cycles\n\n";
 
-  out << "tasks (final sigma and bounds per row; in band: share of cycles within bounds + tol)\n";
-  out << std::left << std::setw(6) << "level" << std::setw(16) << "name" << std::setw(16) << "type"
-      << std::setw(30) << "final sigma" << std::setw(30) << "min .. max"
-      << "in band\n";
-  for (std::size_t l = 0; l < log.levels.size(); ++l) {
-    for (const LevelTaskInfo& task : log.levels[l].tasks)
-      out << task_summary_line(log, static_cast<int>(l), task);
-  }
+  out << "tasks (final sigma and bounds of each row; in band: share of cycles with all the "
+         "task's rows within bounds + tol)\n";
+  out << task_table(log);
   out << blockers_section(log);
 
   out << "\njoints (peaks over the run against the limits; near torque limit: share of cycles "

@@ -80,8 +80,9 @@ TEST(JointUnitsRun, PrismaticJointsAreShownInMetresAndNewtons) {
   ASSERT_FALSE(turn.empty()) << summary;
   EXPECT_NE(turn.find("/ 143.2 deg "), std::string::npos) << turn;  // 2.5 rad
   EXPECT_NE(turn.find("/ 50.00 Nm "), std::string::npos) << turn;
-  // The task line names both units of its rows.
-  EXPECT_NE(summary.find("[rad | m]"), std::string::npos) << summary;
+  // The task table gives each row its joint's unit.
+  EXPECT_NE(summary.find("0.200 m\n"), std::string::npos) << summary;  // slide's target
+  EXPECT_NE(summary.find("0.500 rad "), std::string::npos) << summary;  // turn's target
 
   // summary.json stays in SI units and says which family each joint's entries are in.
   const nlohmann::json doc = nlohmann::json::parse(summary_json(log));
