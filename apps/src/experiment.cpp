@@ -117,6 +117,13 @@ std::string task_units(const RunLog& log, const LevelTaskInfo& task) {
   return out.empty() ? "task units" : out;
 }
 
+std::string row_legend(const RunLog& log, const LevelTaskInfo& task, int row) {
+  const std::string& axis = task.axes.at(static_cast<std::size_t>(row));
+  if (task_units(log, task).find(" | ") == std::string::npos)
+    return axis;
+  return axis + " [" + row_units(log, task, row) + "]";
+}
+
 namespace {
 
 std::vector<std::string> make_columns(int n, const std::vector<LevelInfo>& levels) {

@@ -126,6 +126,8 @@ std::string joint_units_label(const RunLog& log, const char* JointUnits::*quanti
 std::string row_units(const RunLog& log, const LevelTaskInfo& task, int row);
 /// The units of a task's rows, each once, in row order ("m | rad" for a full pose task).
 std::string task_units(const RunLog& log, const LevelTaskInfo& task);
+/// A row's legend entry: its axis, with its unit where the task's rows mix units ("x [m]").
+std::string row_legend(const RunLog& log, const LevelTaskInfo& task, int row);
 
 using ProgressCallback = std::function<void(double simulated_seconds, double total_seconds)>;
 /// Sees each setup warning ("file:line:column: message") once setup is done, before the run.

@@ -137,8 +137,8 @@ PlotPanel task_panel(const RunLog& log, int level, const LevelTaskInfo& task) {
   for (int k = 1; k <= task.rows; ++k) {
     const int row = task.first_row + k;  // 1-based within the level
     const int color = k - 1;
-    panel.series.push_back({sigma_column(info, row - 1), task.axes[static_cast<std::size_t>(k - 1)],
-                            0.0, false, color});
+    panel.series.push_back(
+        {sigma_column(info, row - 1), row_legend(log, task, k - 1), 0.0, false, color});
     const double lo = info.sigma_min(row - 1);
     const double hi = info.sigma_max(row - 1);
     if (std::isfinite(lo))

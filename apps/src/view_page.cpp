@@ -162,7 +162,7 @@ std::vector<Panel> panels_of(const RunLog& log) {
       for (int r = 0; r < task.rows; ++r) {
         const LevelInfo& info = log.levels[l];
         const int row = task.first_row + r;
-        const std::string& axis = task.axes[static_cast<std::size_t>(r)];
+        const std::string axis = row_legend(log, task, r);
         panel.series.push_back({axis, log.series(sigma_column(info, row)), false, r});
         panel.series.push_back(
             {axis + " min", log.series(sigma_column(info, row, "min")), true, r});

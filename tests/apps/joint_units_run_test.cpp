@@ -66,7 +66,12 @@ TEST(JointUnitsRun, PrismaticJointsAreShownInMetresAndNewtons) {
   EXPECT_TRUE(joint_units(log, 1).linear);
   EXPECT_EQ(joint_units_label(log, &JointUnits::velocity), "rad/s | m/s");
   EXPECT_EQ(joint_units_label(log, &JointUnits::effort), "Nm | N");
-  EXPECT_EQ(task_units(log, log.levels[0].tasks[0]), "rad | m");
+  const LevelTaskInfo& reach = log.levels[0].tasks[0];
+  EXPECT_EQ(task_units(log, reach), "rad | m");
+  EXPECT_EQ(row_units(log, reach, 1), "m");
+  // Plot legends carry the unit where a task's rows mix units.
+  EXPECT_EQ(row_legend(log, reach, 0), "turn [rad]");
+  EXPECT_EQ(row_legend(log, reach, 1), "slide [m]");
 
   const std::string summary = summary_table(log);
   const std::string slide = joint_line(summary, "slide");
