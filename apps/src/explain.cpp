@@ -2,18 +2,16 @@
 
 #include <cmath>
 #include <iomanip>
-#include <limits>
 #include <sstream>
 
 #include "conflict_log.hpp"
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 #include "hitask/solvers/registry.hpp"
 
 namespace hitask::app {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string at_line(const QpRecording& recording, const QpRecord& record) {
   return recording.source + ":" + std::to_string(record.line);
@@ -58,16 +56,16 @@ void relax(QpProblem& problem, const LevelOrigins& origins, const Blocker& block
     const bool torque_row = joint && blocker.kind == BlockerKind::joint_torque &&
                             o.kind == BlockerKind::joint_torque && o.index == blocker.index;
     if (task_row || torque_row) {
-      problem.lbC()(q) = -kInf;
-      problem.ubC()(q) = kInf;
+      problem.lbC()(q) = -kInfinity;
+      problem.ubC()(q) = kInfinity;
     }
   }
   if (joint) {
     const int j = blocker.index;
     if (blocker.side != ActiveSide::upper)
-      problem.lb()(j) = -kInf;
+      problem.lb()(j) = -kInfinity;
     if (blocker.side != ActiveSide::lower)
-      problem.ub()(j) = kInf;
+      problem.ub()(j) = kInfinity;
   }
 }
 

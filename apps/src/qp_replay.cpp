@@ -14,6 +14,7 @@
 
 #include "hitask/core/error.hpp"
 #include "hitask/core/level_backends.hpp"
+#include "hitask/core/numeric.hpp"
 #include "hitask/core/qp_backend.hpp"
 #include "hitask/core/qp_check.hpp"
 #include "hitask/solvers/registry.hpp"
@@ -23,8 +24,6 @@ namespace hitask::app {
 namespace {
 
 using json = nlohmann::json;
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 class LineError {
  public:
@@ -283,10 +282,10 @@ QpRecord parse_qp_record(std::string_view text, int line, std::string_view sourc
   } else {
     number_array(obj, "C", 0, "m x n with " + ms, std::nullopt, err, buffer.data());
   }
-  number_array(obj, "lbC", m, ms, -kInf, err, p.lbC().data());
-  number_array(obj, "ubC", m, ms, kInf, err, p.ubC().data());
-  number_array(obj, "lb", n, ns, -kInf, err, p.lb().data());
-  number_array(obj, "ub", n, ns, kInf, err, p.ub().data());
+  number_array(obj, "lbC", m, ms, -kInfinity, err, p.lbC().data());
+  number_array(obj, "ubC", m, ms, kInfinity, err, p.ubC().data());
+  number_array(obj, "lb", n, ns, -kInfinity, err, p.lb().data());
+  number_array(obj, "ub", n, ns, kInfinity, err, p.ub().data());
 
   const ProblemDefect defect = find_defect(p);
   if (defect)

@@ -1,11 +1,11 @@
 #include "setup_checks.hpp"
 
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
 
+#include "hitask/core/numeric.hpp"
 #include "hitask/core/task.hpp"
 
 namespace hitask::app {
@@ -159,7 +159,7 @@ std::string prismatic_message(const KdlRobot& robot, int joint, const std::strin
 double reach_bound(const KdlRobot& robot) {
   for (JointKind kind : robot.joint_kinds()) {
     if (kind == JointKind::prismatic)
-      return std::numeric_limits<double>::infinity();
+      return kInfinity;
   }
   const Eigen::VectorXd q = Eigen::VectorXd::Zero(robot.dof());
   Eigen::Vector3d previous = Eigen::Vector3d::Zero();

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
@@ -85,16 +86,6 @@ namespace {
 constexpr double kCholeskyConditionLimit = 1e10;
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
-
-bool is_diagonal(const Eigen::MatrixXd& K) {
-  for (Eigen::Index c = 0; c < K.cols(); ++c) {
-    for (Eigen::Index r = 0; r < K.rows(); ++r) {
-      if (r != c && K(r, c) != 0.0)
-        return false;
-    }
-  }
-  return true;
-}
 
 // The lower Cholesky factor L of a symmetric 6 x 6 matrix A = L L^T; false if a pivot is not
 // positive (or NaN), as for Eigen::LLT. Plain fixed-size loops, like the inverse below: Eigen's

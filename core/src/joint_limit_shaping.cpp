@@ -2,17 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "hitask/core/error.hpp"
 #include "hitask/core/impedance.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The largest speed from which steps slowing down by a T each stop within distance d (see the
 // header). In units of a T per speed and a T^2 per distance: m = floor(beta(u)) full braking
@@ -21,7 +19,7 @@ double braking_speed(double acceleration_max, double distance, double period) {
   if (!(distance > 0.0))
     return 0.0;
   if (std::isinf(distance) || std::isinf(acceleration_max))
-    return kInf;
+    return kInfinity;
   const double step = acceleration_max * period;
   const double u = distance / (step * period);
   // Far from the end (or a T^2 below the doubles' range) the two forms agree to 1e-6 relative.
@@ -56,8 +54,8 @@ Term lower_to(Term bound, double value, BoundSource source) {
 Box position_box(double q_v, double r_lo, double r_hi, BoundSource lo_range, BoundSource hi_range,
                  double v_max, double a_max, double period) {
   constexpr BoundSource velocity = BoundSource::velocity;
-  Term lo{-kInf, BoundSource::none};
-  Term hi{kInf, BoundSource::none};
+  Term lo{-kInfinity, BoundSource::none};
+  Term hi{kInfinity, BoundSource::none};
   std::uint8_t flags = joint_inside;
   if (q_v < r_lo) {
     flags |= joint_outside_range;

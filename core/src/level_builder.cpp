@@ -2,15 +2,13 @@
 // levels below: its slack and its frozen rows.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
+#include "hitask/core/numeric.hpp"
 #include "hitask/core/resolver.hpp"
 
 namespace hitask {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // H += a a', g -= target a for column-major H (n x n, leading dimension ld). The columns of H
 // and a never overlap; saying so lets the compiler vectorize the column updates.
@@ -134,8 +132,8 @@ void Resolver::build_level(int level) noexcept {
     C.block(0, n_, k, k).diagonal().setConstant(-1.0);
     if (torque_rows > 0)
       C.block(k + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
-    problem.lb().tail(k).setConstant(-kInf);
-    problem.ub().tail(k).setConstant(kInf);
+    problem.lb().tail(k).setConstant(-kInfinity);
+    problem.ub().tail(k).setConstant(kInfinity);
     structure_rows_[i] = k;
     condensed_[i] = kPaperForm;
   }

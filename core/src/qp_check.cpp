@@ -2,25 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Symmetry is judged relative to the largest entry of H so that scaled problems behave alike.
 constexpr double kSymmetryTolerance = 1e-10;
 
 bool valid_lower(double lo) {
-  return !std::isnan(lo) && lo != kInf;
+  return !std::isnan(lo) && lo != kInfinity;
 }
 bool valid_upper(double hi) {
-  return !std::isnan(hi) && hi != -kInf;
+  return !std::isnan(hi) && hi != -kInfinity;
 }
 
 // Contribution of one two-sided constraint value `v` in [lo, hi] with multiplier `mult`
@@ -28,13 +26,13 @@ bool valid_upper(double hi) {
 void add_constraint_residuals(double v, double lo, double hi, double mult, KktResiduals& r) {
   r.primal = std::max({r.primal, lo - v, v - hi});
   if (mult > 0.0) {
-    if (hi == kInf) {
+    if (hi == kInfinity) {
       r.dual = std::max(r.dual, mult);
     } else {
       r.complementarity = std::max(r.complementarity, mult * std::abs(hi - v));
     }
   } else if (mult < 0.0) {
-    if (lo == -kInf) {
+    if (lo == -kInfinity) {
       r.dual = std::max(r.dual, -mult);
     } else {
       r.complementarity = std::max(r.complementarity, -mult * std::abs(v - lo));
@@ -46,26 +44,10 @@ double finite_abs(double v) {
   return std::isfinite(v) ? std::abs(v) : 0.0;
 }
 
-// Each part of a problem has a fast check that may report a defect that is not there (a sum of
-// huge finite entries overflows) but never misses one; only then do the loops run that name the
-// first bad entry. A control loop's vectors are a few to a few dozen entries long: below
-// kShortCheck a plain loop with two sums costs less than a vectorized reduction's set-up.
+// Each part of a problem has a fast check; only a part it finds defective has the loops run
+// that name the first bad entry. A control loop's vectors are a few to a few dozen entries long:
+// below kShortCheck a plain loop costs less than a vectorized reduction's set-up.
 constexpr Eigen::Index kShortCheck = 32;
-
-bool all_finite(const double* a, Eigen::Index n) {
-  if (n >= kShortCheck)
-    return std::isfinite(Eigen::Map<const Eigen::VectorXd>(a, n).sum());
-  double even = 0.0;
-  double odd = 0.0;
-  Eigen::Index i = 0;
-  for (; i + 1 < n; i += 2) {
-    even += a[i];
-    odd += a[i + 1];
-  }
-  if (i < n)
-    even += a[i];
-  return std::isfinite(even + odd);
-}
 
 // hi - lo >= 0 exactly when lo <= hi, lo is not +inf, hi is not -inf and neither is NaN (every
 // other case gives a negative number or NaN). The flags are and-ed, not branched on.
@@ -297,9 +279,9 @@ void project_onto_bounds(const QpProblem& p, Eigen::Ref<Eigen::VectorXd> x) {
     const double lo = p.lb()(j);
     const double hi = p.ub()(j);
     double v = std::isfinite(x(j)) ? x(j) : 0.0;
-    if (std::isfinite(lo) || lo == -kInf)
+    if (std::isfinite(lo) || lo == -kInfinity)
       v = std::max(v, lo);
-    if (std::isfinite(hi) || hi == kInf)
+    if (std::isfinite(hi) || hi == kInfinity)
       v = std::min(v, hi);
     x(j) = std::isfinite(v) ? v : 0.0;
   }

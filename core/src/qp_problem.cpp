@@ -1,14 +1,13 @@
 #include "hitask/core/qp_problem.hpp"
 
-#include <limits>
 #include <string>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string dims_text(QpDims d) {
   return std::to_string(d.variables) + " variables x " + std::to_string(d.rows) + " rows";
@@ -47,10 +46,10 @@ void QpProblem::clear() {
   H().setZero();
   g().setZero();
   C().setZero();
-  lbC().setConstant(-kInf);
-  ubC().setConstant(kInf);
-  lb().setConstant(-kInf);
-  ub().setConstant(kInf);
+  lbC().setConstant(-kInfinity);
+  ubC().setConstant(kInfinity);
+  lb().setConstant(-kInfinity);
+  ub().setConstant(kInfinity);
 }
 
 double QpProblem::objective(const Eigen::Ref<const Eigen::VectorXd>& x) const {

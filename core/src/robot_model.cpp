@@ -1,20 +1,19 @@
 #include "hitask/core/robot_model.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
 JointLimits JointLimits::unlimited(int n) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   JointLimits limits;
-  limits.position_min = Eigen::VectorXd::Constant(n, -kInf);
-  limits.position_max = Eigen::VectorXd::Constant(n, kInf);
-  limits.velocity_max = Eigen::VectorXd::Constant(n, kInf);
-  limits.acceleration_max = Eigen::VectorXd::Constant(n, kInf);
-  limits.torque_max = Eigen::VectorXd::Constant(n, kInf);
+  limits.position_min = Eigen::VectorXd::Constant(n, -kInfinity);
+  limits.position_max = Eigen::VectorXd::Constant(n, kInfinity);
+  limits.velocity_max = Eigen::VectorXd::Constant(n, kInfinity);
+  limits.acceleration_max = Eigen::VectorXd::Constant(n, kInfinity);
+  limits.torque_max = Eigen::VectorXd::Constant(n, kInfinity);
   return limits;
 }
 

@@ -3,10 +3,10 @@
 
 #include <cassert>
 #include <cmath>
-#include <limits>
 #include <utility>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
@@ -102,13 +102,12 @@ void Task::set_bounds(const Eigen::Ref<const Eigen::VectorXd>& sigma_min,
                           " entries (the subspace rows), got " + std::to_string(sigma_min.size()) +
                           " and " + std::to_string(sigma_max.size()));
   }
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < m; ++i) {
     const std::string row = " of row " + std::to_string(i + 1);
     if (std::isnan(sigma_min(i)) || std::isnan(sigma_max(i))) {
       throw InvalidArgument(prefix(name_) + "bound" + row + " is NaN");
     }
-    if (sigma_min(i) == kInf || sigma_max(i) == -kInf) {
+    if (sigma_min(i) == kInfinity || sigma_max(i) == -kInfinity) {
       throw InvalidArgument(prefix(name_) + "bound" + row +
                             " is unsatisfiable (sigma_min = +inf or sigma_max = -inf)");
     }

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
@@ -77,7 +77,7 @@ Eigen::Vector3d Environment::contact_force(const Eigen::Vector3d& position,
       continue;
     }
     // Push out through the face of least penetration.
-    double depth = std::numeric_limits<double>::infinity();
+    double depth = kInfinity;
     Eigen::Vector3d normal = Eigen::Vector3d::Zero();
     for (int axis = 0; axis < 3; ++axis) {
       const double to_min = position(axis) - box.min(axis);

@@ -11,17 +11,15 @@
 #include <kdl/rigidbodyinertia.hpp>
 #include <kdl/rotationalinertia.hpp>
 #include <kdl/segment.hpp>
-#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask::detail {
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Collects urdfdom's console_bridge messages while a parse runs, so that a parse failure can
 // report what urdfdom complained about instead of printing it to stderr. console_bridge's handler
@@ -367,7 +365,7 @@ ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
         // frame at q = 0 is the URDF joint frame, which is the child link's frame.
         kdl_joint = KDL::Joint(joint.name, origin.p, axis,
                                prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-        double lo = -kInf, hi = kInf, vel = kInf, eff = kInf;
+        double lo = -kInfinity, hi = kInfinity, vel = kInfinity, eff = kInfinity;
         if (joint.limits) {
           if (joint.type != urdf::Joint::CONTINUOUS) {
             lo = joint.limits->lower;

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "hitask/core/numeric.hpp"
+
 namespace hitask::detail {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // A candidate whose LDL' pivot is below this fraction of |m_k|^2 counts as linearly dependent
 // on the working set (the sine of its angle to their span is below 1e-6).
 constexpr double kDependenceTolerance = 1e-12;
@@ -62,11 +63,11 @@ bool side_from_guess(ActiveSide guess, int k, const DualBounds& b, Side& side) {
     side = Side::equality;
     return true;
   }
-  if (guess == ActiveSide::upper && b.hi[k] < kInf) {
+  if (guess == ActiveSide::upper && b.hi[k] < kInfinity) {
     side = Side::upper;
     return true;
   }
-  if (guess == ActiveSide::lower && b.lo[k] > -kInf) {
+  if (guess == ActiveSide::lower && b.lo[k] > -kInfinity) {
     side = Side::lower;
     return true;
   }
@@ -395,7 +396,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       for (int p = 0; p < size; ++p)
         alpha_max = std::max(alpha_max, std::abs(cross_[p]));
       int block = -1;
-      double step = kInf;
+      double step = kInfinity;
       for (int p = 0; p < size; ++p) {
         if (side_[p] == Side::equality)
           continue;

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "active_set_kernels.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask::detail {
 

@@ -5,21 +5,20 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 
 #include "active_set_kernels.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask::detail {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // A slack's coefficient below this fraction of its row's largest entry is not divided by:
 // s = (b - c_r . x) / c would amplify the rounding of c_r . x.
 constexpr double kSmallestCoefficient = 1e-6;
 
 // A variable without bounds: only such a variable can be a slack the equality row solves for.
 bool is_free(const QpProblem& p, int j) {
-  return p.lb()(j) == -kInf && p.ub()(j) == kInf;
+  return p.lb()(j) == -kInfinity && p.ub()(j) == kInfinity;
 }
 }  // namespace
 

@@ -11,13 +11,13 @@
 #include "active_set_least_distance.hpp"
 #include "active_set_slack_elimination.hpp"
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 #include "hitask/core/qp_check.hpp"
 #include "hitask/solvers/active_set.hpp"
 
 namespace hitask {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Cholesky pivots below this fraction of (1 + max |H_jj|) make H count as semi-definite; the
 // proximal term then keeps the least-distance form well conditioned.
 constexpr double kSemidefinitePivot = 1e-10;
@@ -172,8 +172,8 @@ struct ActiveSetSolver::Impl {
     if (reduced_solver->solve(reduced, reduced_solution, reduced_warm) != QpStatus::solved)
       return false;
     elimination.expand(p, reduced_solution, s);
-    if (!detail::all_finite(s.x().data(), p.variables()) ||
-        !detail::all_finite(s.row_multipliers().data(), p.rows()))
+    if (!all_finite(s.x().data(), p.variables()) ||
+        !all_finite(s.row_multipliers().data(), p.rows()))
       return false;
     const int eliminated = p.variables() - reduced.variables();
     info = reduced_solver->info;
@@ -210,7 +210,7 @@ struct ActiveSetSolver::Impl {
     form.unconstrained_minimum(g, x_unc.data());
     // Raw pointers and the width in locals: stores through the arrays could otherwise alias
     // the members the test reads.
-    const double width = exact_bands ? -kInf : kNarrowBand * options.primal_tolerance;
+    const double width = exact_bands ? -kInfinity : kNarrowBand * options.primal_tolerance;
     double* lower = lo.data();
     double* upper = hi.data();
     std::uint8_t* is_equality = equality.data();
@@ -612,8 +612,8 @@ struct ActiveSetSolver::Impl {
   }
 
   void judge(const QpProblem& p, QpSolution& s, bool converged) {
-    const bool finite = detail::all_finite(s.x().data(), p.variables()) &&
-                        std::isfinite(s.dual_residual) && std::isfinite(s.objective);
+    const bool finite = all_finite(s.x().data(), p.variables()) && std::isfinite(s.dual_residual) &&
+                        std::isfinite(s.objective);
     if (!finite) {
       fail(p, s, QpStatus::numerical_error);
       return;

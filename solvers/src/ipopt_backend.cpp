@@ -54,10 +54,6 @@ void set_option(Ipopt::OptionsList& list, const std::string& name, int value) {
   }
 }
 
-bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  return v.allFinite();
-}
-
 }  // namespace
 
 void IpoptBackend::setup(QpDims capacity, const QpOptions& options) {
@@ -151,8 +147,8 @@ QpStatus IpoptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
   const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app_->Statistics();
   solution.iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : 0;
 
-  const bool have_point = tnlp_->finalized() && all_finite(tnlp_->x().head(n)) &&
-                          all_finite(tnlp_->y().head(m)) && all_finite(tnlp_->z().head(n));
+  const bool have_point = tnlp_->finalized() && tnlp_->x().head(n).allFinite() &&
+                          tnlp_->y().head(m).allFinite() && tnlp_->z().head(n).allFinite();
   if (!have_point) {
     solution.x() = tnlp_->start_x().head(n);
     sanitize_failed_point(problem, solution);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 #include "ipopt_nlopt_common.hpp"
 
 namespace hitask::detail {
@@ -21,8 +22,6 @@ std::unique_ptr<QpBackend> make_nlopt_backend(NloptAlgorithm algorithm) {
 }
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Evaluation caps per QpOptions::max_iterations. SLSQP needs about one objective evaluation per
 // iteration (plus line-search steps); AUGLAG counts every LBFGS evaluation of every subproblem.

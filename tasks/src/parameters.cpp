@@ -5,19 +5,17 @@
 #include <array>
 #include <cctype>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <sstream>
 #include <utility>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 #include "hitask/core/task.hpp"
 
 namespace hitask {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string format_number(double v) {
   std::ostringstream out;
@@ -366,13 +364,13 @@ void apply_common_parameters(Task& task, const TaskParameters& p,
     hi = lo;
   } else if (has_min || has_max) {
     lo = has_min ? Eigen::VectorXd(min_scale * p.vector(min_key, m, true))
-                 : Eigen::VectorXd::Constant(m, -kInf);
+                 : Eigen::VectorXd::Constant(m, -kInfinity);
     hi = has_max ? Eigen::VectorXd(max_scale * p.vector(max_key, m, true))
-                 : Eigen::VectorXd::Constant(m, kInf);
+                 : Eigen::VectorXd::Constant(m, kInfinity);
     for (int i = 0; i < m; ++i) {
-      if (lo(i) == kInf)
+      if (lo(i) == kInfinity)
         p.fail(min_key, "row " + std::to_string(i + 1) + ": min must not be +inf");
-      if (hi(i) == -kInf)
+      if (hi(i) == -kInfinity)
         p.fail(max_key, "row " + std::to_string(i + 1) + ": max must not be -inf");
       if (lo(i) > hi(i)) {
         p.fail(min_key, "row " + std::to_string(i + 1) + ": min (" + format_number(lo(i)) +

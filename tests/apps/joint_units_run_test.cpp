@@ -23,7 +23,10 @@ std::string slider_scenario(const std::string& limits = "",
                             const std::string& task = "    target: [0.5, 0.2, -0.3]\n",
                             const std::string& start = "  start_pose: [0, 0, 0]\n",
                             const std::string& robot = kSlider) {
-  const auto path = std::filesystem::temp_directory_path() / "hitask_joint_units.yaml";
+  // One file per test: ctest runs the tests of this file in parallel processes.
+  const auto path = std::filesystem::temp_directory_path() /
+                    (std::string("hitask_joint_units_") +
+                     ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".yaml");
   std::ofstream(path) << "robot: " << robot << "\n"
                       << "stiffness: 200\n"
                       << limits
@@ -86,7 +89,7 @@ TEST(JointUnitsRun, PrismaticJointsAreShownInMetresAndNewtons) {
   EXPECT_NE(turn.find("/ 143.2 deg "), std::string::npos) << turn;  // 2.5 rad
   EXPECT_NE(turn.find("/ 50.00 Nm "), std::string::npos) << turn;
   // The task table gives each row its joint's unit.
-  EXPECT_NE(summary.find("0.200 m\n"), std::string::npos) << summary;  // slide's target
+  EXPECT_NE(summary.find("0.200 m\n"), std::string::npos) << summary;   // slide's target
   EXPECT_NE(summary.find("0.500 rad "), std::string::npos) << summary;  // turn's target
 
   // summary.json stays in SI units and says which family each joint's entries are in.
@@ -100,7 +103,7 @@ TEST(JointUnitsRun, PrismaticJointsAreShownInMetresAndNewtons) {
 // the field, never converted by pi / 180.
 TEST(JointUnitsRun, DegreesOnAPrismaticJointAreRefusedAtTheField) {
   const std::string limit = run_error(slider_scenario("limits:\n  velocity_deg: 20\n"));
-  EXPECT_NE(limit.find("hitask_joint_units.yaml:4:17:"), std::string::npos) << limit;
+  EXPECT_NE(limit.find(".yaml:4:17:"), std::string::npos) << limit;
   EXPECT_NE(limit.find("field 'limits.velocity_deg': joint 2 (slide) is prismatic: its velocity "
                        "limit is in m/s, not in degrees; give 'velocity' in SI units"),
             std::string::npos)
@@ -123,7 +126,7 @@ TEST(JointUnitsRun, DegreesOnAPrismaticJointAreRefusedAtTheField) {
 
   const std::string start =
       run_error(slider_scenario("", "    target: 0\n", "  start_pose_deg: [0, 5, 0]\n"));
-  EXPECT_NE(start.find("hitask_joint_units.yaml:10:23:"), std::string::npos) << start;
+  EXPECT_NE(start.find(".yaml:10:23:"), std::string::npos) << start;
   EXPECT_NE(start.find("field 'simulation.start_pose_deg': joint 2 (slide) is prismatic"),
             std::string::npos)
       << start;
