@@ -32,11 +32,10 @@ constexpr int kMaxRefinements = 3;
 constexpr double kUnresolvableFactor = 1e3;
 // ... and only if it exceeds this many roundings (unit roundoff) of the terms it sums.
 constexpr double kCertificateRounding = 1e3;
-// A constraint may enter the working set this many times in one run. In exact arithmetic the
-// dual objective rises with every non-degenerate step, so a working set never repeats; in a
-// full, nearly dependent one rounding can make two constraints displace each other forever
-// (Table II level 4 near the singular pose: a row violated by 2e-9 and a row violated by 6e-3,
-// 500 swaps until the iteration cap). The next entry leaves the candidate out of the run.
+// A constraint may enter the working set this many times in one run. In exact arithmetic a
+// working set never repeats; in a full, nearly dependent one rounding can make two constraints
+// displace each other forever (docs/solvers.md, "Anti-cycling"). The next entry leaves the
+// candidate out of the run.
 constexpr std::uint8_t kMaxEntries = 4;
 
 double sign_of(Side s) {
@@ -284,8 +283,7 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
   snap_bound_members(form, b);
   // The step must reduce the worst violation over all constraints, not only the members':
   // with G too ill-conditioned for refinement it amplifies the error (and flips signs), and
-  // in a nearly dependent working set the exact vertex can violate a left-out candidate
-  // (Table II level 3: members off by 3e-11, a row violated by 6e-8 at the vertex).
+  // in a nearly dependent working set the exact vertex can violate a left-out candidate.
   if (!(infeasibility(total, b) < before)) {
     for (int p = 0; p < size; ++p)
       y_[p] = y_target_[p];
@@ -436,9 +434,8 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
         }
         const double exact = values_[add] + shift;
         const double certified = add_side == Side::upper ? exact - b.hi[add] : b.lo[add] - exact;
-        // A certificate must also exceed the rounding of its own sum: with H entries ~1e196
-        // (fuzz_infeasible_x2) the members are off by 1e82 and the "exact" violation of 1e67
-        // is noise.
+        // A certificate must also exceed the rounding of its own sum: with huge entries the
+        // members' error can dwarf the "exact" violation.
         const double noise =
             kCertificateRounding * std::numeric_limits<double>::epsilon() * magnitude;
         if (certified > std::max(kUnresolvableFactor * settings.primal_tolerance, noise))

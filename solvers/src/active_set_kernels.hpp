@@ -1,5 +1,5 @@
 // The vector kernels of the solver, for the short vectors (a few to a few dozen entries) it
-// works on. Chosen by instruction counts (callgrind) on the benchmark's anchor sequence.
+// works on; each kept for a measured gain (docs/benchmarks.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -11,8 +11,8 @@ namespace hitask::detail {
 /// fast-math).
 inline double dot(const double* a, const double* b, int n) {
   if (n < 8) {
-    // Shorter than the reduction's set-up is worth (callgrind, Table II cycle); two sums halve
-    // the chain of dependent additions.
+    // Shorter than a reduction's set-up is worth; two sums halve the chain of dependent
+    // additions.
     double even = 0.0;
     double odd = 0.0;
     int i = 0;

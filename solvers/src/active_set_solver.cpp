@@ -362,14 +362,10 @@ struct ActiveSetSolver::Impl {
     exact_bands = false;
     attempt(p, s, warm_usable ? warm : nullptr, warm_centre, eps);
     if (narrowed && s.status != QpStatus::solved) {
-      // Midpoint equalities restrict the feasible set: a level whose frozen rows must sit at
-      // their band edges with large multipliers (Fig. 5, rho = 0) can be infeasible at the
-      // midpoints, or solvable there only with residuals the original bands reject (Table II
-      // level 3: solved_inaccurate with |y| ~ 8e5 on bands 2e-9 wide, solved two-sided with
-      // |y| ~ 5). A verdict short of solved is only given for the problem's own bands: solve
-      // again (same warm start and first proximal centre) with the bands two-sided, and keep
-      // a usable first answer unless the retry is solved. Only this path pays for it;
-      // exact_bands never narrows, so it happens at most once.
+      // Midpoint equalities restrict the feasible set, so a verdict short of solved is only
+      // given for the problem's own bands: solve again with the bands two-sided, keeping a
+      // usable first answer unless the retry is solved (docs/solvers.md, "Narrow bands").
+      // exact_bands never narrows, so this happens at most once.
       const bool keep = is_usable(s.status);
       const ActiveSet* start = warm_usable ? warm : nullptr;
       if (keep) {
@@ -392,9 +388,8 @@ struct ActiveSetSolver::Impl {
   }
 
   // The retry's warm start from a usable midpoint answer: its working set, each midpoint
-  // equality on the band edge its multiplier pushes against (a two-sided band drops an
-  // `equality` guess, and re-adding the frozen rows one by one cost Table II's level 4 about 14
-  // iterations near the singular pose).
+  // equality on the band edge its multiplier pushes against (a two-sided band would drop an
+  // `equality` guess, and re-adding those rows one by one costs an iteration each).
   void start_from_multipliers(const QpProblem& p, const QpSolution& s) {
     retry_start.assign(s.active);
     const auto side_of = [](double multiplier) {

@@ -17,7 +17,7 @@ class LdlWorkingSet {
   /// Appends a row whose Gram entries with the rows already in the factor are cross[0..size())
   /// and with itself `self`. Returns false, leaving the factor unchanged, if the new row is
   /// numerically a combination of the others (its pivot is below relative_tolerance * self) or
-  /// the factor is full. Uses `work` (capacity entries) as scratch.
+  /// the factor is full. Allocates nothing (its scratch is sized by reserve()).
   bool append(const double* cross, double self, double relative_tolerance);
 
   /// Deletes row and column `position`; the rows after it move up by one.
@@ -31,7 +31,7 @@ class LdlWorkingSet {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> l_;
   Eigen::VectorXd d_;
   Eigen::VectorXd inv_d_;  // 1 / d_: the updates and solves multiply
-  Eigen::VectorXd work_;
+  Eigen::VectorXd work_;   // scratch of append() and remove(), capacity entries
   int size_ = 0;
 };
 

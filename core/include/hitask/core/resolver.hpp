@@ -87,15 +87,15 @@ struct ResolverOptions {
   /// Which equality rows (sd_min == sd_max, finite) give up their slack (EqualitySlacks): such
   /// a level's QP is over w = [qd_v; s_K] (s_K: the slacks of the rows that keep theirs, in
   /// order) with H = diag(rho I + A_E' A_E, I), g = [-A_E' sd_E; 0] for the rows E that gave
-  /// theirs up. The same minimizer as the paper's form on a smaller QP (the Table II
-  /// joint-centring level: 7 instead of 14 variables and 7 fewer rows). Default keep: the level
+  /// theirs up. The same minimizer as the paper's form on a smaller QP (a joint-centring
+  /// level of n rows: n instead of 2n variables and n fewer rows). Default keep: the level
   /// QPs are exactly the paper's. With single_joint or all, the level QPs have no slack that
   /// QpOptions::eliminate_equality_slacks could remove (the rows it would take are folded
   /// already), so the backends are set up with that search off; `qp` itself is not changed.
   EqualitySlacks equality_slacks = EqualitySlacks::keep;
   /// Read the clock for ResolverReport::total_time_ns and qp_time_ns and each level's
-  /// solve_time_ns: two reads per level and two per cycle (a read costs about 30 ns where the
-  /// clock is a virtual machine's kvm-clock, 0.3 us of a four-level cycle). Off, those times
+  /// solve_time_ns: two reads per level and two per cycle (tens of ns each on a virtual
+  /// machine's clock, docs/benchmarks.md). Off, those times
   /// stay 0 and the cycle is otherwise the same. Default on.
   bool measure_time = true;
   /// Attribute every unmet task's error to what blocks it (conflict_diagnosis.hpp), each cycle,
