@@ -16,7 +16,7 @@
 //   hitask_bench_backends --benchmark_counters_tabular=true
 //
 // Problems:
-//   anchor        n = 15, 20 two-sided rows, 15 finite bounds, dense H (design brief section 7)
+//   anchor        n = 15, 20 two-sided rows, 15 finite bounds, dense H (docs/benchmarks.md)
 //   paper_3       the paper's level shape: w = [qd; s], 7 joints, 3 task rows + 3 frozen rows,
 //                 H = diag(rho I, I), rho = 0.01, bounds on qd only (s unbounded)
 //   paper_6       as paper_3 with 6 task rows + 6 frozen rows

@@ -1,6 +1,6 @@
 # Constrained point-to-point motion: the paper's Table II (Lutscher & Cheng), second run with the
 # torque limit lowered to |tau| <= 5 Nm and nothing else changed. In a dynamic simulation the
-# torque shaping becomes the bottleneck and the motion is slower (design brief, section 6).
+# torque shaping becomes the bottleneck and the motion is slower (docs/experiments.md).
 # Field reference: docs/task-stack.md.
 robot: lbr4
 control_rate: 500          # Hz (T = 2 ms)

@@ -1,4 +1,4 @@
-// Joint-limit shaping (design brief section 2): the paper's formula, every edge case it is
+// Joint-limit shaping (docs/resolver.md): the paper's formula, every edge case it is
 // silent on, the coupled-stiffness torque rows, and a randomized fuzz of the invariants.
 #include "hitask/core/joint_limit_shaping.hpp"
 
@@ -275,7 +275,7 @@ TEST(JointLimitShaping, CoupledStiffnessGivesTorqueRows) {
 }
 
 // Randomized: limits, stiffness (diagonal and coupled), states inside and outside, previous
-// commands; checks every invariant of the brief.
+// commands; checks every invariant of docs/resolver.md.
 TEST(JointLimitShaping, FuzzNeverNaNNeverEmptyAndSafe) {
   std::mt19937 rng(20260101);
   std::uniform_real_distribution<double> u(0.0, 1.0);

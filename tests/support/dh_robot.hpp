@@ -75,7 +75,7 @@ inline double deg(double degrees) {
   return degrees * std::numbers::pi / 180.0;
 }
 
-/// The KUKA LBR IV of the design brief (standard DH, a = 0) with its datasheet limits.
+/// The KUKA LBR IV (docs/robots.md; standard DH, a = 0) with its datasheet limits.
 inline DhRobot lbr4_dh() {
   const double h = std::numbers::pi / 2;
   std::vector<DhJoint> joints{{0, h, 0.3105, 0}, {0, -h, 0, 0}, {0, -h, 0.400, 0}, {0, h, 0, 0},
@@ -97,7 +97,7 @@ inline DhRobot lbr4_dh() {
 
 namespace hitask::test {
 
-/// The KUKA LBR iiwa 14 R820 of the design brief (standard DH, a = 0) with its datasheet limits.
+/// The KUKA LBR iiwa 14 R820 (docs/robots.md; standard DH, a = 0) with its datasheet limits.
 inline DhRobot iiwa14_dh() {
   const double h = std::numbers::pi / 2;
   std::vector<DhJoint> joints{{0, -h, 0.36, 0}, {0, h, 0, 0}, {0, h, 0.42, 0}, {0, -h, 0, 0},

@@ -1,6 +1,6 @@
-// Joint-limit shaping (paper Section III-D, design brief section 2): turns the joint position,
-// velocity, acceleration and static torque limits into hard bounds on the velocity command qd_v
-// of the virtual set point, q_v <- q_v + T qd_v.
+// Joint-limit shaping (paper Section III-D; docs/resolver.md, "Joint-limit shaping"): turns the
+// joint position, velocity, acceleration and static torque limits into hard bounds on the velocity
+// command qd_v of the virtual set point, q_v <- q_v + T qd_v.
 //
 // For a diagonal stiffness K the result is a box qd_lo <= qd_v <= qd_hi. For a non-diagonal K
 // the torque limit |K (q_v + T qd_v - q)| <= tau_max couples the joints; it is then returned as

@@ -16,8 +16,8 @@ namespace hitask {
 ///   A     = J(q_v)               (linear rows, then angular rows).
 /// The rate of sigma_o equals the angular velocity only at sigma_o = 0; in general
 /// d sigma_o / dt = J_l^-1(sigma_o) omega (left Jacobian of SO(3)), which differs from omega by
-/// O(|sigma_o|) (|J_l^-1 - I| <= |sigma_o| / 2 + O(|sigma_o|^2)). Using the angular rows of J (the
-/// design brief's choice) keeps the orientation error convergent: it only changes the effective
+/// O(|sigma_o|) (|J_l^-1 - I| <= |sigma_o| / 2 + O(|sigma_o|^2)). Using the angular rows of J
+/// (docs/tasks.md) keeps the orientation error convergent: it only changes the effective
 /// gain by that factor.
 /// Reference orientation R_ref: "initial" by default (captured from FK(q_v) at the first
 /// fill_rows(), or by capture_reference()), or a fixed matrix. Position rows need no reference.
