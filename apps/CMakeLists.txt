@@ -57,6 +57,7 @@ add_library(hitask_app STATIC
   src/plots.cpp
   src/progress.cpp
   src/qp_recorder.cpp
+  src/qp_recording.cpp
   src/qp_replay.cpp
   src/run_report.cpp
   src/setup_checks.cpp

@@ -15,9 +15,6 @@ class Resolver;
 
 namespace hitask::app {
 
-/// The recording format that carries LevelOrigins.
-inline constexpr int kRecordingFormat = 2;
-
 struct LevelOrigins {
   int dof = 0;       ///< x = [qd (dof); slacks]
   int own_rows = 0;  ///< the level's own soft rows, all of them (a QP has fewer if some gave up

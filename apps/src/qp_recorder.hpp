@@ -1,6 +1,6 @@
-// QP recording: a backend decorator that hands every problem and its solution to a sink, and a
-// JSON Lines writer for the format of docs/qp-recording.md. Recording allocates and does I/O, so
-// it is for analysis runs only, never for a real-time loop.
+// QP recording: a backend decorator that hands every problem and its solution to a sink (e.g. the
+// QpJsonlWriter of qp_recording.hpp). Recording allocates and does I/O, so it is for analysis
+// runs only, never for a real-time loop.
 #pragma once
 
 #include <cstdint>
@@ -10,22 +10,9 @@
 #include <string>
 
 #include "hitask/core/qp_backend.hpp"
-#include "level_origins.hpp"
+#include "qp_recording.hpp"
 
 namespace hitask::app {
-
-/// One recorded solve.
-struct RecordedQp {
-  long cycle = 0;
-  int level = 0;
-  const QpProblem* problem = nullptr;
-  const QpSolution* solution = nullptr;
-  std::string_view solver;
-  std::int64_t solve_ns = 0;
-  /// The resolver repeated this level cold after its warm-started solve failed; this is the
-  /// repeat (the failed attempt is not recorded).
-  bool warm_retry = false;
-};
 
 /// Forwards to `inner` and reports each solve to `sink`, numbering levels within a cycle. A
 /// failed warm-started solve followed by a cold one of the same size is the resolver's retry of
@@ -66,31 +53,6 @@ class RecordingBackend final : public QpBackend {
   QpProblem pending_problem_;
   QpSolution pending_solution_;
   std::int64_t pending_ns_ = 0;
-};
-
-/// Writes one JSON object per line: cycle, level, n, m, H, g, C (row-major), lbC, ubC, lb, ub
-/// (infinite bounds as null), x, status, solver, iterations, solve_ns; with origins, also the
-/// format 2 fields (format, dof, own_rows, row_origin, lower_source, upper_source, tasks,
-/// joints).
-class QpJsonlWriter {
- public:
-  explicit QpJsonlWriter(const std::string& path);  ///< throws InvalidArgument if not writable
-  /// Writes one line; throws InvalidArgument if the stream has failed (e.g. disk full).
-  void write(const RecordedQp& record, const LevelOrigins* origins = nullptr);
-  /// Flushes; if any write failed, prints a warning naming the file to stderr, because the
-  /// recording backend must swallow write errors to keep the control result unchanged.
-  ~QpJsonlWriter();
-  QpJsonlWriter(const QpJsonlWriter&) = delete;
-  QpJsonlWriter& operator=(const QpJsonlWriter&) = delete;
-
-  long records() const { return records_; }  ///< lines written successfully
-  bool failed() const { return failed_; }
-
- private:
-  std::string path_;
-  std::ofstream out_;
-  long records_ = 0;
-  bool failed_ = false;
 };
 
 }  // namespace hitask::app

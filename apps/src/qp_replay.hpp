@@ -1,5 +1,5 @@
-// QP replay: reads a QP recording (JSON Lines, docs/qp-recording.md) and re-solves every QP in
-// order with a backend, warm-starting each level from its own active set of the previous cycle
+// QP replay: re-solves every QP of a recording (read by qp_recording.hpp) in order with a
+// backend, warm-starting each level from its own active set of the previous cycle
 // the way the resolver does. Reports latency, iterations, statuses and agreement with the
 // recorded solution. Reading allocates and throws; it is for analysis, never a real-time loop.
 #pragma once
@@ -18,46 +18,9 @@
 #include "hitask/core/qp_problem.hpp"
 #include "hitask/core/qp_solution.hpp"
 #include "hitask/core/qp_status.hpp"
-#include "level_origins.hpp"
+#include "qp_recording.hpp"
 
 namespace hitask::app {
-
-/// One QP of a recording, sized exactly (problem.capacity() == problem.dims()).
-struct QpRecord {
-  int line = 0;  ///< 1-based line number in the file
-  long cycle = 0;
-  int level = 0;
-  QpProblem problem;
-  /// The recorded solution, if the line has one ("x" present; "status" etc. may still be absent).
-  std::optional<Eigen::VectorXd> x;
-  std::optional<QpStatus> status;
-  std::string solver;          ///< "" if absent
-  int iterations = -1;         ///< -1 if absent
-  std::int64_t solve_ns = -1;  ///< -1 if absent
-  /// The format 2 fields (row origins, bound sources, names), if the line has "format" >= 2.
-  std::optional<LevelOrigins> origins;
-};
-
-/// Parses one line of a recording. Throws InvalidArgument "<source>:<line>: ..." naming the field
-/// and what is wrong (missing, not a number, wrong length for n or m, H not symmetric, a lower
-/// bound above its upper bound, ...). Unknown fields are ignored.
-QpRecord parse_qp_record(std::string_view text, int line, std::string_view source = "line");
-
-/// A whole recording in file order.
-struct QpRecording {
-  std::string source;
-  std::vector<QpRecord> records;
-  QpDims max_dims;     ///< the largest n and m of any record
-  long cycles = 0;     ///< number of distinct cycles
-  int max_level = -1;  ///< highest level number
-};
-
-/// Reads every line (blank lines are allowed and skipped; every other line must be a valid
-/// record). Records must come in increasing (cycle, level) order. Throws InvalidArgument with
-/// the file name and line number on the first bad line, if the file cannot be read, or, naming
-/// the file, if it holds no record at all.
-QpRecording read_qp_recording(const std::string& path);
-QpRecording read_qp_recording(std::istream& in, const std::string& source);
 
 /// Where each replayed solve takes its warm start from.
 enum class ReplayWarmStart {
@@ -99,9 +62,6 @@ struct Distribution {
 
 /// Summarizes `values` (taken by value: it is sorted).
 Distribution distribution(std::vector<double> values);
-
-/// Number of QpStatus values; status_counts is indexed by static_cast<int>(status).
-inline constexpr int kStatusCount = static_cast<int>(QpStatus::invalid_problem) + 1;
 
 /// The result of replaying a recording with one backend.
 struct BackendReplay {
