@@ -1,6 +1,6 @@
 // Registry entry of the in-house solver.
 #include "backend_factories.hpp"
-#include "hitask/solvers/active_set.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 
 namespace hitask::detail {
 

@@ -1,5 +1,7 @@
 // ActiveSetSolver: validation, the cache that decides when to refactor, the proximal outer loop
 // for semi-definite H, and filling the solution. The iteration itself is in active_set_dual.cpp.
+#include "hitask/solvers/active_set_solver.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,7 +15,6 @@
 #include "hitask/core/error.hpp"
 #include "hitask/core/numeric.hpp"
 #include "hitask/core/qp_check.hpp"
-#include "hitask/solvers/active_set.hpp"
 
 namespace hitask {
 

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
-#include "hitask/solvers/active_set.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 #include "qp_catalogue.hpp"
 
 namespace hitask::test {

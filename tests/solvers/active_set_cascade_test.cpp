@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "hitask/core/qp_check.hpp"
-#include "hitask/solvers/active_set.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 #include "hitask/solvers/registry.hpp"
 
 namespace hitask::test {

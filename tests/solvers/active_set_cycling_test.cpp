@@ -14,7 +14,7 @@
 #include <random>
 
 #include "hitask/core/qp_check.hpp"
-#include "hitask/solvers/active_set.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 
 namespace hitask::test {
 namespace {

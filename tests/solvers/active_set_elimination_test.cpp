@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "hitask/core/qp_check.hpp"
-#include "hitask/solvers/active_set.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 #include "qp_catalogue.hpp"
 
 namespace hitask::test {

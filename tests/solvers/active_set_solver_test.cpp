@@ -1,5 +1,7 @@
 // The in-house solver's own guarantees beyond the shared catalogue: option and input
 // validation, warm starts, factor reuse, the iteration cap and semi-definite H.
+#include "hitask/solvers/active_set_solver.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 
 #include "hitask/core/error.hpp"
 #include "hitask/core/qp_check.hpp"
-#include "hitask/solvers/active_set.hpp"
 #include "hitask/solvers/registry.hpp"
 #include "qp_catalogue.hpp"
 
