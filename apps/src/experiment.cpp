@@ -56,16 +56,8 @@ std::string sigma_column(const LevelInfo& level, int row, std::string_view bound
   throw InvalidArgument("level '" + level.name + "' has no row " + std::to_string(row + 1));
 }
 
-namespace {
-constexpr JointUnits kLinearUnits{true, "m", "m/s", "m/s^2", "N"};
-}  // namespace
-
 JointUnits joint_units(const RunLog& log, int joint) {
-  JointUnits units;
-  if (log.model != nullptr &&
-      log.model->joint_kinds()[static_cast<std::size_t>(joint)] == JointKind::prismatic)
-    units = kLinearUnits;
-  return units;
+  return log.model != nullptr ? joint_units(*log.model, joint) : kAngularUnits;
 }
 
 std::string joint_units_label(const RunLog& log, const char* JointUnits::*quantity) {
@@ -73,7 +65,7 @@ std::string joint_units_label(const RunLog& log, const char* JointUnits::*quanti
   bool linear = false;
   for (int j = 0; j < log.dof; ++j)
     (joint_units(log, j).linear ? linear : angular) = true;
-  const std::string rad = JointUnits{}.*quantity;
+  const std::string rad = kAngularUnits.*quantity;
   const std::string m = kLinearUnits.*quantity;
   if (angular && linear)
     return rad + " | " + m;

@@ -15,6 +15,7 @@
 #include "hitask/core/robot_model.hpp"
 #include "hitask/robots/environment.hpp"
 #include "hitask/robots/kdl_robot.hpp"
+#include "joint_units.hpp"
 
 namespace hitask::app {
 
@@ -107,16 +108,8 @@ struct RunLog {
   double value(std::size_t row, const std::string& name) const;
 };
 
-/// The SI units of one joint's position, velocity, acceleration and effort: rad, rad/s, rad/s^2
-/// and Nm for revolute and continuous joints; m, m/s, m/s^2 and N for prismatic ones.
-struct JointUnits {
-  bool linear = false;
-  const char* position = "rad";
-  const char* velocity = "rad/s";
-  const char* acceleration = "rad/s^2";
-  const char* effort = "Nm";
-};
-/// Joint `joint`'s units, from the run's model (revolute where the log carries no model).
+/// Joint `joint`'s units (joint_units.hpp), from the run's model (revolute where the log carries no
+/// model).
 JointUnits joint_units(const RunLog& log, int joint);
 /// One quantity's unit over all joints: "rad/s" or "m/s", or "rad/s | m/s" where the kinds mix.
 std::string joint_units_label(const RunLog& log, const char* JointUnits::*quantity);

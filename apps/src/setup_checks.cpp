@@ -7,6 +7,7 @@
 
 #include "hitask/core/numeric.hpp"
 #include "hitask/core/task.hpp"
+#include "joint_units.hpp"
 
 namespace hitask::app {
 
@@ -41,10 +42,6 @@ std::string bound_key(const TaskParameters& p) {
   return "";
 }
 
-bool is_prismatic(const KdlRobot& robot, int joint) {
-  return robot.joint_kinds()[static_cast<std::size_t>(joint)] == JointKind::prismatic;
-}
-
 std::string band_text(double lo, double hi, double scale, const std::string& unit) {
   std::ostringstream out;
   if (lo == hi)
@@ -70,7 +67,7 @@ void check_start_pose(const SimulationSpec& sim, const JointLimits& limits, cons
     if (q >= lo - kTolerance && q <= hi + kTolerance)
       continue;
     const auto i = static_cast<std::size_t>(j);
-    const std::string unit = sim.start_pose_degrees ? "deg" : is_prismatic(robot, j) ? "m" : "rad";
+    const std::string unit = sim.start_pose_degrees ? "deg" : joint_units(robot, j).position;
     const SourceLocation where =
         i < sim.start_pose_at.size() ? sim.start_pose_at[i] : SourceLocation{file, 0, 0};
     out.push_back(at(where, "simulation." + field + ": joint " + std::to_string(j + 1) + " (" +
@@ -99,7 +96,7 @@ void check_joint_task(const TaskParameters& p, const Task& task, const JointLimi
     const double q_max = limits.position_max(*c);
     if (hi >= q_min - kTolerance && lo <= q_max + kTolerance)
       continue;
-    const std::string unit = degrees ? "deg" : is_prismatic(robot, *c) ? "m" : "rad";
+    const std::string unit = degrees ? "deg" : joint_units(robot, *c).position;
     if (!joints.empty())
       joints += "; ";
     joints += "joint " + std::to_string(*c + 1) + " (" + joint_names[static_cast<std::size_t>(*c)] +
@@ -144,14 +141,15 @@ void check_cartesian_task(const TaskParameters& p, const Task& task, double reac
                        " m, the sum of its link lengths); the task cannot be met"));
 }
 
-// "joint 2 (slide) is prismatic: its <what> is in <unit>; give '<si_field>' in SI units (...)".
+// "joint 2 (slide) is prismatic: its <what> is in m/s, not in degrees; give '<si_field>' in SI
+// units (rad/s for revolute joints, m/s for prismatic ones)", for one of JointUnits' quantities.
 std::string prismatic_message(const KdlRobot& robot, int joint, const std::string& what,
-                              const std::string& unit, const std::string& si_field,
-                              const std::string& rad_unit) {
+                              const char* JointUnits::*quantity, const std::string& si_field) {
+  const std::string unit = kLinearUnits.*quantity;
   return "joint " + std::to_string(joint + 1) + " (" +
          robot.joint_names()[static_cast<std::size_t>(joint)] + ") is prismatic: its " + what +
-         " is in " + unit + ", not in degrees; give '" + si_field + "' in SI units (" + rad_unit +
-         " for revolute joints, " + unit + " for prismatic ones)";
+         " is in " + unit + ", not in degrees; give '" + si_field + "' in SI units (" +
+         kAngularUnits.*quantity + " for revolute joints, " + unit + " for prismatic ones)";
 }
 
 }  // namespace
@@ -178,15 +176,14 @@ void refuse_degree_limits_on_prismatic_joints(const TaskStackFile& file, const K
   struct Quantity {
     const std::optional<TaskStackFile::Limit>* limit;
     const char* what;
-    const char* unit;
-    const char* rad_unit;
+    const char* JointUnits::*unit;
   };
   const TaskStackFile::Limits& L = file.limits;
   const Quantity quantities[] = {
-      {&L.position_min, "position limit", "m", "rad"},
-      {&L.position_max, "position limit", "m", "rad"},
-      {&L.velocity, "velocity limit", "m/s", "rad/s"},
-      {&L.acceleration, "acceleration limit", "m/s^2", "rad/s^2"},
+      {&L.position_min, "position limit", &JointUnits::position},
+      {&L.position_max, "position limit", &JointUnits::position},
+      {&L.velocity, "velocity limit", &JointUnits::velocity},
+      {&L.acceleration, "acceleration limit", &JointUnits::acceleration},
   };
   for (const Quantity& quantity : quantities) {
     const std::optional<TaskStackFile::Limit>& limit = *quantity.limit;
@@ -195,13 +192,12 @@ void refuse_degree_limits_on_prismatic_joints(const TaskStackFile& file, const K
     const int entries = static_cast<int>(limit->value.numbers.size());
     for (int j = 0; j < robot.dof(); ++j) {
       // A single number applies to every joint; a list gives one per joint.
-      if (!is_prismatic(robot, j) || (entries > 1 && j >= entries))
+      if (!joint_units(robot, j).linear || (entries > 1 && j >= entries))
         continue;
       const std::string si = limit->key.substr(0, limit->key.size() - 4);
-      throw FileError(
-          limit->value.location,
-          "field 'limits." + limit->key + "': " +
-              prismatic_message(robot, j, quantity.what, quantity.unit, si, quantity.rad_unit));
+      throw FileError(limit->value.location,
+                      "field 'limits." + limit->key +
+                          "': " + prismatic_message(robot, j, quantity.what, quantity.unit, si));
     }
   }
 }
@@ -210,14 +206,14 @@ void refuse_degrees_on_prismatic_joints(const TaskStackFile& file, const TaskSta
                                         const KdlRobot& robot, const SimulationSpec& simulation) {
   if (simulation.start_pose_degrees) {
     for (int j = 0; j < simulation.start_pose.size(); ++j) {
-      if (!is_prismatic(robot, j))
+      if (!joint_units(robot, j).linear)
         continue;
       const auto i = static_cast<std::size_t>(j);
-      throw FileError(
-          i < simulation.start_pose_at.size() ? simulation.start_pose_at[i]
-                                              : SourceLocation{file.source, 0, 0},
-          "field 'simulation.start_pose_deg': " +
-              prismatic_message(robot, j, "position", "m", "simulation.start_pose", "rad"));
+      throw FileError(i < simulation.start_pose_at.size() ? simulation.start_pose_at[i]
+                                                          : SourceLocation{file.source, 0, 0},
+                      "field 'simulation.start_pose_deg': " +
+                          prismatic_message(robot, j, "position", &JointUnits::position,
+                                            "simulation.start_pose"));
     }
   }
   std::size_t k = 0;
@@ -231,12 +227,12 @@ void refuse_degrees_on_prismatic_joints(const TaskStackFile& file, const TaskSta
         continue;
       for (int r = 0; r < task.rows(); ++r) {
         const std::optional<int> c = unit_column(task.subspace(), r);
-        if (!c || *c >= robot.dof() || !is_prismatic(robot, *c))
+        if (!c || *c >= robot.dof() || !joint_units(robot, *c).linear)
           continue;
         const std::string si = key.substr(0, key.size() - 4);
         throw FileError(p.value(key).location,
                         p.describe() + ": field '" + key +
-                            "': " + prismatic_message(robot, *c, si, "m", si, "rad"));
+                            "': " + prismatic_message(robot, *c, si, &JointUnits::position, si));
       }
     }
   }
