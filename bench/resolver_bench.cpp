@@ -101,11 +101,10 @@ double percentile(std::vector<double>& values, double p) {
   return values[k];
 }
 
-// The variants of the default backend: the QP form, and a cycle without the resolver's own
-// clock reads (ResolverOptions::measure_time off), timed here around resolve() instead, so
-// without the QP part.
+// The variants of the default backend: a cycle without the resolver's own clock reads
+// (ResolverOptions::measure_time off), timed here around resolve() instead, so without the QP
+// part; and the cycle with the conflict attribution.
 struct Variant {
-  hitask::EqualitySlacks equality_slacks = hitask::EqualitySlacks::keep;
   bool untimed = false;
   bool diagnose = false;  // the conflict attribution of every unmet task (as `hitask run` has it)
 };
@@ -113,7 +112,6 @@ struct Variant {
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
                 const Recorded* rec, Variant variant) {
   Setup setup = load(file);
-  setup.options.equality_slacks = variant.equality_slacks;
   setup.options.measure_time = !variant.untimed;
   setup.options.diagnose_conflicts = variant.diagnose;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
@@ -178,14 +176,8 @@ int main(int argc, char** argv) {
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
         continue;
-      using hitask::EqualitySlacks;
       const std::pair<const char*, Variant> variants[] = {
-          {"", {}},
-          {"/equality_slacks:single_joint", {EqualitySlacks::single_joint, false}},
-          {"/equality_slacks:all", {EqualitySlacks::all, false}},
-          {"/untimed", {EqualitySlacks::keep, true}},
-          {"/equality_slacks:single_joint/untimed", {EqualitySlacks::single_joint, true}},
-          {"/diagnosis", {EqualitySlacks::keep, false, true}}};
+          {"", {}}, {"/untimed", {true, false}}, {"/diagnosis", {false, true}}};
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         if (!is_default && info.name != "active_set")

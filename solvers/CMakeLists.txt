@@ -8,6 +8,7 @@ set(HITASK_SOLVER_SOURCES
   src/active_set_solver.cpp
   src/active_set_dual.cpp
   src/active_set_least_distance.cpp
+  src/active_set_settings.cpp
   src/active_set_slack_elimination.cpp
   src/ldl_working_set.cpp)
 

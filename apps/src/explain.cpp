@@ -114,8 +114,9 @@ std::vector<ExplainedTask> explain_cycle(const QpRecording& recording, long cycl
                             std::to_string(record->level + 1) + " has " +
                             std::to_string(problem.variables() - dof) + " slack variables for " +
                             std::to_string(origins.own_rows) +
-                            " own rows: it was recorded with equality_slacks other than keep, "
-                            "which --explain does not take");
+                            " own rows: it was recorded by a version that dropped equality "
+                            "slacks in the resolver (equality_slacks), which --explain does not "
+                            "take; record it again");
     }
     const LevelSolve base = solve(problem, backend);
     if (!is_usable(base.status)) {

@@ -30,7 +30,8 @@ struct ExplainedTask {
 
 /// Attribution and what-if re-solves of every level of `cycle`, solved with `backend`. Throws
 /// InvalidArgument naming the file and line if the cycle is not in the recording, if its records
-/// lack the format 2 origins, or if a level gave up slacks (equality_slacks other than keep).
+/// lack the format 2 origins, or if a level has fewer slacks than own rows (a recording of a
+/// version that let the resolver drop equality slacks).
 std::vector<ExplainedTask> explain_cycle(const QpRecording& recording, long cycle,
                                          std::string_view backend = "active_set",
                                          const ConflictSettings& settings = {});

@@ -17,8 +17,7 @@ namespace hitask::app {
 
 struct LevelOrigins {
   int dof = 0;       ///< x = [qd (dof); slacks]
-  int own_rows = 0;  ///< the level's own soft rows, all of them (a QP has fewer if some gave up
-                     ///< their slack: equality_slacks)
+  int own_rows = 0;  ///< the level's own soft rows, each with its slack
   /// Per QP row: same_level_task (this level's), higher_task, or joint_torque (index = joint).
   std::vector<ConstraintOrigin> rows;
   std::vector<BoundSource> lower_source;  ///< per joint: the limit that set lb

@@ -42,8 +42,6 @@ void QpOptions::validate() const {
   require_at_least_one(iterations_per_size, "iterations_per_size");
   require_positive(primal_tolerance, "primal_tolerance");
   require_positive(dual_tolerance, "dual_tolerance");
-  require_positive(proximal_weight, "proximal_weight");
-  require_at_least_one(max_proximal_iterations, "max_proximal_iterations");
 }
 
 }  // namespace hitask

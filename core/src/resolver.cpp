@@ -110,26 +110,13 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
     above_rows += level_capacity_[i];
   }
 
-  // Folded levels leave the solver's slack search nothing to find (a row with a slack and at
-  // most one joint is exactly a row single_joint folds); it would cost each solve a scan.
-  QpOptions backend_options = options_.qp;
-  if (options_.equality_slacks != EqualitySlacks::keep)
-    backend_options.eliminate_equality_slacks = false;
   // Each level's own backend is sized for that level; a shared one for the largest.
   level_backends_ = LevelBackends(*backend_, level_count);
-  level_backends_.setup(level_dims, capacity, backend_options);
+  level_backends_.setup(level_dims, capacity, options_.qp);
 
   problems_.clear();
   problems_.resize(level_count);
   structure_rows_.assign(level_count, -1);
-  keeps_slack_.assign(level_count, {});
-  slack_count_.assign(level_count, 0);
-  eliminated_joint_.assign(level_count, {});
-  condensed_.assign(level_count, kPaperForm);
-  for (std::size_t i = 0; i < level_count; ++i) {
-    keeps_slack_[i].assign(static_cast<std::size_t>(level_capacity_[i]), 1);
-    eliminated_joint_[i].assign(static_cast<std::size_t>(level_capacity_[i]), -1);
-  }
   solutions_.clear();
   solutions_.resize(level_count);
   for (std::size_t i = 0; i < level_count; ++i) {
@@ -162,7 +149,6 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   torque_max_.setZero(n_);
   torque_product_.setZero(n_);
   command_.setZero(n_);
-  condensed_row_.setZero(n_);
 
   report_ = ResolverReport{};
   report_.levels.resize(level_count);

@@ -32,13 +32,9 @@ void Resolver::setup_diagnosis() {
 std::vector<ConstraintOrigin> Resolver::row_origins(int level) const {
   const auto i = static_cast<std::size_t>(level);
   std::vector<ConstraintOrigin> origins;
-  int row = 0;
   for (std::size_t t = 0; t < levels_[i].tasks.size(); ++t) {
-    for (int r = 0; r < levels_[i].tasks[t]->rows(); ++r, ++row) {
-      if (keeps_slack_[i][static_cast<std::size_t>(row)] != 0) {
-        origins.push_back({BlockerKind::same_level_task, level, static_cast<int>(t)});
-      }
-    }
+    for (int r = 0; r < levels_[i].tasks[t]->rows(); ++r)
+      origins.push_back({BlockerKind::same_level_task, level, static_cast<int>(t)});
   }
   // Frozen rows: the level above first, each level's tasks in order.
   for (int above = level - 1; above >= 0; --above) {
@@ -81,7 +77,7 @@ void Resolver::diagnose_level(int level) noexcept {
   }
 
   const auto y = solution.row_multipliers();
-  int q = slack_count_[i];  // the first frozen row of the level's QP
+  int q = level_rows_[i];  // the first frozen row of the level's QP
   for (int above = level - 1; above >= 0; --above) {
     const TaskLevel& from = levels_[static_cast<std::size_t>(above)];
     int stacked = level_offset_[static_cast<std::size_t>(above)];

@@ -31,14 +31,6 @@ void ResolverOptions::validate() const {
     default:
       fail("freeze_mode", "shifted_band or relax_violated_side", static_cast<int>(freeze_mode));
   }
-  switch (equality_slacks) {
-    case EqualitySlacks::keep:
-    case EqualitySlacks::single_joint:
-    case EqualitySlacks::all:
-      break;
-    default:
-      fail("equality_slacks", "keep, single_joint or all", static_cast<int>(equality_slacks));
-  }
   switch (warm_start) {
     case WarmStartMode::none:
     case WarmStartMode::previous_cycle_or_level_above:

@@ -10,6 +10,7 @@
 #include "hitask/core/error.hpp"
 #include "hitask/core/qp_backend.hpp"
 #include "hitask/core/qp_check.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 #include "hitask/solvers/registry.hpp"
 
 namespace hitask::python {
@@ -86,11 +87,7 @@ void bind_dims_and_options(py::module_& m) {
       .def("iteration_cap", &QpOptions::iteration_cap, py::arg("dims"), py::arg("at_least") = 1)
       .def_readwrite("primal_tolerance", &QpOptions::primal_tolerance)
       .def_readwrite("dual_tolerance", &QpOptions::dual_tolerance)
-      .def_readwrite("proximal_weight", &QpOptions::proximal_weight)
-      .def_readwrite("max_proximal_iterations", &QpOptions::max_proximal_iterations)
-      .def_readwrite("anti_cycling", &QpOptions::anti_cycling)
       .def_readwrite("validate_problem", &QpOptions::validate_problem)
-      .def_readwrite("eliminate_equality_slacks", &QpOptions::eliminate_equality_slacks)
       .def("validate", &QpOptions::validate);
 }
 
@@ -219,6 +216,35 @@ void bind_backend(py::module_& m) {
           },
           py::arg("problem"), py::arg("warm_start") = nullptr,
           "Solves into a new QpSolution and returns it");
+
+  using S = ActiveSetSettings;
+  py::class_<S>(m, "ActiveSetSettings")
+      .def(py::init<>())
+      .def_readwrite("proximal_weight", &S::proximal_weight)
+      .def_readwrite("max_proximal_iterations", &S::max_proximal_iterations)
+      .def_readwrite("anti_cycling", &S::anti_cycling)
+      .def_readwrite("eliminate_equality_slacks", &S::eliminate_equality_slacks)
+      .def_readwrite("dependence_tolerance", &S::dependence_tolerance)
+      .def_readwrite("last_resort_tolerance", &S::last_resort_tolerance)
+      .def_readwrite("sign_tolerance", &S::sign_tolerance)
+      .def_readwrite("degenerate_step", &S::degenerate_step)
+      .def_readwrite("refine_fraction", &S::refine_fraction)
+      .def_readwrite("max_refinements", &S::max_refinements)
+      .def_readwrite("unresolvable_factor", &S::unresolvable_factor)
+      .def_readwrite("certificate_rounding", &S::certificate_rounding)
+      .def_readwrite("max_entries", &S::max_entries)
+      .def_readwrite("semidefinite_pivot", &S::semidefinite_pivot)
+      .def_readwrite("inaccurate_factor", &S::inaccurate_factor)
+      .def_readwrite("narrow_band", &S::narrow_band)
+      .def_readwrite("row_rounding", &S::row_rounding)
+      .def_readwrite("minimum_iteration_cap", &S::minimum_iteration_cap)
+      .def("validate", &S::validate);
+  py::class_<ActiveSetSolver, QpBackend>(m, "ActiveSetSolver")
+      .def(py::init<const ActiveSetSettings&>(), py::arg("settings") = ActiveSetSettings{},
+           "The in-house solver with its own settings (make_backend('active_set') has the "
+           "defaults)")
+      .def_property_readonly(
+          "settings", [](const ActiveSetSolver& s) { return ActiveSetSettings(s.settings()); });
 
   m.def("backends", [] {
     py::list out;

@@ -28,10 +28,6 @@ void bind_enums(py::module_& m) {
   py::enum_<FreezeMode>(m, "FreezeMode")
       .value("shifted_band", FreezeMode::shifted_band)
       .value("relax_violated_side", FreezeMode::relax_violated_side);
-  py::enum_<EqualitySlacks>(m, "EqualitySlacks")
-      .value("keep", EqualitySlacks::keep)
-      .value("single_joint", EqualitySlacks::single_joint)
-      .value("all", EqualitySlacks::all);
   py::enum_<WarmStartMode>(m, "WarmStartMode")
       .value("none", WarmStartMode::none)
       .value("previous_cycle_or_level_above", WarmStartMode::previous_cycle_or_level_above);
@@ -63,7 +59,6 @@ void bind_options(py::module_& m) {
       .def_readwrite("freeze_mode", &ResolverOptions::freeze_mode)
       .def_readwrite("acceleration_step_bound", &ResolverOptions::acceleration_step_bound)
       .def_readwrite("warm_start", &ResolverOptions::warm_start)
-      .def_readwrite("equality_slacks", &ResolverOptions::equality_slacks)
       .def_readwrite("measure_time", &ResolverOptions::measure_time)
       .def_readwrite("diagnose_conflicts", &ResolverOptions::diagnose_conflicts)
       .def_readwrite("conflict", &ResolverOptions::conflict)

@@ -55,6 +55,42 @@ def test_active_set_solves_a_small_qp_and_warm_starts():
     assert warm.iterations <= solution.iterations
 
 
+def slack_level_qp():
+    # The paper's joint-task level: w = [qd (2); s (2)], H = diag(rho, rho, 1, 1), rows
+    # qd_j - s_j = sd_j (equalities on one joint each), |qd| <= 0.3. Its slacks are the kind the
+    # in-house solver eliminates.
+    problem = hitask.QpProblem(4, 2)
+    problem.H = np.diag([0.01, 0.01, 1.0, 1.0])
+    problem.g = np.zeros(4)
+    problem.C = np.array([[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]])
+    problem.lbC = problem.ubC = np.array([0.5, -0.1])
+    problem.lb = np.array([-0.3, -0.3, -np.inf, -np.inf])
+    problem.ub = np.array([0.3, 0.3, np.inf, np.inf])
+    return problem
+
+
+def test_active_set_settings_reach_the_solver():
+    settings = hitask.ActiveSetSettings()
+    assert settings.eliminate_equality_slacks is True
+    settings.eliminate_equality_slacks = False
+    whole = hitask.ActiveSetSolver(settings)
+    assert whole.settings.eliminate_equality_slacks is False
+    reduced = hitask.ActiveSetSolver()
+    results = []
+    for solver in (whole, reduced):
+        solver.setup(4, 2)
+        solution = solver.solve(slack_level_qp())
+        assert solution.status == hitask.QpStatus.solved
+        results.append(solution.x)
+    # The same minimizer: qd_1 at its bound 0.3 (target 0.5), qd_2 = -0.1 / 1.01.
+    np.testing.assert_allclose(results[0], results[1], atol=1e-12)
+    np.testing.assert_allclose(results[0][:2], [0.3, -0.1 / 1.01], atol=1e-12)
+    bad = hitask.ActiveSetSettings()
+    bad.proximal_weight = 0.0
+    with pytest.raises(ValueError, match="proximal_weight"):
+        hitask.ActiveSetSolver(bad)
+
+
 @pytest.mark.parametrize("name", [n for n, available in hitask.backends() if available])
 def test_every_backend_runs_through_the_binding(name):
     backend = hitask.make_backend(name)

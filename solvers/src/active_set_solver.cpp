@@ -18,25 +18,10 @@
 
 namespace hitask {
 
-namespace {
-// Cholesky pivots below this fraction of (1 + max |H_jj|) make H count as semi-definite; the
-// proximal term then keeps the least-distance form well conditioned.
-constexpr double kSemidefinitePivot = 1e-10;
-// Residuals above tolerance but within this factor of it give solved_inaccurate.
-constexpr double kInaccurateFactor = 1e3;
-// A row or bound whose band lbC..ubC is narrower than this many primal tolerances (in the
-// scaled units of the row) is solved as an equality at the band's midpoint.
-constexpr double kNarrowBand = 10.0;
-// A row missed by less than this many roundings of C(i, :) x (per term) is met as far as
-// floating point can tell: it does not confirm an infeasible verdict.
-constexpr double kRowRounding = 16.0;
-// The automatic iteration cap's floor (QpOptions::iteration_cap): a tiny problem at a
-// degenerate vertex still gets room to leave it.
-constexpr int kMinimumIterationCap = 100;
-
-}  // namespace
-
 struct ActiveSetSolver::Impl {
+  explicit Impl(const ActiveSetSettings& s) : settings(s) { settings.validate(); }
+
+  ActiveSetSettings settings;
   QpDims capacity;
   QpOptions options;
   SolveInfo info;
@@ -76,8 +61,8 @@ struct ActiveSetSolver::Impl {
   QpSolution first;
   ActiveSet retry_start;
 
-  // With options.eliminate_equality_slacks: the reduced QP's own solver (its options without
-  // validation and elimination) and its solution.
+  // With settings.eliminate_equality_slacks: the reduced QP's own solver (its options without
+  // validation, its settings without elimination) and its solution.
   detail::SlackElimination elimination;
   std::unique_ptr<Impl> reduced_solver;
   QpSolution reduced_solution;
@@ -117,17 +102,18 @@ struct ActiveSetSolver::Impl {
     // they are: no validation, no elimination, no feasibility check of their own.
     QpOptions inner = opts;
     inner.validate_problem = false;
-    inner.eliminate_equality_slacks = false;
-    if (opts.eliminate_equality_slacks) {
+    ActiveSetSettings inner_settings = settings;
+    inner_settings.eliminate_equality_slacks = false;
+    if (settings.eliminate_equality_slacks) {
       elimination.reserve(cap);
-      reduced_solver = std::make_unique<Impl>();
+      reduced_solver = std::make_unique<Impl>(inner_settings);
       reduced_solver->setup(cap, inner, true);
       reduced_solution.reserve(cap);
     } else {
       reduced_solver.reset();
     }
     if (!inner_solver) {
-      feasibility_solver = std::make_unique<Impl>();
+      feasibility_solver = std::make_unique<Impl>(inner_settings);
       feasibility_solver->setup(cap, inner, true);
       feasibility_problem.reserve(cap);
       feasibility_solution.reserve(cap);
@@ -190,17 +176,17 @@ struct ActiveSetSolver::Impl {
     double diag_max = 0.0;
     for (int j = 0; j < n; ++j)
       diag_max = std::max(diag_max, std::abs(p.H()(j, j)));
-    const double floor = kSemidefinitePivot * (1.0 + diag_max);
+    const double floor = settings.semidefinite_pivot * (1.0 + diag_max);
     semidefinite = !form.factor(p, 0.0, floor);
     // H + eps I has pivots of at least about eps if H is semi-definite.
     factors_valid =
-        !semidefinite || form.refactor(options.proximal_weight, 1e-3 * options.proximal_weight);
+        !semidefinite || form.refactor(settings.proximal_weight, 1e-3 * settings.proximal_weight);
     validated = options.validate_problem;
     return factors_valid;
   }
 
   // The unconstrained minimum for g (p's, or g_shifted in a proximal solve), and the bounds in one
-  // array (row bounds in the form's scaled units). A band narrower than kNarrowBand primal
+  // array (row bounds in the form's scaled units). A band narrower than settings.narrow_band primal
   // tolerances (the frozen rows of the levels above: lbC and ubC a few 1e-9 apart) is an equality
   // at its midpoint, which lies inside the band; as an equality the row can never flip sides inside
   // a band the working-set solve cannot resolve. With `exact_bands` (the retry after a failed
@@ -211,7 +197,7 @@ struct ActiveSetSolver::Impl {
     form.unconstrained_minimum(g, x_unc.data());
     // Raw pointers and the width in locals: stores through the arrays could otherwise alias
     // the members the test reads.
-    const double width = exact_bands ? -kInfinity : kNarrowBand * options.primal_tolerance;
+    const double width = exact_bands ? -kInfinity : settings.narrow_band * options.primal_tolerance;
     double* lower = lo.data();
     double* upper = hi.data();
     std::uint8_t* is_equality = equality.data();
@@ -355,7 +341,7 @@ struct ActiveSetSolver::Impl {
       form.set_constraints(p);
     }
     info.proximal = semidefinite;
-    const double eps = semidefinite ? options.proximal_weight : 0.0;
+    const double eps = semidefinite ? settings.proximal_weight : 0.0;
     const bool warm_usable = warm != nullptr && warm->dims() == p.dims();
     // The proximal centre starts at the last solution when warm, else at 0.
     const bool warm_centre = semidefinite && warm_usable && last_x_valid && last_x_dims == p.dims();
@@ -419,12 +405,13 @@ struct ActiveSetSolver::Impl {
     } else if (semidefinite) {
       x_center.head(n).setZero();
     }
-    const detail::DualSettings settings{options.iteration_cap(p.dims(), kMinimumIterationCap),
-                                        options.primal_tolerance, options.anti_cycling};
+    const detail::DualSettings dual_settings{
+        options.iteration_cap(p.dims(), settings.minimum_iteration_cap), options.primal_tolerance,
+        settings.anti_cycling};
     int iterations = 0;
     detail::DualOutcome outcome = detail::DualOutcome::optimal;
     bool converged = !semidefinite;
-    const int max_outer = semidefinite ? options.max_proximal_iterations : 1;
+    const int max_outer = semidefinite ? settings.max_proximal_iterations : 1;
     for (int outer = 0; outer < max_outer; ++outer) {
       // A definite H has no proximal term: g itself.
       const double* g = p.g().data();
@@ -444,7 +431,7 @@ struct ActiveSetSolver::Impl {
         }
       }
       // Later outer iterations continue from the working set and factor of the last one.
-      outcome = dual.run(form, bounds(), settings, iterations);
+      outcome = dual.run(form, bounds(), dual_settings, iterations);
       info.outer_iterations = outer + 1;
       if (outcome != detail::DualOutcome::optimal)
         dual.update_primal(form, bounds());
@@ -494,7 +481,8 @@ struct ActiveSetSolver::Impl {
         magnitude[i] += std::abs(C(i, j)) * xj;
     }
     form.row_products(xs.data(), row_values.data());  // scaled C x
-    const double rounding = kRowRounding * (n + 1) * std::numeric_limits<double>::epsilon();
+    const double rounding =
+        settings.row_rounding * (n + 1) * std::numeric_limits<double>::epsilon();
     for (int i = 0; i < m; ++i) {
       const double violation = scaled_row_violation(p, i, row_values[i]);
       const double allowed =
@@ -620,7 +608,8 @@ struct ActiveSetSolver::Impl {
     const double primal = scaled_primal_residual;
     if (primal <= pt && s.dual_residual <= dt) {
       s.status = QpStatus::solved;
-    } else if (primal <= kInaccurateFactor * pt && s.dual_residual <= kInaccurateFactor * dt) {
+    } else if (primal <= settings.inaccurate_factor * pt &&
+               s.dual_residual <= settings.inaccurate_factor * dt) {
       s.status = QpStatus::solved_inaccurate;
     } else {
       fail(p, s, converged ? QpStatus::numerical_error : QpStatus::iteration_limit);
@@ -628,7 +617,8 @@ struct ActiveSetSolver::Impl {
   }
 };
 
-ActiveSetSolver::ActiveSetSolver() : impl_(std::make_unique<Impl>()) {}
+ActiveSetSolver::ActiveSetSolver(const ActiveSetSettings& settings)
+    : impl_(std::make_unique<Impl>(settings)) {}
 ActiveSetSolver::~ActiveSetSolver() = default;
 ActiveSetSolver::ActiveSetSolver(ActiveSetSolver&&) noexcept = default;
 ActiveSetSolver& ActiveSetSolver::operator=(ActiveSetSolver&&) noexcept = default;
@@ -644,6 +634,9 @@ QpStatus ActiveSetSolver::solve(const QpProblem& problem, QpSolution& solution,
 
 QpDims ActiveSetSolver::capacity() const noexcept {
   return impl_->capacity;
+}
+const ActiveSetSettings& ActiveSetSolver::settings() const noexcept {
+  return impl_->settings;
 }
 const QpOptions& ActiveSetSolver::options() const noexcept {
   return impl_->options;

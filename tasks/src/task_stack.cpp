@@ -481,9 +481,9 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
            "a task-stack file must be a mapping with 'robot', 'stiffness', 'tasks', ...; got " +
                Reader::kind_of(root));
   }
-  static constexpr std::array<std::string_view, 10> kKnown{
-      "robot",    "control_rate",    "stiffness", "limits", "rho",
-      "freezing", "equality_slacks", "backend",   "tasks",  "simulation"};
+  static constexpr std::array<std::string_view, 9> kKnown{"robot",   "control_rate", "stiffness",
+                                                          "limits",  "rho",          "freezing",
+                                                          "backend", "tasks",        "simulation"};
   bool have_tasks = false;
   for_each_field(
       r, root, "the file",
@@ -522,9 +522,9 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
               choice(r, value, key, key_at, "unknown freezing mode '", freezing_mode_names());
           file.freezing = {static_cast<FreezeMode>(mode), r.at(value)};
         } else if (key == "equality_slacks") {
-          const int mode =
-              choice(r, value, key, key_at, "unknown value '", equality_slacks_names());
-          file.equality_slacks = {static_cast<EqualitySlacks>(mode), r.at(value)};
+          r.fail(key_at, key,
+                 "this field was removed: the in-house solver eliminates the slacks of "
+                 "equality rows itself (docs/solvers.md); delete the line");
         } else if (key == "backend") {
           file.backend = {r.word(value, key, key_at), r.at(value)};
         } else if (key == "tasks") {
@@ -619,11 +619,6 @@ std::span<const std::string_view> freezing_mode_names() {
   return kNames;
 }
 
-std::span<const std::string_view> equality_slacks_names() {
-  static constexpr std::array<std::string_view, 3> kNames{"keep", "single_joint", "all"};
-  return kNames;
-}
-
 TaskStackFile parse_task_stack(std::string_view yaml_text, const std::string& source_name) {
   YAML::Node root;
   try {
@@ -673,7 +668,6 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
   stack.period = 1.0 / file.control_rate.value;
   stack.rho = file.rho.value;
   stack.freeze_mode = file.freezing.value;
-  stack.equality_slacks = file.equality_slacks.value;
   stack.backend = file.backend.value;
   if (!known_backends.empty() && std::find(known_backends.begin(), known_backends.end(),
                                            stack.backend) == known_backends.end()) {
@@ -731,7 +725,6 @@ ResolverOptions resolver_options(const TaskStack& stack) {
   options.rho = stack.rho;
   options.acceleration_step_bound = stack.acceleration_step_bound;
   options.freeze_mode = stack.freeze_mode;
-  options.equality_slacks = stack.equality_slacks;
   return options;
 }
 

@@ -1,10 +1,10 @@
-// ResolverOptions::equality_slacks: a level's equality rows (all of them, or those on a single
-// joint) move into the objective (their slack is a_r qd_v - sd_r), the rest of the level's QP is
-// the paper's. The minimizer is the same, so the command and every level's slack must match the
-// paper's form, on a smaller QP.
+// The paper's level QPs in the cascade, with and without the in-house solver's elimination of
+// equality slacks (ActiveSetSettings::eliminate_equality_slacks, on by default): a level's
+// equality rows on at most one joint leave the solver's QP, the resolver's QP and its results
+// stay the paper's. The minimizer is the same, so the command and every level's slack must
+// match the solve of the whole QP.
 #include <gtest/gtest.h>
 
-#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -12,6 +12,7 @@
 #include "allocation_counter.hpp"
 #include "dh_robot.hpp"
 #include "hitask/core/resolver.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 #include "resolver_test_support.hpp"
 
 namespace hitask {
@@ -54,46 +55,59 @@ struct MixedStack {
   LinearTask band, targets, mixed_target, mixed_band, posture;
 };
 
-ResolverOptions options_with(EqualitySlacks mode, double rho) {
+ActiveSetSettings with_elimination(bool on) {
+  ActiveSetSettings settings;
+  settings.eliminate_equality_slacks = on;
+  return settings;
+}
+
+ResolverOptions options_with(double rho) {
   ResolverOptions options;
   options.rho = rho;
-  options.equality_slacks = mode;
   return options;
 }
 
-// The mixed stack on the LBR IV model (K = 200 I), in the paper's form or without the equality
-// rows' slacks. Owns what its resolver points to.
+// The mixed stack on the LBR IV model (K = 200 I), its levels solved by the in-house solver with
+// or without the elimination. Owns what its resolver points to.
 struct MixedCascade {
-  MixedCascade(QpBackend& backend, EqualitySlacks mode, double rho)
+  MixedCascade(bool eliminate, double rho)
       : robot(test::lbr4_dh()),
+        backend(with_elimination(eliminate)),
         resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), backend,
-                 options_with(mode, rho)) {}
+                 options_with(rho)) {}
+  // The slacks the solver of level i eliminated in the last cycle.
+  int eliminated(int level) {
+    const auto* solver = dynamic_cast<const ActiveSetSolver*>(&resolver.level_backend(level));
+    return solver != nullptr ? solver->last_solve().eliminated_slacks : -1;
+  }
   test::DhRobot robot;
   MixedStack stack;
+  ActiveSetSolver backend;
   Resolver resolver;
 };
 
-// Runs the paper's form and the eliminated form on the same states (the arm follows the paper
-// form's command) and compares commands and slacks cycle by cycle.
-void expect_same_cascade(EqualitySlacks mode, double rho, double command_tolerance, int cycles) {
-  REQUIRE_DEFAULT_BACKEND(backend_paper);
-  REQUIRE_DEFAULT_BACKEND(backend_eliminated);
-  MixedCascade paper_form(*backend_paper, EqualitySlacks::keep, rho);
-  MixedCascade eliminated_form(*backend_eliminated, mode, rho);
-  Resolver& paper = paper_form.resolver;
+// Runs both on the same states (the arm follows the whole QP's command) and compares commands
+// and slacks cycle by cycle.
+void expect_same_cascade(double rho, double command_tolerance, int cycles) {
+  MixedCascade whole_form(false, rho);
+  MixedCascade eliminated_form(true, rho);
+  Resolver& whole = whole_form.resolver;
   Resolver& eliminated = eliminated_form.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
   Eigen::VectorXd q_v = q;
   Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
-  Eigen::VectorXd qd_paper(kDof), qd_eliminated(kDof);
+  Eigen::VectorXd qd_whole(kDof), qd_eliminated(kDof);
   double largest = 0.0;
+  int eliminated_cycles = 0;
   for (int cycle = 0; cycle < cycles; ++cycle) {
-    const ResolverReport& a = paper.resolve(q, q_v, prev, qd_paper);
+    const ResolverReport& a = whole.resolve(q, q_v, prev, qd_whole);
     const ResolverReport& b = eliminated.resolve(q, q_v, prev, qd_eliminated);
     ASSERT_EQ(a.outcome, ResolveOutcome::ok) << "cycle " << cycle << "\n" << a.summary();
     ASSERT_EQ(b.outcome, ResolveOutcome::ok) << "cycle " << cycle << "\n" << b.summary();
+    ASSERT_EQ(whole_form.eliminated(3), 0);
+    eliminated_cycles += eliminated_form.eliminated(3) == kDof ? 1 : 0;
     if (command_tolerance > 0.0) {
-      ASSERT_LE((qd_paper - qd_eliminated).lpNorm<Eigen::Infinity>(), command_tolerance)
+      ASSERT_LE((qd_whole - qd_eliminated).lpNorm<Eigen::Infinity>(), command_tolerance)
           << "cycle " << cycle;
     }
     for (std::size_t i = 0; i < a.levels.size(); ++i) {
@@ -103,70 +117,44 @@ void expect_same_cascade(EqualitySlacks mode, double rho, double command_toleran
       ASSERT_LE((a.levels[i].slack() - b.levels[i].slack()).lpNorm<Eigen::Infinity>(), 1e-6)
           << "cycle " << cycle << ", level " << i + 1;
     }
-    largest = std::max(largest, qd_paper.lpNorm<Eigen::Infinity>());
-    q_v += 0.002 * qd_paper;
+    largest = std::max(largest, qd_whole.lpNorm<Eigen::Infinity>());
+    q_v += 0.002 * qd_whole;
     q += 0.5 * (q_v - q);
-    prev = qd_paper;
+    prev = qd_whole;
   }
   EXPECT_GT(largest, 0.01);  // the stack moves the arm: equal commands of a still arm prove little
+  EXPECT_GT(eliminated_cycles, cycles / 2);  // the posture level was solved reduced
 }
 
-TEST(ResolverEqualitySlacks, SameCommandAndSlacksAsThePapersForm) {
-  expect_same_cascade(EqualitySlacks::all, 0.01, 1e-7, 500);
-  expect_same_cascade(EqualitySlacks::single_joint, 0.01, 1e-7, 500);
+TEST(ResolverEqualitySlacks, SameCommandAndSlacksAsTheWholeQp) {
+  expect_same_cascade(0.01, 1e-7, 500);
 }
 
 TEST(ResolverEqualitySlacks, SameSlacksWithoutRegularization) {
   // rho = 0: both forms are only semi-definite (the proximal iterations); qd_v is not unique.
-  expect_same_cascade(EqualitySlacks::all, 0.0, 0.0, 200);
-  expect_same_cascade(EqualitySlacks::single_joint, 0.0, 0.0, 200);
+  expect_same_cascade(0.0, 0.0, 200);
 }
 
-TEST(ResolverEqualitySlacks, EqualityRowsLeaveTheLevelQp) {
-  REQUIRE_DEFAULT_BACKEND(backend);
-  MixedCascade cascade(*backend, EqualitySlacks::all, 0.01);
+TEST(ResolverEqualitySlacks, OnlySingleJointEqualityRowsLeaveTheSolversQp) {
+  MixedCascade cascade(true, 0.01);
   Resolver& resolver = cascade.resolver;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
   Eigen::VectorXd qd(kDof);
   const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
   ASSERT_EQ(report.outcome, ResolveOutcome::ok) << report.summary();
-  // Variables: qd_v plus one slack per inequality row.
-  EXPECT_EQ(resolver.level_solution(0).x().size(), kDof + 1);
-  EXPECT_EQ(resolver.level_solution(1).x().size(), kDof);
-  EXPECT_EQ(resolver.level_solution(2).x().size(), kDof + 1);
-  EXPECT_EQ(resolver.level_solution(3).x().size(), kDof);
-  // Rows: the inequality rows, then every row of the levels above (frozen).
-  EXPECT_EQ(report.levels[0].qp_rows, 1);
-  EXPECT_EQ(report.levels[1].qp_rows, 1);
-  EXPECT_EQ(report.levels[2].qp_rows, 1 + 3 + 1);
-  EXPECT_EQ(report.levels[3].qp_rows, 2 + 3 + 1);
-  // The report still carries every row's slack; an eliminated row's is a_r qd_v - sd_r.
-  ASSERT_EQ(report.levels[3].slack().size(), kDof);
+  // The band is no equality; the random rows are on every joint; the posture rows (one joint
+  // each) are.
+  EXPECT_EQ(cascade.eliminated(0), 0);
+  EXPECT_EQ(cascade.eliminated(1), 0);
+  EXPECT_EQ(cascade.eliminated(2), 0);
+  EXPECT_EQ(cascade.eliminated(3), kDof);
+  // The resolver's QP and solution stay the paper's: w = [qd_v; s], every row with its slack.
+  EXPECT_EQ(resolver.level_solution(3).x().size(), 2 * kDof);
+  EXPECT_EQ(report.levels[3].qp_rows, kDof + 1 + 3 + 2);
   const Eigen::VectorXd slack =
       resolver.task_matrix(3) * resolver.level_solution(3).x().head(kDof) - resolver.rate_lower(3);
-  EXPECT_LE((report.levels[3].slack() - slack).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE((report.levels[3].slack() - slack).lpNorm<Eigen::Infinity>(), 1e-9);
   EXPECT_GT(slack.norm(), 1e-3);  // posture conflicts with the levels above
-}
-
-TEST(ResolverEqualitySlacks, SingleJointRowsAloneLeaveTheLevelQp) {
-  REQUIRE_DEFAULT_BACKEND(backend);
-  MixedCascade cascade(*backend, EqualitySlacks::single_joint, 0.01);
-  Resolver& resolver = cascade.resolver;
-  Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
-  Eigen::VectorXd qd(kDof);
-  const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
-  ASSERT_EQ(report.outcome, ResolveOutcome::ok) << report.summary();
-  // The random rows are on every joint and keep their slacks, equality or not; the posture
-  // rows (one joint each) give theirs up.
-  EXPECT_EQ(resolver.level_solution(0).x().size(), kDof + 1);
-  EXPECT_EQ(resolver.level_solution(1).x().size(), kDof + 3);
-  EXPECT_EQ(resolver.level_solution(2).x().size(), kDof + 2);
-  EXPECT_EQ(resolver.level_solution(3).x().size(), kDof);
-  EXPECT_EQ(report.levels[3].qp_rows, 1 + 3 + 2);
-  const Eigen::VectorXd slack =
-      resolver.task_matrix(3) * resolver.level_solution(3).x().head(kDof) - resolver.rate_lower(3);
-  EXPECT_LE((report.levels[3].slack() - slack).lpNorm<Eigen::Infinity>(), 1e-12);
-  EXPECT_GT(slack.norm(), 1e-3);
 }
 
 // Forwards to a backend and keeps the options it was set up with (no fresh_instance(): the
@@ -191,91 +179,42 @@ class OptionsRecorder final : public QpBackend {
   QpOptions options_;
 };
 
-TEST(ResolverEqualitySlacks, FoldedLevelsSetTheBackendUpWithoutItsSlackSearch) {
-  REQUIRE_DEFAULT_BACKEND(backend);
-  for (const EqualitySlacks mode :
-       {EqualitySlacks::keep, EqualitySlacks::single_joint, EqualitySlacks::all}) {
-    OptionsRecorder recorder(*backend);
-    MixedCascade cascade(recorder, mode, 0.01);
-    // Only the backend's copy changes; the resolver's options stay as given.
-    EXPECT_TRUE(cascade.resolver.options().qp.eliminate_equality_slacks);
-    EXPECT_EQ(recorder.options().eliminate_equality_slacks, mode == EqualitySlacks::keep);
-    Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
-    Eigen::VectorXd qd(kDof);
-    const ResolverReport& report = cascade.resolver.resolve(q, q, Eigen::VectorXd::Zero(kDof), qd);
-    EXPECT_EQ(report.outcome, ResolveOutcome::ok) << report.summary();
-  }
-}
-
-// A level whose equality row leaves its subspace keeps the same QP size (qd_v and the one band
-// row's slack): the folded objective of the earlier cycle must not stay in H.
-TEST(ResolverEqualitySlacks, AFoldedRowThatLeavesItsLevelLeavesHToo) {
-  REQUIRE_DEFAULT_BACKEND(backend_paper);
-  REQUIRE_DEFAULT_BACKEND(backend_folded);
-  const int n = 3;
-  test::FreeModel model(test::box_limits(n, 10.0, 10.0));
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(2, n);
-  B(0, 0) = 1.0;               // on joint 1 alone: folded with single_joint
-  B.row(1) << 0.5, -1.0, 0.3;  // a band on every joint
-  LinearTask paper_task("task", B);
-  LinearTask folded_task("task", B);
-  const Eigen::Vector2d lower(0.4, -0.1);
-  const Eigen::Vector2d upper(0.4, 0.1);
-  for (LinearTask* task : {&paper_task, &folded_task}) {
-    task->set_bounds(lower, upper);
-    task->set_gain(2.0);
-  }
-  std::vector<Task*> paper_stack{&paper_task};
-  std::vector<Task*> folded_stack{&folded_task};
-  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
-  Resolver paper(model, K, paper_stack, *backend_paper, options_with(EqualitySlacks::keep, 0.01));
-  Resolver folded(model, K, folded_stack, *backend_folded,
-                  options_with(EqualitySlacks::single_joint, 0.01));
-  const Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
-  const Eigen::VectorXd none = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd qd_paper(n), qd_folded(n);
-  ASSERT_EQ(paper.resolve(q, q, none, qd_paper).outcome, ResolveOutcome::ok);
-  ASSERT_EQ(folded.resolve(q, q, none, qd_folded).outcome, ResolveOutcome::ok);
-  EXPECT_EQ(folded.level_solution(0).x().size(), n + 1);  // the target row was folded
-  EXPECT_LE((qd_paper - qd_folded).lpNorm<Eigen::Infinity>(), 1e-7);
-  EXPECT_GT(qd_paper(0), 0.1);  // the target pulls joint 1
-
-  // Only the band row is left: the same QP size, nothing to fold.
-  const Eigen::RowVector2d second(0.0, 1.0);
-  for (LinearTask* task : {&paper_task, &folded_task}) {
-    task->set_subspace(second);
-    task->set_bounds(Eigen::VectorXd::Constant(1, -0.1), Eigen::VectorXd::Constant(1, 0.1));
-    task->set_gain(2.0);
-  }
-  ASSERT_EQ(paper.resolve(q, q, none, qd_paper).outcome, ResolveOutcome::ok);
-  ASSERT_EQ(folded.resolve(q, q, none, qd_folded).outcome, ResolveOutcome::ok);
-  EXPECT_EQ(folded.level_solution(0).x().size(), n + 1);
-  EXPECT_LE((qd_paper - qd_folded).lpNorm<Eigen::Infinity>(), 1e-7)
-      << qd_paper.transpose() << " / " << qd_folded.transpose();
-  EXPECT_LT(qd_folded.norm(), 1e-6);  // the band holds at rest: nothing pulls any more
+TEST(ResolverEqualitySlacks, TheBackendsGetTheResolversQpOptionsUnchanged) {
+  ActiveSetSolver solver;
+  OptionsRecorder recorder(solver);
+  test::DhRobot robot = test::lbr4_dh();
+  MixedStack stack;
+  ResolverOptions options = options_with(0.01);
+  options.qp.primal_tolerance = 2e-9;
+  options.qp.max_iterations = 77;
+  Resolver resolver(robot, 200.0 * Eigen::MatrixXd::Identity(kDof, kDof), stack.levels(), recorder,
+                    options);
+  EXPECT_EQ(recorder.options().primal_tolerance, 2e-9);
+  EXPECT_EQ(recorder.options().max_iterations, 77);
+  EXPECT_EQ(recorder.options().validate_problem, options.qp.validate_problem);
 }
 
 TEST(ResolverEqualitySlacks, CyclesDoNotAllocate) {
-  for (const EqualitySlacks mode : {EqualitySlacks::all, EqualitySlacks::single_joint}) {
-    REQUIRE_DEFAULT_BACKEND(backend);
-    MixedCascade cascade(*backend, mode, 0.01);
-    Resolver& resolver = cascade.resolver;
-    Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
-    Eigen::VectorXd q_v = q;
-    Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
-    Eigen::VectorXd qd(kDof);
-    resolver.resolve(q, q_v, prev, qd);
-    int failures = 0;
-    test::AllocationScope scope;
-    for (int cycle = 0; cycle < 10000; ++cycle) {
-      failures += resolver.resolve(q, q_v, prev, qd).outcome == ResolveOutcome::ok ? 0 : 1;
-      q_v += 0.002 * qd;
-      q += 0.5 * (q_v - q);
-      prev = qd;
-    }
-    EXPECT_EQ(scope.count(), 0u) << static_cast<int>(mode);
-    EXPECT_EQ(failures, 0) << static_cast<int>(mode);
+  MixedCascade cascade(true, 0.01);
+  Resolver& resolver = cascade.resolver;
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(kDof, 0.2);
+  Eigen::VectorXd q_v = q;
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(kDof);
+  Eigen::VectorXd qd(kDof);
+  resolver.resolve(q, q_v, prev, qd);
+  int failures = 0;
+  int eliminated = 0;
+  test::AllocationScope scope;
+  for (int cycle = 0; cycle < 10000; ++cycle) {
+    failures += resolver.resolve(q, q_v, prev, qd).outcome == ResolveOutcome::ok ? 0 : 1;
+    eliminated += cascade.eliminated(3);
+    q_v += 0.002 * qd;
+    q += 0.5 * (q_v - q);
+    prev = qd;
   }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(failures, 0);
+  EXPECT_GT(eliminated, 0);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Degenerate problems: many constraints through the optimum, duplicated and scaled rows, zero
 // multipliers, integer data (exact ties in every ratio test) and wrong warm starts.
 //
-// We searched for a problem that cycles (or hits the cap) with QpOptions::anti_cycling off:
+// We searched for a problem that cycles (or hits the cap) with ActiveSetSettings::anti_cycling off:
 // over 8e5 randomized degenerate problems of this kind (n = 2..8, m up to 4n) none did; the dual
 // method's dual objective rises with every addition, which leaves only chains of zero-length
 // steps to cycle on, and none was found. So this file cannot show the rule preventing a cycle;
@@ -81,14 +81,13 @@ Degenerate make_degenerate(std::mt19937& rng) {
 
 TEST(ActiveSetCycling, DegenerateProblemsSolveWithAndWithoutTheRule) {
   std::mt19937 rng(2024);
-  QpOptions with_rule;
-  QpOptions without_rule;
+  ActiveSetSettings without_rule;
   without_rule.anti_cycling = false;
   const QpDims cap{8, 32};
   ActiveSetSolver guarded;
-  ActiveSetSolver plain;
-  guarded.setup(cap, with_rule);
-  plain.setup(cap, without_rule);
+  ActiveSetSolver plain(without_rule);
+  guarded.setup(cap, QpOptions{});
+  plain.setup(cap, QpOptions{});
   QpSolution a(cap);
   QpSolution b(cap);
   for (int trial = 0; trial < 2000; ++trial) {

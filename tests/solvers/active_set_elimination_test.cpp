@@ -1,5 +1,5 @@
-// QpOptions::eliminate_equality_slacks: the in-house solver solves a QP whose free slacks each
-// appear in one equality row (a joint task's level in the paper's form) without them, and
+// ActiveSetSettings::eliminate_equality_slacks: the in-house solver solves a QP whose free slacks
+// each appear in one equality row (a joint task's level in the paper's form) without them, and
 // expands the answer. Checked against the same solver on the whole QP and by the KKT conditions
 // of the whole QP; the slacks it must keep are kept.
 #include <gtest/gtest.h>
@@ -15,10 +15,10 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-QpOptions with_elimination(bool on) {
-  QpOptions options;
-  options.eliminate_equality_slacks = on;
-  return options;
+ActiveSetSettings with_elimination(bool on) {
+  ActiveSetSettings settings;
+  settings.eliminate_equality_slacks = on;
+  return settings;
 }
 
 double kkt_scaled(const QpProblem& p, const QpSolution& s) {
@@ -32,8 +32,8 @@ struct Solved {
 };
 
 Solved solve(const QpProblem& p, bool eliminate, const ActiveSet* warm = nullptr) {
-  ActiveSetSolver solver;
-  solver.setup(p.dims(), with_elimination(eliminate));
+  ActiveSetSolver solver(with_elimination(eliminate));
+  solver.setup(p.dims(), QpOptions{});
   Solved out{QpStatus::not_run, QpSolution(p.dims()), 0};
   out.status = solver.solve(p, out.solution, warm);
   out.eliminated = solver.last_solve().eliminated_slacks;
@@ -122,9 +122,9 @@ TEST(ActiveSetElimination, AFailedReducedSolveFallsBackToTheWholeQp) {
   // which returns its own finite iterate inside the bounds.
   const CatalogueProblem c = joint_task_level(6, 6, 6, 0.01, 33);
   ASSERT_GT(solve(c.problem, true).solution.iterations, 1);
-  QpOptions options = with_elimination(true);
+  QpOptions options;
   options.max_iterations = 1;
-  ActiveSetSolver solver;
+  ActiveSetSolver solver(with_elimination(true));
   solver.setup(c.problem.dims(), options);
   QpSolution s(c.problem.dims());
   const QpStatus status = solver.solve(c.problem, s);
@@ -143,8 +143,9 @@ TEST(ActiveSetElimination, AFailedReducedSolveFallsBackToTheWholeQp) {
 // returned.
 class SolverOverChanges {
  public:
-  SolverOverChanges(QpDims dims, bool warm) : solution_(dims), warm_(warm) {
-    solver_.setup(dims, with_elimination(true));
+  SolverOverChanges(QpDims dims, bool warm)
+      : solver_(with_elimination(true)), solution_(dims), warm_(warm) {
+    solver_.setup(dims, QpOptions{});
   }
 
   int eliminated_in(const QpProblem& p) {
@@ -221,8 +222,8 @@ TEST(ActiveSetElimination, AQpItCannotReduceStillSeesEveryChangeOfH) {
   // elimination and the factor while H stays the same; a changed entry must be seen.
   const CatalogueProblem c = paper_level(7, 3, 4, 0.01, false, 8);
   QpProblem p = c.problem;
-  ActiveSetSolver solver;
-  solver.setup(p.dims(), with_elimination(true));
+  ActiveSetSolver solver(with_elimination(true));
+  solver.setup(p.dims(), QpOptions{});
   QpSolution s(p.dims());
   ASSERT_EQ(solver.solve(p, s), QpStatus::solved);
   EXPECT_EQ(solver.last_solve().eliminated_slacks, 0);

@@ -47,14 +47,48 @@ TEST(ActiveSetSolver, SetupNamesTheBadOption) {
   o = QpOptions{};
   o.dual_tolerance = kNaN;
   EXPECT_NE(setup_error(o).find("dual_tolerance"), std::string::npos);
-  o = QpOptions{};
-  o.proximal_weight = 0.0;
-  EXPECT_NE(setup_error(o).find("proximal_weight"), std::string::npos);
-  o = QpOptions{};
-  o.max_proximal_iterations = 0;
-  EXPECT_NE(setup_error(o).find("max_proximal_iterations"), std::string::npos);
   ActiveSetSolver solver;
   EXPECT_THROW(solver.setup({-1, 2}, QpOptions{}), InvalidArgument);
+}
+
+std::string settings_error(const ActiveSetSettings& settings) {
+  try {
+    ActiveSetSolver solver(settings);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ActiveSetSolver, ConstructionNamesTheBadSetting) {
+  EXPECT_EQ(settings_error(ActiveSetSettings{}), "");
+  ActiveSetSettings s;
+  s.proximal_weight = 0.0;
+  EXPECT_NE(settings_error(s).find("proximal_weight"), std::string::npos);
+  s = ActiveSetSettings{};
+  s.max_proximal_iterations = 0;
+  EXPECT_NE(settings_error(s).find("max_proximal_iterations"), std::string::npos);
+  s = ActiveSetSettings{};
+  s.dependence_tolerance = kNaN;
+  EXPECT_NE(settings_error(s).find("dependence_tolerance"), std::string::npos);
+  s = ActiveSetSettings{};
+  s.max_entries = 0;
+  EXPECT_NE(settings_error(s).find("max_entries"), std::string::npos);
+  s = ActiveSetSettings{};
+  s.inaccurate_factor = 0.5;
+  EXPECT_NE(settings_error(s).find("inaccurate_factor"), std::string::npos);
+}
+
+TEST(ActiveSetSolver, FreshInstancesKeepTheSettings) {
+  ActiveSetSettings s;
+  s.eliminate_equality_slacks = false;
+  s.proximal_weight = 1e-4;
+  const ActiveSetSolver solver(s);
+  const std::unique_ptr<QpBackend> fresh = solver.fresh_instance();
+  const auto* same = dynamic_cast<const ActiveSetSolver*>(fresh.get());
+  ASSERT_NE(same, nullptr);
+  EXPECT_FALSE(same->settings().eliminate_equality_slacks);
+  EXPECT_EQ(same->settings().proximal_weight, 1e-4);
 }
 
 class BadInput : public ::testing::Test {
@@ -398,10 +432,10 @@ TEST(ActiveSetSolver, ProximalCapGivesIterationLimitOrInaccurate) {
   QpProblem p({1, 0});
   p.H() << 0.0;
   p.g() << -1.0;
-  QpOptions options;
-  options.max_proximal_iterations = 5;
-  ActiveSetSolver solver;
-  solver.setup(p.dims(), options);
+  ActiveSetSettings settings;
+  settings.max_proximal_iterations = 5;
+  ActiveSetSolver solver(settings);
+  solver.setup(p.dims(), QpOptions{});
   QpSolution s(p.dims());
   EXPECT_EQ(solver.solve(p, s), QpStatus::iteration_limit);
   EXPECT_TRUE(s.x().allFinite());

@@ -78,7 +78,7 @@ CatalogueProblem paper_level(int joints, int soft_rows, int hard_rows, double rh
 /// A level of a joint-space equality task in the paper's shape, with general coefficients:
 /// w = [qd; s], H = diag(rho I, h), rows [a_i e_joint(i)' c_i e_i'; Abar 0] with the soft rows
 /// equalities and a linear term on the slacks. Every slack is one that the in-house solver
-/// eliminates (QpOptions::eliminate_equality_slacks). rho = 0 makes H semi-definite.
+/// eliminates (ActiveSetSettings::eliminate_equality_slacks). rho = 0 makes H semi-definite.
 CatalogueProblem joint_task_level(int joints, int soft_rows, int hard_rows, double rho,
                                   std::uint32_t seed);
 

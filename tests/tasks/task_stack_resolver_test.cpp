@@ -14,6 +14,7 @@
 #include "dh_robot.hpp"
 #include "hitask/core/resolver.hpp"
 #include "hitask/robots/kdl_robot.hpp"
+#include "hitask/solvers/active_set_solver.hpp"
 #include "hitask/solvers/registry.hpp"
 #include "hitask/tasks/builtin_tasks.hpp"
 #include "hitask/tasks/registry.hpp"
@@ -197,10 +198,10 @@ double frozen_band_sensitivity(const Resolver& a, const Resolver& b) {
   return sum;
 }
 
-// ResolverOptions::equality_slacks on the paper's stacks and the LBR IV model: the same
-// commands and slacks as the paper's level QPs along a closed-loop run from the paper's start
-// pose (the arm follows q_v with a lag).
-void expect_eliminated_slacks_match(const std::string& scenario, EqualitySlacks mode) {
+// The in-house solver's elimination of equality slacks (ActiveSetSettings, on by default) on the
+// paper's stacks and the LBR IV model: the same commands and slacks as the whole level QPs along
+// a closed-loop run from the paper's start pose (the arm follows q_v with a lag).
+void expect_eliminated_slacks_match(const std::string& scenario) {
   const TaskStackFile file =
       read_task_stack_file(std::string(HITASK_SOURCE_DIR) + "/scenarios/" + scenario);
   KdlRobot robot = KdlRobot::builtin(file.robot.value);
@@ -209,9 +210,10 @@ void expect_eliminated_slacks_match(const std::string& scenario, EqualitySlacks 
       build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
   robot.set_limits(paper_stack.limits);
   ResolverOptions options = options_of(paper_stack);
-  Resolver paper(robot, paper_stack.stiffness, paper_stack.levels, make_backend("active_set"),
-                 options);
-  options.equality_slacks = mode;
+  ActiveSetSettings whole_qp;
+  whole_qp.eliminate_equality_slacks = false;
+  Resolver paper(robot, paper_stack.stiffness, paper_stack.levels,
+                 std::make_unique<ActiveSetSolver>(whole_qp), options);
   Resolver eliminated(robot, eliminated_stack.stiffness, eliminated_stack.levels,
                       make_backend("active_set"), options);
   const double d = std::acos(-1.0) / 180.0;
@@ -252,14 +254,12 @@ void expect_eliminated_slacks_match(const std::string& scenario, EqualitySlacks 
   EXPECT_GE(tight, cycles - 50) << scenario << ", largest difference " << worst;
 }
 
-TEST(TaskStackResolver, EliminatedEqualitySlacksMatchThePapersFormOnTableTwo) {
-  expect_eliminated_slacks_match("table2_point_to_point.yaml", EqualitySlacks::all);
-  expect_eliminated_slacks_match("table2_point_to_point.yaml", EqualitySlacks::single_joint);
+TEST(TaskStackResolver, EliminatedEqualitySlacksMatchTheWholeQpOnTableTwo) {
+  expect_eliminated_slacks_match("table2_point_to_point.yaml");
 }
 
-TEST(TaskStackResolver, EliminatedEqualitySlacksMatchThePapersFormOnTableThree) {
-  expect_eliminated_slacks_match("table3_cup_holding.yaml", EqualitySlacks::all);
-  expect_eliminated_slacks_match("table3_cup_holding.yaml", EqualitySlacks::single_joint);
+TEST(TaskStackResolver, EliminatedEqualitySlacksMatchTheWholeQpOnTableThree) {
+  expect_eliminated_slacks_match("table3_cup_holding.yaml");
 }
 
 }  // namespace

@@ -176,8 +176,6 @@ TEST(TaskStackFile, DefaultsForOmittedFields) {
   EXPECT_DOUBLE_EQ(stack.control_rate, 500.0);
   EXPECT_DOUBLE_EQ(stack.rho, 0.01);
   EXPECT_EQ(stack.freeze_mode, FreezeMode::shifted_band);
-  EXPECT_EQ(stack.equality_slacks, EqualitySlacks::keep);
-  EXPECT_EQ(resolver_options(stack).equality_slacks, EqualitySlacks::keep);
   EXPECT_TRUE(resolver_options(stack).acceleration_step_bound);
   EXPECT_EQ(stack.backend, "active_set");
   EXPECT_TRUE(stack.limits.position_max.isApprox(robot.limits().position_max));
@@ -189,24 +187,17 @@ TEST(TaskStackFile, DefaultsForOmittedFields) {
 TEST(TaskStackFile, ResolverOptionsFollowTheFile) {
   const test::DhRobot robot = test::lbr4_dh();
   const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";
-  const std::pair<const char*, EqualitySlacks> cases[] = {
-      {"keep", EqualitySlacks::keep},
-      {"single_joint", EqualitySlacks::single_joint},
-      {"all", EqualitySlacks::all}};
-  for (const auto& [word, mode] : cases) {
-    const TaskStackFile file = parse_task_stack(
-        "robot: lbr4\nstiffness: 200\ncontrol_rate: 250\nrho: 0.5\nfreezing: relax_violated\n"
-        "equality_slacks: " +
-            std::string(word) + "\ntasks:\n" + task,
-        "test.yaml");
-    EXPECT_EQ(file.equality_slacks.location.line, 6);
-    const ResolverOptions options =
-        resolver_options(build_task_stack(file, robot.limits(), TaskRegistry::with_builtins()));
-    EXPECT_EQ(options.equality_slacks, mode) << word;
-    EXPECT_DOUBLE_EQ(options.period, 1.0 / 250.0);
-    EXPECT_DOUBLE_EQ(options.rho, 0.5);
-    EXPECT_EQ(options.freeze_mode, FreezeMode::relax_violated_side);
-  }
+  const TaskStackFile file = parse_task_stack(
+      "robot: lbr4\nstiffness: 200\ncontrol_rate: 250\nrho: 0.5\nfreezing: relax_violated\n"
+      "tasks:\n" +
+          task,
+      "test.yaml");
+  EXPECT_EQ(file.freezing.location.line, 5);
+  const ResolverOptions options =
+      resolver_options(build_task_stack(file, robot.limits(), TaskRegistry::with_builtins()));
+  EXPECT_DOUBLE_EQ(options.period, 1.0 / 250.0);
+  EXPECT_DOUBLE_EQ(options.rho, 0.5);
+  EXPECT_EQ(options.freeze_mode, FreezeMode::relax_violated_side);
 }
 
 TEST(TaskStackFile, AccelerationStepBoundCanBeTurnedOff) {
@@ -631,8 +622,12 @@ TEST(TaskStackErrors, OtherFieldErrors) {
   const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";
   expect_error("robot: lbr4\nstiffness: 200\nfreezing: relax\ntasks:\n" + task, 3,
                {"'freezing'", "shifted_band", "relax_violated"});
-  expect_error("robot: lbr4\nstiffness: 200\nequality_slacks: joints\ntasks:\n" + task, 3,
-               {"'equality_slacks'", "'joints'", "keep", "single_joint", "all"});
+  // A removed field is an error that says so, whatever its value was.
+  for (const char* value : {"keep", "single_joint", "all"}) {
+    expect_error(
+        "robot: lbr4\nstiffness: 200\nequality_slacks: " + std::string(value) + "\ntasks:\n" + task,
+        3, {"'equality_slacks'", "removed", "delete the line"});
+  }
   expect_error("robot: lbr4\nstiffness: 200\ncontrol_rate: -500\ntasks:\n" + task, 3,
                {"'control_rate'", "positive"});
   expect_error("robot: lbr4\nstiffness: 200\nlimits:\n  velocity_deg: 200\ntasks:\n" + task, 4,

@@ -1,4 +1,5 @@
-// Options shared by every QP backend.
+// Options shared by every QP backend. A backend's own settings are its own (the in-house
+// solver's: hitask/solvers/active_set_settings.hpp).
 #pragma once
 
 #include "hitask/core/qp_problem.hpp"
@@ -20,23 +21,9 @@ struct QpOptions {
   double primal_tolerance = 1e-9;
   /// Largest accepted stationarity residual and wrong-sign multiplier, absolute. > 0.
   double dual_tolerance = 1e-9;
-  /// Proximal weight added to H for positive semi-definite problems (in-house solver):
-  /// the problem is solved as a sequence of strongly convex ones, min f(x) + eps/2 |x - x_k|^2.
-  /// > 0.
-  double proximal_weight = 1e-5;
-  /// Cap on proximal outer iterations (in-house solver). Range >= 1.
-  int max_proximal_iterations = 200;
-  /// Turns the anti-cycling rule off (in-house solver). For tests only; leave true.
-  bool anti_cycling = true;
   /// Check every problem for NaN, infinity, crossed bounds and asymmetric H before solving
   /// (no allocation). Turning it off saves time on trusted input.
   bool validate_problem = true;
-  /// Solve without the equality slacks (in-house solver): a free variable that appears in one
-  /// equality row only and in H only on its diagonal, like the slacks of the paper's equality
-  /// tasks, is a function of the other variables. It and its row leave the QP, which is solved
-  /// smaller and expanded back; the answer is that of the whole QP, which is solved as given
-  /// if the smaller one is not solved. See docs/solvers.md.
-  bool eliminate_equality_slacks = true;
 
   /// The cap for a problem of size `dims`: max_iterations if set, else
   /// max(at_least, iterations_per_size (n + m)), within the range of int.

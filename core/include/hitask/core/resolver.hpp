@@ -46,20 +46,6 @@ enum class FreezeMode : std::uint8_t {
   relax_violated_side,
 };
 
-/// Which soft rows keep their slack in a level's QP. An equality row's slack is a function of
-/// qd_v, s_r = a_r qd_v - sd_r, so it can move into the objective as 1/2 |a_r qd_v - sd_r|^2:
-/// the same minimizer on a smaller QP.
-enum class EqualitySlacks : std::uint8_t {
-  /// Every row keeps its slack: the paper's level QPs, w = [qd_v; s], H = diag(rho I, I).
-  keep,
-  /// The equality rows on at most one joint (a joint-position task's) give up their slack; H
-  /// stays diagonal (rho + a_rj^2 on that joint).
-  single_joint,
-  /// Every equality row gives up its slack; H's joint block becomes rho I + A_E' A_E (dense for
-  /// a Cartesian task).
-  all,
-};
-
 /// Where a level's warm start comes from.
 enum class WarmStartMode : std::uint8_t {
   /// Cold start every solve.
@@ -84,15 +70,6 @@ struct ResolverOptions {
   bool acceleration_step_bound = true;
   /// Default: previous cycle, else the level above.
   WarmStartMode warm_start = WarmStartMode::previous_cycle_or_level_above;
-  /// Which equality rows (sd_min == sd_max, finite) give up their slack (EqualitySlacks): such
-  /// a level's QP is over w = [qd_v; s_K] (s_K: the slacks of the rows that keep theirs, in
-  /// order) with H = diag(rho I + A_E' A_E, I), g = [-A_E' sd_E; 0] for the rows E that gave
-  /// theirs up. The same minimizer as the paper's form on a smaller QP (a joint-centring
-  /// level of n rows: n instead of 2n variables and n fewer rows). Default keep: the level
-  /// QPs are exactly the paper's. With single_joint or all, the level QPs have no slack that
-  /// QpOptions::eliminate_equality_slacks could remove (the rows it would take are folded
-  /// already), so the backends are set up with that search off; `qp` itself is not changed.
-  EqualitySlacks equality_slacks = EqualitySlacks::keep;
   /// Read the clock for ResolverReport::total_time_ns and qp_time_ns and each level's
   /// solve_time_ns: two reads per level and two per cycle (tens of ns each on a virtual
   /// machine's clock, docs/benchmarks.md). Off, those times
@@ -175,7 +152,7 @@ class Resolver {
   /// The backend given at construction. It solves level 1; levels 2.. use fresh instances of
   /// it (QpBackend::fresh_instance) when it provides them, else it solves every level.
   QpBackend& backend() { return *backend_; }
-  /// Where each row of level i's QP comes from this cycle: its own soft rows that kept a slack
+  /// Where each row of level i's QP comes from this cycle: its own soft rows
   /// (same_level_task), the frozen rows of the levels above (higher_task, with level and task),
   /// the torque rows (joint_torque, index = joint). Allocates; for recordings and tools.
   std::vector<ConstraintOrigin> row_origins(int level) const;
@@ -194,9 +171,8 @@ class Resolver {
   Eigen::VectorBlock<const Eigen::VectorXd> sigma(int level) const;
   Eigen::VectorBlock<const Eigen::VectorXd> frozen_lower(int level) const;
   Eigen::VectorBlock<const Eigen::VectorXd> frozen_upper(int level) const;
-  /// The optimal w = [qd_v; s] of level i this cycle (valid if its status is usable); with
-  /// equality_slacks other than keep, w = [qd_v; s_K] (the slacks the level's rows kept).
-  /// The whole slack vector is in report().levels[i].slack().
+  /// The optimal w = [qd_v; s] of level i this cycle (valid if its status is usable). The
+  /// slack vector is also in report().levels[i].slack().
   const QpSolution& level_solution(int level) const {
     return solutions_[static_cast<std::size_t>(level)];
   }
@@ -215,8 +191,6 @@ class Resolver {
   void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
   // level_builder.cpp: a level's QP in place, then its slack and frozen rows once solved.
   void build_level(int level) noexcept;
-  void select_slack_rows(int level) noexcept;
-  void write_condensed_objective(int level) noexcept;
   void store_slack(int level) noexcept;
   void freeze_level(int level) noexcept;
   // warm_start.cpp.
@@ -271,18 +245,7 @@ class Resolver {
   // of the slacks) from cycle to cycle, and a backend's caches belong to one level.
   LevelBackends level_backends_;
   std::vector<QpProblem> problems_;
-  std::vector<int> structure_rows_;  // the slack count each level's structure was written for
-  // Per level and soft row: 1 if the row keeps its slack in the QP (all of them unless
-  // equality_slacks drops an equality row's), and the count of those this cycle.
-  std::vector<std::vector<std::uint8_t>> keeps_slack_;
-  std::vector<int> slack_count_;
-  // Per level and soft row that gave up its slack: the joint of its single nonzero entry (-1 for
-  // a zero row, -2 for a row on several joints). Per level, what H's joint block holds now:
-  // kPaperForm (rho I, as the structure wrote it), kFoldedDiagonal or kFoldedDense.
-  std::vector<std::vector<int>> eliminated_joint_;
-  enum Condensed : std::uint8_t { kPaperForm, kFoldedDiagonal, kFoldedDense };
-  std::vector<Condensed> condensed_;
-  Eigen::VectorXd condensed_row_;  // one equality row, contiguous, for the objective's updates
+  std::vector<int> structure_rows_;  // the row count each level's structure was written for
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
   std::vector<std::uint8_t> has_previous_;

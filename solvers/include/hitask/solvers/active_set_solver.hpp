@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "hitask/core/qp_backend.hpp"
+#include "hitask/solvers/active_set_settings.hpp"
 
 namespace hitask {
 
@@ -27,12 +28,13 @@ class ActiveSetSolver final : public QpBackend {
     /// Working-set changes over every attempt of the solve, the two-sided retry of a narrowed
     /// band included (QpSolution::iterations counts those of the attempt returned).
     int total_iterations = 0;
-    /// Equality slacks eliminated (QpOptions::eliminate_equality_slacks): the flags above then
-    /// describe the solve of the reduced QP. 0 if the QP was solved as given.
+    /// Equality slacks eliminated (ActiveSetSettings::eliminate_equality_slacks): the flags above
+    /// then describe the solve of the reduced QP. 0 if the QP was solved as given.
     int eliminated_slacks = 0;
   };
 
-  ActiveSetSolver();
+  /// Throws InvalidArgument naming the first setting out of range.
+  explicit ActiveSetSolver(const ActiveSetSettings& settings = {});
   ~ActiveSetSolver() override;
   ActiveSetSolver(ActiveSetSolver&&) noexcept;
   ActiveSetSolver& operator=(ActiveSetSolver&&) noexcept;
@@ -42,10 +44,12 @@ class ActiveSetSolver final : public QpBackend {
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
   QpDims capacity() const noexcept override;
+  /// A solver with the same settings.
   std::unique_ptr<QpBackend> fresh_instance() const override {
-    return std::make_unique<ActiveSetSolver>();
+    return std::make_unique<ActiveSetSolver>(settings());
   }
 
+  const ActiveSetSettings& settings() const noexcept;
   const QpOptions& options() const noexcept;
   const SolveInfo& last_solve() const noexcept;
   /// Forgets the cached factors: the next solve factors H and C afresh.

@@ -66,9 +66,6 @@ struct TaskStackFile {
   Located<double> rho{0.01, {}};  ///< regularization; default 0.01
   /// `freezing`: shifted_band | relax_violated (freezing_mode_names()).
   Located<FreezeMode> freezing{FreezeMode::shifted_band, {}};
-  /// `equality_slacks`: which equality rows give up their slack, keep | single_joint | all
-  /// (equality_slacks_names()).
-  Located<EqualitySlacks> equality_slacks{EqualitySlacks::keep, {}};
   Located<std::string> backend{"active_set", {}};  ///< QP backend name
   /// Priority levels, first = highest; each holds at least one task, in the order written (the
   /// order of the level's stacked rows). A plain `tasks:` entry is a level of one task.
@@ -81,8 +78,6 @@ struct TaskStackFile {
 
 /// Freezing modes accepted in files, in the order of hitask::FreezeMode.
 std::span<const std::string_view> freezing_mode_names();
-/// Values of `equality_slacks` accepted in files, in the order of hitask::EqualitySlacks.
-std::span<const std::string_view> equality_slacks_names();
 
 /// Reads and parses a file. Throws FileError (unreadable file, YAML syntax error with its line,
 /// unknown top-level key, wrong field type, NaN, ...).
@@ -101,7 +96,6 @@ struct TaskStack {
   bool acceleration_step_bound = true;
   double rho = 0.0;
   FreezeMode freeze_mode = FreezeMode::shifted_band;
-  EqualitySlacks equality_slacks = EqualitySlacks::keep;
   /// The QP backend's name (solvers/registry.hpp make_backend); the Resolver is given an instance.
   std::string backend;
   std::vector<std::unique_ptr<Task>> tasks;  ///< priority order, each prepare()d for n
@@ -120,8 +114,8 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
                            const TaskRegistry& registry,
                            std::span<const std::string_view> known_backends = {});
 
-/// The resolver options the stack's file sets: period, rho, freeze_mode, acceleration_step_bound
-/// and equality_slacks; every other field keeps ResolverOptions' default.
+/// The resolver options the stack's file sets: period, rho, freeze_mode and
+/// acceleration_step_bound; every other field keeps ResolverOptions' default.
 ResolverOptions resolver_options(const TaskStack& stack);
 
 }  // namespace hitask
