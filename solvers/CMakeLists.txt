@@ -7,7 +7,10 @@ set(HITASK_SOLVER_SOURCES
   src/active_set_backend.cpp
   src/active_set_solver.cpp
   src/active_set_dual.cpp
+  src/active_set_factor_cache.cpp
+  src/active_set_judgement.cpp
   src/active_set_least_distance.cpp
+  src/active_set_retry.cpp
   src/active_set_settings.cpp
   src/active_set_slack_elimination.cpp
   src/ldl_working_set.cpp)
