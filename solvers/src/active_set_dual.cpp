@@ -295,17 +295,44 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
 
 DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
                                const DualSettings& settings, int& iterations) {
-  const int total = form.constraints();
-  bool bland = false;  // smallest-index choices once a degenerate step was seen
-  int refinements = 0;
-  bool values_current = false;  // values_ already hold the current point (after refine())
+  begin_run(form, b);
+  if (!drop_wrong_sign_members(b, settings, iterations))
+    return DualOutcome::iteration_limit;
+  update_primal(form, b);
+  for (;;) {
+    // y is optimal for the working set and the values are at its point.
+    const Candidate add = most_violated(form, b, settings);
+    if (add.k < 0) {
+      if (!refine(form, b, settings, refinements_))
+        return DualOutcome::optimal;
+      continue;  // refine() moved the values with the multipliers
+    }
+    if (entered_too_often(add.k))
+      continue;  // y and the values are unchanged
+    switch (add_constraint(form, b, settings, add, iterations)) {
+      case Addition::infeasible:
+        return DualOutcome::infeasible;
+      case Addition::iteration_limit:
+        return DualOutcome::iteration_limit;
+      case Addition::entered:
+      case Addition::left_out:  // the ray steps before it was left out still moved y
+        break;
+    }
+    if (!step_to_working_set_optimum(b, settings, iterations))
+      return DualOutcome::iteration_limit;
+    update_primal(form, b);
+  }
+}
+
+void DualActiveSet::begin_run(const LeastDistanceForm& form, const DualBounds& b) {
+  bland_ = false;
+  refinements_ = 0;
   for (int e = 0; e < entered_count_; ++e) {
     const auto k = static_cast<std::size_t>(entered_[static_cast<std::size_t>(e)]);
     entries_[k] = 0;
     skipped_[k] = 0;
   }
   entered_count_ = 0;
-
   // The bounds and x_unc are new: start from y = 0 with fresh shifts (those of a working set
   // just loaded are).
   for (int p = 0; p < ldl_.size(); ++p) {
@@ -314,20 +341,22 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
       offset_[p] = form.unconstrained_offset(index_[p], b.x_unc);
   }
   offsets_fresh_ = false;
+}
+
+bool DualActiveSet::drop_wrong_sign_members(const DualBounds& b, const DualSettings& settings,
+                                            int& iterations) {
   // A warm start may hold constraints whose multipliers have the wrong sign. With y = 0 every
   // subset is dual feasible, so they can all go at once.
   for (;;) {
     solve_multipliers(b);
-    double largest = 0.0;
-    for (int p = 0; p < ldl_.size(); ++p)
-      largest = std::max(largest, std::abs(y_target_[p]));
+    const double largest = largest_target();
     bool removed = false;
     for (int p = ldl_.size() - 1; p >= 0; --p) {
       if (side_[p] == Side::equality)
         continue;
       if (sign_of(side_[p]) * y_target_[p] < -kSignTolerance * largest) {
         if (iterations >= settings.max_iterations)
-          return DualOutcome::iteration_limit;
+          return false;
         remove(p);
         ++iterations;
         removed = true;
@@ -338,165 +367,188 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
   }
   for (int p = 0; p < ldl_.size(); ++p)
     y_[p] = y_target_[p];
+  return true;
+}
 
-  for (;;) {
-    // y is optimal for the working set: look for the constraint to add.
-    if (!values_current)
-      update_primal(form, b);
-    values_current = false;
-    const double* v = values_.data();
-    int add = -1;
-    double worst = settings.primal_tolerance;
-    Side add_side = Side::upper;
-    for (int k = 0; k < total; ++k) {
-      if (position_[k] >= 0 || skipped_[static_cast<std::size_t>(k)] != 0)
-        continue;
-      const double above = v[k] - b.hi[k];
-      const double below = b.lo[k] - v[k];
-      const double violation = std::max(above, below);
-      if (violation > worst) {
-        worst = violation;
-        add = k;
-        add_side = above > below ? Side::upper : Side::lower;
-        if (bland)
-          break;  // Bland's rule: the first violated constraint
-      }
-    }
-    if (add < 0) {
-      if (!refine(form, b, settings, refinements))
-        return DualOutcome::optimal;
-      values_current = true;  // refine() moved the values with the multipliers
+double DualActiveSet::largest_target() const {
+  double largest = 0.0;
+  for (int p = 0; p < ldl_.size(); ++p)
+    largest = std::max(largest, std::abs(y_target_[p]));
+  return largest;
+}
+
+DualActiveSet::Candidate DualActiveSet::most_violated(const LeastDistanceForm& form,
+                                                      const DualBounds& b,
+                                                      const DualSettings& settings) const {
+  const int total = form.constraints();
+  const double* v = values_.data();
+  Candidate add{-1, Side::upper};
+  double worst = settings.primal_tolerance;
+  for (int k = 0; k < total; ++k) {
+    if (position_[k] >= 0 || skipped_[static_cast<std::size_t>(k)] != 0)
       continue;
-    }
-    // Only a constraint that entered can be skipped: the list of those that entered covers both.
-    if (entries_[static_cast<std::size_t>(add)] == 0)
-      entered_[static_cast<std::size_t>(entered_count_++)] = add;
-    if (++entries_[static_cast<std::size_t>(add)] > kMaxEntries) {
-      // Rounding cycles it in and out (see kMaxEntries): left out; the residual check judges.
-      skipped_[static_cast<std::size_t>(add)] = 1;
-      values_current = true;
-      continue;
-    }
-    const Side side = b.equality[add] != 0 ? Side::equality : add_side;
-    const double sigma = sign_of(add_side);
-
-    // Add it. If it is a combination of the working set, move the multipliers along the
-    // direction that keeps u fixed and raises the dual objective until one of them reaches
-    // zero; that constraint leaves and the new one can enter. No such constraint means the
-    // dual is unbounded: the problem is infeasible.
-    double y_new = 0.0;
-    bool left_out = false;
-    while (!append(form, add, side, y_new, b, kDependenceTolerance)) {
-      const int size = ldl_.size();
-      form.gram_row(add, index_.data(), size, cross_.data());
-      ldl_.solve(cross_.data());  // m_add = M_W' alpha, alpha in cross_
-      double alpha_max = 0.0;
-      for (int p = 0; p < size; ++p)
-        alpha_max = std::max(alpha_max, std::abs(cross_[p]));
-      int block = -1;
-      double step = kInfinity;
-      for (int p = 0; p < size; ++p) {
-        if (side_[p] == Side::equality)
-          continue;
-        // Coefficients at rounding level are zero: m_add does not depend on that constraint.
-        if (std::abs(cross_[p]) <= kSignTolerance * alpha_max)
-          continue;
-        const double dy = -sigma * cross_[p];
-        if (sign_of(side_[p]) * dy >= 0.0)
-          continue;
-        const double t = std::max(0.0, -y_[p] / dy);
-        // t overflows to infinity for a tiny dy: no block then (nor a tie with the initial step).
-        if (t < step || (bland && t == step && block >= 0 && index_[p] < index_[block])) {
-          step = t;
-          block = p;
-        }
-      }
-      if (block < 0) {
-        // No constraint blocks the dual ray: infeasible, unless the candidate was only nearly
-        // dependent, in which case it enters with its small pivot.
-        if (append(form, add, side, y_new, b, kLastResortTolerance))
-          break;
-        // The ray proves infeasibility only if the candidate is violated at the exact solution
-        // of M_W u = t, not at the computed u: since m_add = M_W' alpha, removing the members'
-        // residuals r_p = bound_p - m_p u moves it by sum_p alpha_p r_p. In a nearly dependent
-        // working set (frozen rows of the levels above; Fig. 5, rho = 0: |alpha| ~ 3e5) members
-        // off by 1e-8 show a violation of 2e-3 that the exact vertex does not have. A certified
-        // violation below kUnresolvableFactor tolerances is rounding too: the candidate is left
-        // out for this run and the residual check judges the result.
-        form.gram_row(add, index_.data(), size, cross_.data());  // append() overwrote alpha
-        ldl_.solve(cross_.data());
-        double shift = 0.0;
-        double magnitude = std::abs(values_[add]);  // of the terms summed, for their rounding
-        for (int p = 0; p < size; ++p) {
-          const double term = cross_[p] * (bound_of(p, b) - values_[index_[p]]);
-          shift += term;
-          magnitude += std::abs(term);
-        }
-        const double exact = values_[add] + shift;
-        const double certified = add_side == Side::upper ? exact - b.hi[add] : b.lo[add] - exact;
-        // A certificate must also exceed the rounding of its own sum: with huge entries the
-        // members' error can dwarf the "exact" violation.
-        const double noise =
-            kCertificateRounding * std::numeric_limits<double>::epsilon() * magnitude;
-        if (certified > std::max(kUnresolvableFactor * settings.primal_tolerance, noise))
-          return DualOutcome::infeasible;
-        skipped_[static_cast<std::size_t>(add)] = 1;
-        left_out = true;
-        break;
-      }
-      if (iterations >= settings.max_iterations)
-        return DualOutcome::iteration_limit;
-      for (int p = 0; p < size; ++p)
-        y_[p] -= step * sigma * cross_[p];
-      y_new += step * sigma;
-      remove(block);
-      ++iterations;
-      if (step <= kDegenerateStep)
-        bland = settings.anti_cycling;
-    }
-    if (!left_out) {
-      if (iterations >= settings.max_iterations)
-        return DualOutcome::iteration_limit;
-      ++iterations;
-    }
-
-    // Move y towards the multipliers optimal for the new working set; drop the first
-    // constraint whose multiplier would change sign on the way.
-    for (;;) {
-      solve_multipliers(b);
-      const int size = ldl_.size();
-      double largest = 0.0;
-      for (int p = 0; p < size; ++p)
-        largest = std::max(largest, std::abs(y_target_[p]));
-      int block = -1;
-      double step = 1.0;
-      for (int p = 0; p < size; ++p) {
-        if (side_[p] == Side::equality)
-          continue;
-        const double s = sign_of(side_[p]);
-        if (s * y_target_[p] >= -kSignTolerance * largest)
-          continue;
-        const double t = std::max(0.0, y_[p] / (y_[p] - y_target_[p]));
-        if (block < 0 || t < step || (bland && t == step && index_[p] < index_[block])) {
-          step = t;
-          block = p;
-        }
-      }
-      if (block < 0) {
-        for (int p = 0; p < size; ++p)
-          y_[p] = y_target_[p];
-        break;
-      }
-      if (iterations >= settings.max_iterations)
-        return DualOutcome::iteration_limit;
-      for (int p = 0; p < size; ++p)
-        y_[p] += step * (y_target_[p] - y_[p]);
-      remove(block);
-      ++iterations;
-      if (step <= kDegenerateStep)
-        bland = settings.anti_cycling;
+    const double above = v[k] - b.hi[k];
+    const double below = b.lo[k] - v[k];
+    const double violation = std::max(above, below);
+    if (violation > worst) {
+      worst = violation;
+      add.k = k;
+      add.bound = above > below ? Side::upper : Side::lower;
+      if (bland_)
+        break;  // Bland's rule: the first violated constraint
     }
   }
+  return add;
+}
+
+bool DualActiveSet::entered_too_often(int k) {
+  // Only a constraint that entered can be skipped: the list of those that entered covers both.
+  if (entries_[static_cast<std::size_t>(k)] == 0)
+    entered_[static_cast<std::size_t>(entered_count_++)] = k;
+  if (++entries_[static_cast<std::size_t>(k)] > kMaxEntries) {
+    // Rounding cycles it in and out (see kMaxEntries): left out; the residual check judges.
+    skipped_[static_cast<std::size_t>(k)] = 1;
+    return true;
+  }
+  return false;
+}
+
+DualActiveSet::Addition DualActiveSet::add_constraint(const LeastDistanceForm& form,
+                                                      const DualBounds& b,
+                                                      const DualSettings& settings, Candidate add,
+                                                      int& iterations) {
+  const Side side = b.equality[add.k] != 0 ? Side::equality : add.bound;
+  const double sigma = sign_of(add.bound);
+  // If the candidate is a combination of the working set, move the multipliers along the
+  // direction that keeps u fixed and raises the dual objective until one of them reaches zero;
+  // that constraint leaves and the candidate can enter. No such constraint means the dual is
+  // unbounded: the problem is infeasible.
+  double y_new = 0.0;
+  while (!append(form, add.k, side, y_new, b, kDependenceTolerance)) {
+    const Block block = block_on_dual_ray(form, add.k, sigma);
+    if (block.p < 0) {
+      // Infeasible, unless the candidate was only nearly dependent, in which case it enters
+      // with its small pivot.
+      if (append(form, add.k, side, y_new, b, kLastResortTolerance))
+        break;
+      if (certifies_infeasibility(form, b, settings, add))
+        return Addition::infeasible;
+      skipped_[static_cast<std::size_t>(add.k)] = 1;
+      return Addition::left_out;
+    }
+    if (iterations >= settings.max_iterations)
+      return Addition::iteration_limit;
+    for (int p = 0; p < ldl_.size(); ++p)
+      y_[p] -= block.step * sigma * cross_[p];
+    y_new += block.step * sigma;
+    remove_blocking(block, settings, iterations);
+  }
+  if (iterations >= settings.max_iterations)
+    return Addition::iteration_limit;
+  ++iterations;
+  return Addition::entered;
+}
+
+DualActiveSet::Block DualActiveSet::block_on_dual_ray(const LeastDistanceForm& form, int add,
+                                                      double sigma) {
+  const int size = ldl_.size();
+  form.gram_row(add, index_.data(), size, cross_.data());
+  ldl_.solve(cross_.data());  // m_add = M_W' alpha, alpha in cross_
+  double alpha_max = 0.0;
+  for (int p = 0; p < size; ++p)
+    alpha_max = std::max(alpha_max, std::abs(cross_[p]));
+  Block block{-1, kInfinity};
+  for (int p = 0; p < size; ++p) {
+    if (side_[p] == Side::equality)
+      continue;
+    // Coefficients at rounding level are zero: m_add does not depend on that constraint.
+    if (std::abs(cross_[p]) <= kSignTolerance * alpha_max)
+      continue;
+    const double dy = -sigma * cross_[p];
+    if (sign_of(side_[p]) * dy >= 0.0)
+      continue;
+    const double t = std::max(0.0, -y_[p] / dy);
+    // t overflows to infinity for a tiny dy: no block then (nor a tie with the initial step).
+    if (t < block.step ||
+        (bland_ && t == block.step && block.p >= 0 && index_[p] < index_[block.p])) {
+      block.step = t;
+      block.p = p;
+    }
+  }
+  return block;
+}
+
+bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const DualBounds& b,
+                                            const DualSettings& settings, Candidate add) {
+  // The ray proves infeasibility only if the candidate is violated at the exact solution of
+  // M_W u = t, not at the computed u: since m_add = M_W' alpha, removing the members' residuals
+  // r_p = bound_p - m_p u moves it by sum_p alpha_p r_p. In a nearly dependent working set
+  // (frozen rows of the levels above; Fig. 5, rho = 0: |alpha| ~ 3e5) members off by 1e-8 show
+  // a violation of 2e-3 that the exact vertex does not have. A certified violation below
+  // kUnresolvableFactor tolerances is rounding too: the candidate is left out for this run and
+  // the residual check judges the result.
+  const int size = ldl_.size();
+  form.gram_row(add.k, index_.data(), size, cross_.data());  // append() overwrote alpha
+  ldl_.solve(cross_.data());
+  double shift = 0.0;
+  double magnitude = std::abs(values_[add.k]);  // of the terms summed, for their rounding
+  for (int p = 0; p < size; ++p) {
+    const double term = cross_[p] * (bound_of(p, b) - values_[index_[p]]);
+    shift += term;
+    magnitude += std::abs(term);
+  }
+  const double exact = values_[add.k] + shift;
+  const double certified = add.bound == Side::upper ? exact - b.hi[add.k] : b.lo[add.k] - exact;
+  // A certificate must also exceed the rounding of its own sum: with huge entries the members'
+  // error can dwarf the "exact" violation.
+  const double noise = kCertificateRounding * std::numeric_limits<double>::epsilon() * magnitude;
+  return certified > std::max(kUnresolvableFactor * settings.primal_tolerance, noise);
+}
+
+bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b, const DualSettings& settings,
+                                                int& iterations) {
+  for (;;) {
+    solve_multipliers(b);
+    const Block block = first_sign_change();
+    if (block.p < 0) {
+      for (int p = 0; p < ldl_.size(); ++p)
+        y_[p] = y_target_[p];
+      return true;
+    }
+    if (iterations >= settings.max_iterations)
+      return false;
+    for (int p = 0; p < ldl_.size(); ++p)
+      y_[p] += block.step * (y_target_[p] - y_[p]);
+    remove_blocking(block, settings, iterations);
+  }
+}
+
+DualActiveSet::Block DualActiveSet::first_sign_change() const {
+  const double largest = largest_target();
+  Block block{-1, 1.0};
+  for (int p = 0; p < ldl_.size(); ++p) {
+    if (side_[p] == Side::equality)
+      continue;
+    const double s = sign_of(side_[p]);
+    if (s * y_target_[p] >= -kSignTolerance * largest)
+      continue;
+    const double t = std::max(0.0, y_[p] / (y_[p] - y_target_[p]));
+    if (block.p < 0 || t < block.step ||
+        (bland_ && t == block.step && index_[p] < index_[block.p])) {
+      block.step = t;
+      block.p = p;
+    }
+  }
+  return block;
+}
+
+void DualActiveSet::remove_blocking(Block block, const DualSettings& settings, int& iterations) {
+  remove(block.p);
+  ++iterations;
+  // A degenerate step changes the working set but not the dual objective: switch to Bland's
+  // rule for the rest of the run (docs/solvers.md, "Anti-cycling").
+  if (block.step <= kDegenerateStep)
+    bland_ = settings.anti_cycling;
 }
 
 void DualActiveSet::export_to(ActiveSet& out, int rows) const {

@@ -72,6 +72,52 @@ class DualActiveSet {
   void export_to(ActiveSet& out, int rows) const;
 
  private:
+  /// The constraint to add: its index (-1 if none is violated) and the bound it violates.
+  struct Candidate {
+    int k;
+    Side bound;
+  };
+  /// The member that blocks a step (-1 if none) and the step length at which it does.
+  struct Block {
+    int p;
+    double step;
+  };
+  enum class Addition { entered, left_out, infeasible, iteration_limit };
+
+  // The steps of run().
+  /// Resets the entry counts of the previous run and Bland's rule, sets y = 0 and the shifts.
+  void begin_run(const LeastDistanceForm& form, const DualBounds& b);
+  /// Removes the warm start's members whose multipliers have the wrong sign and sets y to the
+  /// working set's optimum. False at the iteration cap.
+  bool drop_wrong_sign_members(const DualBounds& b, const DualSettings& settings, int& iterations);
+  /// The non-member violated by the most beyond the tolerance (under Bland's rule the first).
+  Candidate most_violated(const LeastDistanceForm& form, const DualBounds& b,
+                          const DualSettings& settings) const;
+  /// Counts an entry of k; past kMaxEntries k is left out of the run and this returns true.
+  bool entered_too_often(int k);
+  /// Appends the candidate; if it depends on the working set, first moves y along the dual
+  /// ray and removes the blocking members. With no block it enters with a small pivot, proves
+  /// infeasibility or is left out.
+  Addition add_constraint(const LeastDistanceForm& form, const DualBounds& b,
+                          const DualSettings& settings, Candidate add, int& iterations);
+  /// For a dependent candidate: solves m_add = M_W' alpha (alpha left in cross_) and finds the
+  /// member whose multiplier reaches zero first along y - t sigma alpha.
+  Block block_on_dual_ray(const LeastDistanceForm& form, int add, double sigma);
+  /// True if the unblocked dependent candidate is violated beyond rounding at the exact vertex.
+  bool certifies_infeasibility(const LeastDistanceForm& form, const DualBounds& b,
+                               const DualSettings& settings, Candidate add);
+  /// Moves y to the working set's optimum, removing each member whose multiplier would change
+  /// sign on the way. False at the iteration cap.
+  bool step_to_working_set_optimum(const DualBounds& b, const DualSettings& settings,
+                                   int& iterations);
+  /// The first member whose multiplier changes sign on the way from y to y_target_.
+  Block first_sign_change() const;
+  /// Largest |y_target_| of the members (the scale of the sign tolerance).
+  double largest_target() const;
+  /// Removes the blocking member and counts the iteration; a degenerate step turns on Bland's
+  /// rule.
+  void remove_blocking(Block block, const DualSettings& settings, int& iterations);
+
   bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b,
               double tolerance);
   double bound_of(int p, const DualBounds& b) const;
@@ -105,13 +151,18 @@ class DualActiveSet {
   Eigen::VectorXd saved_values_;  // values_ before a refinement step (to undo it)
   Eigen::VectorXd step_values_;   // the step's change of values_
   // Candidates left out of the current run: dependent on the working set, unblocked, and
-  // violated by less than the resolvable limit; or entering once too often (see run()).
+  // violated by less than the resolvable limit (add_constraint()); or entering once too often
+  // (entered_too_often()).
   std::vector<std::uint8_t> skipped_;
   std::vector<std::uint8_t> entries_;  // how often each constraint entered in the current run
   // The constraints whose entries_ (and skipped_) the last run set: the next run resets those
   // alone (a warm-started control QP usually adds none).
   std::vector<int> entered_;
   int entered_count_ = 0;
+  // Per run: smallest-index choices once a degenerate step was seen, and the refinement steps
+  // taken at the optimum (at most kMaxRefinements).
+  bool bland_ = false;
+  int refinements_ = 0;
   // load(): the warm start's inequalities and their sides, appended after its equalities.
   std::vector<int> pending_;
   std::vector<Side> pending_side_;
