@@ -9,34 +9,8 @@
 namespace hitask::detail {
 
 namespace {
-// A candidate whose LDL' pivot is below this fraction of |m_k|^2 counts as linearly dependent
-// on the working set (the sine of its angle to their span is below 1e-6).
-constexpr double kDependenceTolerance = 1e-12;
-// Before a violated, nearly dependent candidate is taken as proof of infeasibility it may still
-// enter if its pivot is above this (rounding level) fraction.
-constexpr double kLastResortTolerance = 1e-15;
-// Multipliers within this fraction of the largest one count as zero when judging their sign,
-// so that rounding noise on degenerate constraints does not trigger removals.
-constexpr double kSignTolerance = 1e-13;
-// Steps shorter than this are degenerate: they change the working set but not the dual
-// objective, which is where cycling can happen.
-constexpr double kDegenerateStep = 1e-12;
-// At the optimum the working-set members are refined (one step of iterative refinement of the
-// multipliers, at most kMaxRefinements per run) while they are off their bounds by more than
-// this fraction of the primal tolerance.
-constexpr double kRefineFraction = 0.01;
-constexpr int kMaxRefinements = 3;
-// A violated candidate that depends on the working set with no blocking multiplier proves
-// infeasibility only if its violation exceeds this many primal tolerances; below that it is
-// left out of the run (see run()).
-constexpr double kUnresolvableFactor = 1e3;
-// ... and only if it exceeds this many roundings (unit roundoff) of the terms it sums.
-constexpr double kCertificateRounding = 1e3;
-// A constraint may enter the working set this many times in one run. In exact arithmetic a
-// working set never repeats; in a full, nearly dependent one rounding can make two constraints
-// displace each other forever (docs/solvers.md, "Anti-cycling"). The next entry leaves the
-// candidate out of the run.
-constexpr std::uint8_t kMaxEntries = 4;
+// Every tolerance of the iteration is a field of ActiveSetSettings (active_set_settings.hpp, with
+// its reason), copied into tuning_ by configure().
 
 double sign_of(Side s) {
   return static_cast<double>(static_cast<int>(s));
@@ -102,6 +76,10 @@ void DualActiveSet::reserve(QpDims capacity) {
   pending_side_.assign(static_cast<std::size_t>(total), Side::equality);
 }
 
+void DualActiveSet::configure(const ActiveSetSettings& settings) {
+  tuning_ = settings;
+}
+
 void DualActiveSet::clear() {
   for (int p = 0; p < ldl_.size(); ++p)
     position_[index_[p]] = -1;
@@ -144,12 +122,12 @@ void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
       pending_side_[static_cast<std::size_t>(inequalities)] = side;
       ++inequalities;
     } else if (ldl_.size() < n) {
-      append(form, k, side, 0.0, b, kDependenceTolerance);
+      append(form, k, side, 0.0, b, tuning_.dependence_tolerance);
     }
   }
   for (int q = 0; q < inequalities && ldl_.size() < n; ++q) {
     append(form, pending_[static_cast<std::size_t>(q)], pending_side_[static_cast<std::size_t>(q)],
-           0.0, b, kDependenceTolerance);
+           0.0, b, tuning_.dependence_tolerance);
   }
   offsets_fresh_ = true;  // append() took them from this x_unc
 }
@@ -259,7 +237,8 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
   snap_bound_members(form, b);
   const int size = ldl_.size();
   const double off = member_residuals(b);
-  if (off <= kRefineFraction * settings.primal_tolerance || steps >= kMaxRefinements)
+  if (off <= tuning_.refine_fraction * settings.primal_tolerance ||
+      steps >= tuning_.max_refinements)
     return false;
   ++steps;
   ldl_.solve(cross_.data());  // dy
@@ -267,7 +246,7 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
   for (int p = 0; p < size; ++p)
     largest = std::max(largest, std::abs(y_[p] + cross_[p]));
   for (int p = 0; p < size; ++p) {
-    if (sign_of(side_[p]) * (y_[p] + cross_[p]) < -kSignTolerance * largest)
+    if (sign_of(side_[p]) * (y_[p] + cross_[p]) < -tuning_.sign_tolerance * largest)
       return false;  // y and the values are those before the step
   }
   const int total = form.constraints();
@@ -354,7 +333,7 @@ bool DualActiveSet::drop_wrong_sign_members(const DualBounds& b, const DualSetti
     for (int p = ldl_.size() - 1; p >= 0; --p) {
       if (side_[p] == Side::equality)
         continue;
-      if (sign_of(side_[p]) * y_target_[p] < -kSignTolerance * largest) {
+      if (sign_of(side_[p]) * y_target_[p] < -tuning_.sign_tolerance * largest) {
         if (iterations >= settings.max_iterations)
           return false;
         remove(p);
@@ -405,8 +384,9 @@ bool DualActiveSet::entered_too_often(int k) {
   // Only a constraint that entered can be skipped: the list of those that entered covers both.
   if (entries_[static_cast<std::size_t>(k)] == 0)
     entered_[static_cast<std::size_t>(entered_count_++)] = k;
-  if (++entries_[static_cast<std::size_t>(k)] > kMaxEntries) {
-    // Rounding cycles it in and out (see kMaxEntries): left out; the residual check judges.
+  if (++entries_[static_cast<std::size_t>(k)] > tuning_.max_entries) {
+    // Rounding cycles it in and out (ActiveSetSettings::max_entries): left out; the residuals
+    // judge.
     skipped_[static_cast<std::size_t>(k)] = 1;
     return true;
   }
@@ -424,12 +404,12 @@ DualActiveSet::Addition DualActiveSet::add_constraint(const LeastDistanceForm& f
   // that constraint leaves and the candidate can enter. No such constraint means the dual is
   // unbounded: the problem is infeasible.
   double y_new = 0.0;
-  while (!append(form, add.k, side, y_new, b, kDependenceTolerance)) {
+  while (!append(form, add.k, side, y_new, b, tuning_.dependence_tolerance)) {
     const Block block = block_on_dual_ray(form, add.k, sigma);
     if (block.p < 0) {
       // Infeasible, unless the candidate was only nearly dependent, in which case it enters
       // with its small pivot.
-      if (append(form, add.k, side, y_new, b, kLastResortTolerance))
+      if (append(form, add.k, side, y_new, b, tuning_.last_resort_tolerance))
         break;
       if (certifies_infeasibility(form, b, settings, add))
         return Addition::infeasible;
@@ -441,7 +421,7 @@ DualActiveSet::Addition DualActiveSet::add_constraint(const LeastDistanceForm& f
     for (int p = 0; p < ldl_.size(); ++p)
       y_[p] -= block.step * sigma * cross_[p];
     y_new += block.step * sigma;
-    remove_blocking(block, settings, iterations);
+    remove_blocking(block, iterations);
   }
   if (iterations >= settings.max_iterations)
     return Addition::iteration_limit;
@@ -462,7 +442,7 @@ DualActiveSet::Block DualActiveSet::block_on_dual_ray(const LeastDistanceForm& f
     if (side_[p] == Side::equality)
       continue;
     // Coefficients at rounding level are zero: m_add does not depend on that constraint.
-    if (std::abs(cross_[p]) <= kSignTolerance * alpha_max)
+    if (std::abs(cross_[p]) <= tuning_.sign_tolerance * alpha_max)
       continue;
     const double dy = -sigma * cross_[p];
     if (sign_of(side_[p]) * dy >= 0.0)
@@ -485,7 +465,7 @@ bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const
   // r_p = bound_p - m_p u moves it by sum_p alpha_p r_p. In a nearly dependent working set
   // (frozen rows of the levels above; Fig. 5, rho = 0: |alpha| ~ 3e5) members off by 1e-8 show
   // a violation of 2e-3 that the exact vertex does not have. A certified violation below
-  // kUnresolvableFactor tolerances is rounding too: the candidate is left out for this run and
+  // unresolvable_factor tolerances is rounding too: the candidate is left out for this run and
   // the residual check judges the result.
   const int size = ldl_.size();
   form.gram_row(add.k, index_.data(), size, cross_.data());  // append() overwrote alpha
@@ -501,8 +481,9 @@ bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const
   const double certified = add.bound == Side::upper ? exact - b.hi[add.k] : b.lo[add.k] - exact;
   // A certificate must also exceed the rounding of its own sum: with huge entries the members'
   // error can dwarf the "exact" violation.
-  const double noise = kCertificateRounding * std::numeric_limits<double>::epsilon() * magnitude;
-  return certified > std::max(kUnresolvableFactor * settings.primal_tolerance, noise);
+  const double noise =
+      tuning_.certificate_rounding * std::numeric_limits<double>::epsilon() * magnitude;
+  return certified > std::max(tuning_.unresolvable_factor * settings.primal_tolerance, noise);
 }
 
 bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b, const DualSettings& settings,
@@ -519,7 +500,7 @@ bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b, const DualS
       return false;
     for (int p = 0; p < ldl_.size(); ++p)
       y_[p] += block.step * (y_target_[p] - y_[p]);
-    remove_blocking(block, settings, iterations);
+    remove_blocking(block, iterations);
   }
 }
 
@@ -530,7 +511,7 @@ DualActiveSet::Block DualActiveSet::first_sign_change() const {
     if (side_[p] == Side::equality)
       continue;
     const double s = sign_of(side_[p]);
-    if (s * y_target_[p] >= -kSignTolerance * largest)
+    if (s * y_target_[p] >= -tuning_.sign_tolerance * largest)
       continue;
     const double t = std::max(0.0, y_[p] / (y_[p] - y_target_[p]));
     if (block.p < 0 || t < block.step ||
@@ -542,13 +523,13 @@ DualActiveSet::Block DualActiveSet::first_sign_change() const {
   return block;
 }
 
-void DualActiveSet::remove_blocking(Block block, const DualSettings& settings, int& iterations) {
+void DualActiveSet::remove_blocking(Block block, int& iterations) {
   remove(block.p);
   ++iterations;
   // A degenerate step changes the working set but not the dual objective: switch to Bland's
   // rule for the rest of the run (docs/solvers.md, "Anti-cycling").
-  if (block.step <= kDegenerateStep)
-    bland_ = settings.anti_cycling;
+  if (block.step <= tuning_.degenerate_step)
+    bland_ = tuning_.anti_cycling;
 }
 
 void DualActiveSet::export_to(ActiveSet& out, int rows) const {

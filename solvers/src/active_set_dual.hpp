@@ -11,6 +11,7 @@
 
 #include "active_set_least_distance.hpp"
 #include "hitask/core/active_set.hpp"
+#include "hitask/solvers/active_set_settings.hpp"
 #include "ldl_working_set.hpp"
 
 namespace hitask::detail {
@@ -20,11 +21,10 @@ enum class Side : std::int8_t { lower = -1, equality = 0, upper = 1 };
 
 enum class DualOutcome { optimal, infeasible, iteration_limit };
 
-/// Per-solve settings of the iteration.
+/// Per-solve settings of the iteration (its tolerances are the solver's, configure()).
 struct DualSettings {
-  int max_iterations = 1000;
-  double primal_tolerance = 1e-9;
-  bool anti_cycling = true;
+  int max_iterations;
+  double primal_tolerance;
 };
 
 /// Constraint bounds lo_k <= c_k x <= hi_k (rows first, then the bounds on x), whether
@@ -41,6 +41,8 @@ struct DualBounds {
 class DualActiveSet {
  public:
   void reserve(QpDims capacity);
+  /// Takes the tolerances and the anti-cycling switch of the iteration.
+  void configure(const ActiveSetSettings& settings);
 
   /// Empties the working set (a cold start).
   void clear();
@@ -93,7 +95,7 @@ class DualActiveSet {
   /// The non-member violated by the most beyond the tolerance (under Bland's rule the first).
   Candidate most_violated(const LeastDistanceForm& form, const DualBounds& b,
                           const DualSettings& settings) const;
-  /// Counts an entry of k; past kMaxEntries k is left out of the run and this returns true.
+  /// Counts an entry of k; past max_entries k is left out of the run and this returns true.
   bool entered_too_often(int k);
   /// Appends the candidate; if it depends on the working set, first moves y along the dual
   /// ray and removes the blocking members. With no block it enters with a small pivot, proves
@@ -116,7 +118,7 @@ class DualActiveSet {
   double largest_target() const;
   /// Removes the blocking member and counts the iteration; a degenerate step turns on Bland's
   /// rule.
-  void remove_blocking(Block block, const DualSettings& settings, int& iterations);
+  void remove_blocking(Block block, int& iterations);
 
   bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b,
               double tolerance);
@@ -160,12 +162,13 @@ class DualActiveSet {
   std::vector<int> entered_;
   int entered_count_ = 0;
   // Per run: smallest-index choices once a degenerate step was seen, and the refinement steps
-  // taken at the optimum (at most kMaxRefinements).
+  // taken at the optimum (at most max_refinements).
   bool bland_ = false;
   int refinements_ = 0;
   // load(): the warm start's inequalities and their sides, appended after its equalities.
   std::vector<int> pending_;
   std::vector<Side> pending_side_;
+  ActiveSetSettings tuning_;
 };
 
 }  // namespace hitask::detail

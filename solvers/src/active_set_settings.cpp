@@ -41,7 +41,7 @@ void ActiveSetSettings::validate() const {
           unresolvable_factor);
   require(finite_at_least(certificate_rounding, 1.0), "certificate_rounding", "finite and >= 1",
           certificate_rounding);
-  require(max_entries >= 1 && max_entries <= 255, "max_entries", "in 1..255", max_entries);
+  require(max_entries >= 1 && max_entries <= 254, "max_entries", "in 1..254", max_entries);
   require(fraction(semidefinite_pivot), "semidefinite_pivot", "in (0, 1)", semidefinite_pivot);
   require(finite_at_least(inaccurate_factor, 1.0), "inaccurate_factor", "finite and >= 1",
           inaccurate_factor);

@@ -68,6 +68,7 @@ struct ActiveSetSolver::Impl {
     const int total = cap.rows + cap.variables;
     factors.setup(cap, settings, opts.validate_problem);
     dual.reserve(cap);
+    dual.configure(settings);
     judgement.setup(cap, opts, settings);
     retry.reserve(cap);
     g_shifted.setZero(cap.variables);
@@ -223,8 +224,7 @@ struct ActiveSetSolver::Impl {
       x_center.head(n).setZero();
     }
     const detail::DualSettings dual_settings{
-        options.iteration_cap(p.dims(), settings.minimum_iteration_cap), options.primal_tolerance,
-        settings.anti_cycling};
+        options.iteration_cap(p.dims(), settings.minimum_iteration_cap), options.primal_tolerance};
     int iterations = 0;
     detail::DualOutcome outcome = detail::DualOutcome::optimal;
     bool converged = !semidefinite;

@@ -40,13 +40,15 @@ struct ActiveSetSettings {
   /// Refinement steps per run of the iteration. >= 0.
   int max_refinements = 3;
   /// A violated candidate that depends on the working set with no blocking multiplier proves
-  /// infeasibility only if its certified violation exceeds this many primal tolerances... >= 1.
+  /// infeasibility only if its certified violation exceeds this many primal tolerances (below
+  /// that it is left out of the run and the residuals judge). >= 1.
   double unresolvable_factor = 1e3;
-  /// ... and this many roundings (unit roundoff) of the terms it sums. >= 1.
+  /// The certificate must also exceed this many roundings (unit roundoff) of the terms it sums.
+  /// >= 1.
   double certificate_rounding = 1e3;
   /// Entries of one constraint into the working set per run; the next one leaves it out of the
   /// run (rounding can make two nearly dependent constraints displace each other forever).
-  /// 1..255.
+  /// 1..254.
   int max_entries = 4;
 
   // --- Tolerances of the solve around it ----------------------------------------------------
