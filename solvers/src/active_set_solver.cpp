@@ -133,9 +133,11 @@ struct ActiveSetSolver::Impl {
     }
     info.reused_hessian = match.same_hessian;
     info.reused_matrices = match.same_matrices;
-    const int version = reduced_solver != nullptr && elimination.same_hessian(p)
-                            ? elimination.hessian_version()
-                            : -1;
+    // The copy version matters only for a new factor; comparing H once more costs a pass over H.
+    const int version =
+        !match.same_hessian && reduced_solver != nullptr && elimination.same_hessian(p)
+            ? elimination.hessian_version()
+            : -1;
     if (!factors.update(p, match, version, dual)) {
       invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
       detail::SolutionJudgement::fail(p, s, QpStatus::numerical_error);
