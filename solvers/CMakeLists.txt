@@ -7,8 +7,6 @@ set(HITASK_SOLVER_SOURCES
   src/active_set_backend.cpp
   src/active_set_solver.cpp
   src/active_set_dual.cpp
-  src/active_set_factor_cache.cpp
-  src/active_set_judgement.cpp
   src/active_set_least_distance.cpp
   src/active_set_retry.cpp
   src/active_set_settings.cpp

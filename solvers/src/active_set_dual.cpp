@@ -272,38 +272,7 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
   return true;
 }
 
-DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
-                               const DualSettings& settings, int& iterations) {
-  begin_run(form, b);
-  if (!drop_wrong_sign_members(b, settings, iterations))
-    return DualOutcome::iteration_limit;
-  update_primal(form, b);
-  for (;;) {
-    // y is optimal for the working set and the values are at its point.
-    const Candidate add = most_violated(form, b, settings);
-    if (add.k < 0) {
-      if (!refine(form, b, settings, refinements_))
-        return DualOutcome::optimal;
-      continue;  // refine() moved the values with the multipliers
-    }
-    if (entered_too_often(add.k))
-      continue;  // y and the values are unchanged
-    switch (add_constraint(form, b, settings, add, iterations)) {
-      case Addition::infeasible:
-        return DualOutcome::infeasible;
-      case Addition::iteration_limit:
-        return DualOutcome::iteration_limit;
-      case Addition::entered:
-      case Addition::left_out:  // the ray steps before it was left out still moved y
-        break;
-    }
-    if (!step_to_working_set_optimum(b, settings, iterations))
-      return DualOutcome::iteration_limit;
-    update_primal(form, b);
-  }
-}
-
-void DualActiveSet::begin_run(const LeastDistanceForm& form, const DualBounds& b) {
+inline void DualActiveSet::begin_run(const LeastDistanceForm& form, const DualBounds& b) {
   bland_ = false;
   refinements_ = 0;
   for (int e = 0; e < entered_count_; ++e) {
@@ -322,8 +291,8 @@ void DualActiveSet::begin_run(const LeastDistanceForm& form, const DualBounds& b
   offsets_fresh_ = false;
 }
 
-bool DualActiveSet::drop_wrong_sign_members(const DualBounds& b, const DualSettings& settings,
-                                            int& iterations) {
+inline bool DualActiveSet::drop_wrong_sign_members(const DualBounds& b,
+                                                   const DualSettings& settings, int& iterations) {
   // A warm start may hold constraints whose multipliers have the wrong sign. With y = 0 every
   // subset is dual feasible, so they can all go at once.
   for (;;) {
@@ -349,16 +318,16 @@ bool DualActiveSet::drop_wrong_sign_members(const DualBounds& b, const DualSetti
   return true;
 }
 
-double DualActiveSet::largest_target() const {
+inline double DualActiveSet::largest_target() const {
   double largest = 0.0;
   for (int p = 0; p < ldl_.size(); ++p)
     largest = std::max(largest, std::abs(y_target_[p]));
   return largest;
 }
 
-DualActiveSet::Candidate DualActiveSet::most_violated(const LeastDistanceForm& form,
-                                                      const DualBounds& b,
-                                                      const DualSettings& settings) const {
+inline DualActiveSet::Candidate DualActiveSet::most_violated(const LeastDistanceForm& form,
+                                                             const DualBounds& b,
+                                                             const DualSettings& settings) const {
   const int total = form.constraints();
   const double* v = values_.data();
   Candidate add{-1, Side::upper};
@@ -380,7 +349,7 @@ DualActiveSet::Candidate DualActiveSet::most_violated(const LeastDistanceForm& f
   return add;
 }
 
-bool DualActiveSet::entered_too_often(int k) {
+inline bool DualActiveSet::entered_too_often(int k) {
   // Only a constraint that entered can be skipped: the list of those that entered covers both.
   if (entries_[static_cast<std::size_t>(k)] == 0)
     entered_[static_cast<std::size_t>(entered_count_++)] = k;
@@ -393,10 +362,10 @@ bool DualActiveSet::entered_too_often(int k) {
   return false;
 }
 
-DualActiveSet::Addition DualActiveSet::add_constraint(const LeastDistanceForm& form,
-                                                      const DualBounds& b,
-                                                      const DualSettings& settings, Candidate add,
-                                                      int& iterations) {
+inline DualActiveSet::Addition DualActiveSet::add_constraint(const LeastDistanceForm& form,
+                                                             const DualBounds& b,
+                                                             const DualSettings& settings,
+                                                             Candidate add, int& iterations) {
   const Side side = b.equality[add.k] != 0 ? Side::equality : add.bound;
   const double sigma = sign_of(add.bound);
   // If the candidate is a combination of the working set, move the multipliers along the
@@ -429,8 +398,8 @@ DualActiveSet::Addition DualActiveSet::add_constraint(const LeastDistanceForm& f
   return Addition::entered;
 }
 
-DualActiveSet::Block DualActiveSet::block_on_dual_ray(const LeastDistanceForm& form, int add,
-                                                      double sigma) {
+inline DualActiveSet::Block DualActiveSet::block_on_dual_ray(const LeastDistanceForm& form, int add,
+                                                             double sigma) {
   const int size = ldl_.size();
   form.gram_row(add, index_.data(), size, cross_.data());
   ldl_.solve(cross_.data());  // m_add = M_W' alpha, alpha in cross_
@@ -486,8 +455,9 @@ bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const
   return certified > std::max(tuning_.unresolvable_factor * settings.primal_tolerance, noise);
 }
 
-bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b, const DualSettings& settings,
-                                                int& iterations) {
+inline bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b,
+                                                       const DualSettings& settings,
+                                                       int& iterations) {
   for (;;) {
     solve_multipliers(b);
     const Block block = first_sign_change();
@@ -504,7 +474,7 @@ bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b, const DualS
   }
 }
 
-DualActiveSet::Block DualActiveSet::first_sign_change() const {
+inline DualActiveSet::Block DualActiveSet::first_sign_change() const {
   const double largest = largest_target();
   Block block{-1, 1.0};
   for (int p = 0; p < ldl_.size(); ++p) {
@@ -523,13 +493,45 @@ DualActiveSet::Block DualActiveSet::first_sign_change() const {
   return block;
 }
 
-void DualActiveSet::remove_blocking(Block block, int& iterations) {
+inline void DualActiveSet::remove_blocking(Block block, int& iterations) {
   remove(block.p);
   ++iterations;
   // A degenerate step changes the working set but not the dual objective: switch to Bland's
   // rule for the rest of the run (docs/solvers.md, "Anti-cycling").
   if (block.step <= tuning_.degenerate_step)
     bland_ = tuning_.anti_cycling;
+}
+
+// The steps above are inline: run() compiles to one loop, as it would written out.
+DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
+                               const DualSettings& settings, int& iterations) {
+  begin_run(form, b);
+  if (!drop_wrong_sign_members(b, settings, iterations))
+    return DualOutcome::iteration_limit;
+  update_primal(form, b);
+  for (;;) {
+    // y is optimal for the working set and the values are at its point.
+    const Candidate add = most_violated(form, b, settings);
+    if (add.k < 0) {
+      if (!refine(form, b, settings, refinements_))
+        return DualOutcome::optimal;
+      continue;  // refine() moved the values with the multipliers
+    }
+    if (entered_too_often(add.k))
+      continue;  // y and the values are unchanged
+    switch (add_constraint(form, b, settings, add, iterations)) {
+      case Addition::infeasible:
+        return DualOutcome::infeasible;
+      case Addition::iteration_limit:
+        return DualOutcome::iteration_limit;
+      case Addition::entered:
+      case Addition::left_out:  // the ray steps before it was left out still moved y
+        break;
+    }
+    if (!step_to_working_set_optimum(b, settings, iterations))
+      return DualOutcome::iteration_limit;
+    update_primal(form, b);
+  }
 }
 
 void DualActiveSet::export_to(ActiveSet& out, int rows) const {
