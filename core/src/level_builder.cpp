@@ -1,7 +1,6 @@
 // Building a level's QP in place from the stacked task rows, and what a solved level leaves the
 // levels below: its slack and its frozen rows.
 #include <algorithm>
-#include <cmath>
 
 #include "hitask/core/numeric.hpp"
 #include "hitask/core/resolver.hpp"

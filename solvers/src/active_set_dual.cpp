@@ -226,7 +226,7 @@ double DualActiveSet::infeasibility(int total, const DualBounds& b) const {
 }
 
 bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
-                           const DualSettings& settings, int& steps) {
+                           const DualSettings& settings) {
   // Optimal in exact arithmetic. A nearly dependent working set (frozen rows of the levels
   // above plus active bounds) or a badly scaled one (Gram matrix conditioned ~1e8: bounds
   // against a wrench row with a slack) leaves its members off their bounds by more than the
@@ -238,9 +238,9 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
   const int size = ldl_.size();
   const double off = member_residuals(b);
   if (off <= tuning_.refine_fraction * settings.primal_tolerance ||
-      steps >= tuning_.max_refinements)
+      refinements_ >= tuning_.max_refinements)
     return false;
-  ++steps;
+  ++refinements_;
   ldl_.solve(cross_.data());  // dy
   double largest = 0.0;
   for (int p = 0; p < size; ++p)
@@ -502,7 +502,7 @@ inline void DualActiveSet::remove_blocking(Block block, int& iterations) {
     bland_ = tuning_.anti_cycling;
 }
 
-// The steps above are inline: run() compiles to one loop, as it would written out.
+// The steps above are inline: run() compiles to one loop, as if written out.
 DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& b,
                                const DualSettings& settings, int& iterations) {
   begin_run(form, b);
@@ -513,7 +513,7 @@ DualOutcome DualActiveSet::run(const LeastDistanceForm& form, const DualBounds& 
     // y is optimal for the working set and the values are at its point.
     const Candidate add = most_violated(form, b, settings);
     if (add.k < 0) {
-      if (!refine(form, b, settings, refinements_))
+      if (!refine(form, b, settings))
         return DualOutcome::optimal;
       continue;  // refine() moved the values with the multipliers
     }

@@ -129,11 +129,10 @@ class DualActiveSet {
   double member_residuals(const DualBounds& b);
   /// Largest violation over all constraints: members off their bounds, others outside them.
   double infeasibility(int total, const DualBounds& b) const;
-  /// At the optimum: snaps, then takes one refinement step (counted in `steps`) if the members
-  /// are off their bounds and it lowers the infeasibility. True if it did (y and the values
-  /// moved), false when done.
-  bool refine(const LeastDistanceForm& form, const DualBounds& b, const DualSettings& settings,
-              int& steps);
+  /// At the optimum: snaps, then takes one refinement step (counted in refinements_) if the
+  /// members are off their bounds and it lowers the infeasibility. True if it did (y and the
+  /// values moved), false when done.
+  bool refine(const LeastDistanceForm& form, const DualBounds& b, const DualSettings& settings);
   void remove(int position);
   void solve_multipliers(const DualBounds& bounds);
   double target(int p, const DualBounds& bounds) const;
