@@ -61,6 +61,7 @@ add_library(hitask_app STATIC
   src/qp_replay.cpp
   src/run_report.cpp
   src/setup_checks.cpp
+  src/stack_robot.cpp
   src/simulation_section.cpp
   src/summary_json.cpp
   src/view_page.cpp

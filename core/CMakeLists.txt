@@ -2,6 +2,7 @@ hitask_add_module(NAME core
   SOURCES
     src/active_set.cpp
     src/conflict_diagnosis.cpp
+    src/frame_kinematics.cpp
     src/impedance.cpp
     src/joint_limit_shaping.cpp
     src/level_backends.cpp

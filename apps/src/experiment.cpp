@@ -17,6 +17,7 @@
 #include "run_report.hpp"
 #include "setup_checks.hpp"
 #include "simulation_section.hpp"
+#include "stack_robot.hpp"
 
 namespace hitask::app {
 
@@ -263,16 +264,16 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   if (overrides.rho)
     file.rho.value = *overrides.rho;
 
-  KdlRobot robot = [&] {
-    try {
-      return load_robot(file.robot.value);
-    } catch (const InvalidArgument& e) {
-      throw FileError(file.robot.location, std::string("robot: ") + e.what());
-    }
-  }();
+  KdlRobot robot = load_stack_robot(file);
+  if (!robot.has_tool_frame()) {
+    throw FileError(file.robot.location,
+                    "robot: the run reports the tool frame and its contacts act on it, but this "
+                    "robot has none (its tree branches below the base '" +
+                        robot.base_link() + "'); name the tool's link with robot.tip");
+  }
   refuse_degree_limits_on_prismatic_joints(file, robot);
   const std::vector<std::string_view> names = backend_names();
-  TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins(), names);
+  TaskStack stack = build_task_stack(file, robot, TaskRegistry::with_builtins(), names);
   robot.set_limits(stack.limits);
   const int n = robot.dof();
 

@@ -23,6 +23,7 @@ struct RobotArgs {
   std::string robot;
   std::string base_link;
   std::string tip_link;
+  std::string frame;
   std::vector<double> tool_xyz;
   std::vector<double> tool_rpy;
   bool degrees = false;
@@ -37,9 +38,11 @@ void add_robot_options(CLI::App* cmd, RobotArgs& args) {
     names += (names.empty() ? "" : ", ") + n;
   cmd->add_option("robot", args.robot, "Built-in robot name (" + names + ") or URDF file path")
       ->required();
-  cmd->add_option("--base", args.base_link, "Base link of the chain (default: the URDF root)");
+  cmd->add_option("--base", args.base_link,
+                  "Base link of the model: it holds every link below (default: the URDF root)");
   cmd->add_option("--tip", args.tip_link,
-                  "Tip link of the chain (default: follow the tree while it does not branch)");
+                  "Link of the tool frame (default: follow the tree while it does not branch; "
+                  "where it branches there is no tool frame)");
   args.tool_option = cmd->add_option("--tool", args.tool_xyz,
                                      "Tool point in the tip link frame: X Y Z [m], finite")
                          ->expected(3);
@@ -100,30 +103,67 @@ const char* kind_name(JointKind kind) {
   return "?";
 }
 
-void describe_chain(const KdlRobot& robot, int precision) {
+// "1-7, 9": joint numbers (1-based) as ranges.
+std::string joint_ranges(const std::vector<int>& joints) {
+  std::string out;
+  for (std::size_t i = 0; i < joints.size();) {
+    std::size_t k = i;
+    while (k + 1 < joints.size() && joints[k + 1] == joints[k] + 1)
+      ++k;
+    out += (out.empty() ? "" : ", ") + std::to_string(joints[i] + 1);
+    if (k > i)
+      out += "-" + std::to_string(joints[k] + 1);
+    i = k + 1;
+  }
+  return out.empty() ? "none" : out;
+}
+
+void describe_model(const KdlRobot& robot, int precision) {
   std::cout << "robot: " << robot.robot_name() << " (" << robot.source() << ")\n";
-  std::cout << "chain: " << robot.base_link() << " -> " << robot.tip_link() << ", " << robot.dof()
-            << " joints\n";
+  std::cout << "model: base " << robot.base_link() << ", " << robot.dof() << " joints, "
+            << (robot.is_chain() ? "one chain" : "a tree") << "\n";
+  if (!robot.has_tool_frame()) {
+    std::cout << "tool frame: none (the tree branches below the base; name a link with --tip, or "
+                 "a frame with --frame)\n";
+    return;
+  }
   const Pose& tool = robot.tool_offset();
   if (!tool.position.isZero(0.0) || !tool.rotation.isIdentity(0.0)) {
     const Eigen::Vector3d rpy = tool.rotation.eulerAngles(2, 1, 0).reverse();
-    std::cout << "tool offset in " << robot.tip_link() << " frame: position [m] "
+    std::cout << "tool frame: offset in " << robot.tip_link() << " frame: position [m] "
               << number(tool.position.x(), precision) << " " << number(tool.position.y(), precision)
               << " " << number(tool.position.z(), precision) << ", rpy [rad] "
               << number(rpy.x(), precision) << " " << number(rpy.y(), precision) << " "
               << number(rpy.z(), precision) << "\n";
   } else {
-    std::cout << "tool offset: none (tool frame = " << robot.tip_link() << " frame)\n";
+    std::cout << "tool frame: the " << robot.tip_link() << " frame (no offset)\n";
+  }
+}
+
+// Columns as wide as their widest cell; the first `left` columns left-aligned.
+void print_table(const std::vector<std::vector<std::string>>& rows, std::size_t left) {
+  std::vector<std::size_t> width(rows.front().size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c)
+      width[c] = std::max(width[c], row[c].size());
+  }
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      const bool last = c + 1 == row.size();
+      std::cout << (c == 0 ? "" : "  ") << (c < left ? std::left : std::right)
+                << std::setw(last && c < left ? 0 : static_cast<int>(width[c])) << row[c];
+    }
+    std::cout << "\n";
   }
 }
 
 void print_info(const KdlRobot& robot, const RobotArgs& args) {
   const int p = args.precision;
-  describe_chain(robot, p);
+  describe_model(robot, p);
   double mass = 0.0;
   for (const BodyInertial& body : robot.bodies())
     mass += body.mass;
-  std::cout << "moving mass: " << number(mass, 3) << " kg (sum over the chain's links)\n";
+  std::cout << "moving mass: " << number(mass, 3) << " kg (sum over the model's links)\n";
   const Eigen::Vector3d& g = robot.gravity_vector();
   std::cout << "gravity [m/s^2]: " << g.x() << " " << g.y() << " " << g.z() << "\n\n";
 
@@ -146,18 +186,15 @@ void print_info(const KdlRobot& robot, const RobotArgs& args) {
                     deg(l.velocity_max(j)), number(l.velocity_max(j), p),
                     number(l.acceleration_max(j), p), number(l.torque_max(j), 2)});
   }
-  std::vector<std::size_t> width(header.size(), 0);
-  for (const auto& row : rows) {
-    for (std::size_t c = 0; c < row.size(); ++c)
-      width[c] = std::max(width[c], row[c].size());
-  }
-  for (const auto& row : rows) {
-    for (std::size_t c = 0; c < row.size(); ++c) {
-      std::cout << (c == 0 ? "" : "  ") << (c < 3 ? std::left : std::right)
-                << std::setw(static_cast<int>(width[c])) << row[c];
-    }
-    std::cout << "\n";
-  }
+  print_table(rows, 3);
+
+  std::cout << "\nFrames (a task names one with frame:; its Jacobian is zero outside the joints "
+               "on its path):\n";
+  std::vector<std::vector<std::string>> frames{{"frame", "on link", "joints on its path"}};
+  for (int f = robot.has_tool_frame() ? 0 : 1; f < robot.frame_count(); ++f)
+    frames.push_back(
+        {robot.frame_name(f), robot.frame_link(f), joint_ranges(robot.frame_joints(f))});
+  print_table(frames, 3);
 }
 
 void print_fk(const KdlRobot& robot, const RobotArgs& args, const std::vector<double>& values) {
@@ -170,8 +207,21 @@ void print_fk(const KdlRobot& robot, const RobotArgs& args, const std::vector<do
         q(j) *= kDeg;
     }
   }
+  int frame = 0;
+  if (!args.frame.empty()) {
+    frame = robot.find_frame(args.frame);
+    if (frame < 0) {
+      throw InvalidArgument("--frame: unknown frame '" + args.frame +
+                            "'; the robot's frames are: " + robot.frame_list());
+    }
+  } else if (!robot.has_tool_frame()) {
+    throw InvalidArgument(
+        "the robot has no tool frame (its tree branches below the base): give "
+        "--frame (one of: " +
+        robot.frame_list() + ") or --tip");
+  }
   const int p = args.precision;
-  describe_chain(robot, p);
+  describe_model(robot, p);
   bool prismatic = false;
   for (JointKind kind : robot.joint_kinds())
     prismatic = prismatic || kind == JointKind::prismatic;
@@ -179,12 +229,16 @@ void print_fk(const KdlRobot& robot, const RobotArgs& args, const std::vector<do
   for (int j = 0; j < robot.dof(); ++j)
     std::cout << " " << number(q(j), p);
   std::cout << "\n";
-  Pose pose;
-  robot.forward_kinematics(q, pose);
+  std::vector<Pose> poses(1);
+  std::vector<Jacobian> jacobians(1, Jacobian::Zero(6, robot.dof()));
+  robot.frames_pose_and_jacobian(q, {frame}, poses, jacobians);
+  const Pose& pose = poses.front();
+  std::cout << "frame: " << robot.frame_name(frame) << " (on link " << robot.frame_link(frame)
+            << ", joints " << joint_ranges(robot.frame_joints(frame)) << ")\n";
   std::cout << "position [m], base axes:\n";
   for (int r = 0; r < 3; ++r)
     std::cout << "  " << std::setw(p + 4) << number(pose.position(r), p);
-  std::cout << "\nrotation (columns: tool axes in base axes), one row per line:\n";
+  std::cout << "\nrotation (columns: frame axes in base axes), one row per line:\n";
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       std::cout << "  " << std::setw(p + 4) << number(pose.rotation(r, c), p);
@@ -200,17 +254,19 @@ void add_robot_command(CLI::App& app) {
   robot->require_subcommand(1);
 
   auto info_args = std::make_shared<RobotArgs>();
-  CLI::App* info = robot->add_subcommand("info", "Print the chain's joints and limits");
+  CLI::App* info = robot->add_subcommand("info", "Print the model's joints, limits and frames");
   add_robot_options(info, *info_args);
   info->callback([info_args] { print_info(load(*info_args), *info_args); });
 
   auto fk_args = std::make_shared<RobotArgs>();
   auto q = std::make_shared<std::vector<double>>();
   CLI::App* fk = robot->add_subcommand(
-      "fk", "Print the tool position and rotation at joint positions q (rad, or deg with --deg)");
+      "fk", "Print a frame's position and rotation at joint positions q (rad, or deg with --deg)");
   add_robot_options(fk, *fk_args);
   fk->add_option("q", *q, "Joint positions q1 ... qn (rad unless --deg; prismatic joints in m)")
       ->required();
+  fk->add_option("--frame", fk_args->frame,
+                 "The frame to report: a link or 'tool' (default: the tool frame)");
   fk->callback([fk_args, q] { print_fk(load(*fk_args), *fk_args, *q); });
 }
 

@@ -313,10 +313,10 @@ std::string summary_table(const RunLog& log) {
       << std::setprecision(0) << 100.0 * kNearTorqueLimit
       << " % of the limit; accel. overrides: cycles in which position or torque safety "
          "overrode the acceleration bound)\n";
-  out << std::setw(8) << "joint" << std::setw(22) << "max |q|" << std::setw(22) << "max |qd_v|"
-      << std::setw(24) << "max |qdd_v|" << std::setw(20) << "max |tau|" << std::setw(20)
-      << "near torque limit"
-      << "accel. overrides\n";
+  // Columns as wide as their widest cell (joint names of URDFs run long), right-aligned.
+  std::vector<std::array<std::string, 7>> cells{{"joint", "max |q|", "max |qd_v|", "max |qdd_v|",
+                                                 "max |tau|", "near torque limit",
+                                                 "accel. overrides"}};
   const std::vector<JointPeaks> peaks = joint_peaks(log);
   for (int j = 0; j < log.dof; ++j) {
     const auto jj = static_cast<std::size_t>(j);
@@ -343,11 +343,19 @@ std::string summary_table(const RunLog& log) {
     d << std::setprecision(2) << std::fixed << p.torque << " / " << log.limits.torque_max(j) << " "
       << units.effort;
     e << std::setprecision(1) << std::fixed << 100.0 * p.near_torque_limit << " %";
-    out << std::setw(8)
-        << (j < static_cast<int>(log.joint_names.size()) ? log.joint_names[jj]
-                                                         : std::to_string(j + 1))
-        << std::setw(22) << a << std::setw(22) << b << std::setw(24) << c << std::setw(20)
-        << d.str() << std::setw(20) << e.str() << p.acceleration_overrides << "\n";
+    cells.push_back(
+        {j < static_cast<int>(log.joint_names.size()) ? log.joint_names[jj] : std::to_string(j + 1),
+         a, b, c, d.str(), e.str(), std::to_string(p.acceleration_overrides)});
+  }
+  std::array<std::size_t, 7> width{};
+  for (const auto& line : cells) {
+    for (std::size_t k = 0; k < width.size(); ++k)
+      width[k] = std::max(width[k], line[k].size());
+  }
+  for (const auto& line : cells) {
+    for (std::size_t k = 0; k < width.size(); ++k)
+      out << std::string(width[k] - line[k].size() + (k == 0 ? 3 : 4), ' ') << line[k];
+    out << "\n";
   }
   if (!log.acceleration_step_bound)
     out << "  (the acceleration step bound is off: limits.acceleration_step is false)\n";

@@ -98,6 +98,7 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
     total_rows_ += level_capacity_[i];
   }
 
+  bind_task_frames();
   shaper_.setup(model_.limits(), stiffness_, options_.shaping());
   const int torque_rows = shaper_.torque_row_count();
   const QpDims capacity{n_ + max_level_rows, total_rows_ + torque_rows};
@@ -159,6 +160,44 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   setup_diagnosis();
 }
 
+// Names to model frame indices: "" is the tool frame (-1, the context's tool members); any
+// other name is computed once per cycle in frames_.
+void Resolver::bind_task_frames() {
+  std::vector<int> frames;
+  std::vector<int> wrench_frames;
+  for (const TaskLevel& level : levels_) {
+    for (Task* task : level.tasks) {
+      std::vector<int> indices;
+      for (const std::string& name : task->frames()) {
+        int index = -1;
+        if (name.empty()) {
+          if (!model_.has_tool_frame()) {
+            throw InvalidArgument("resolver: task '" + task->name() +
+                                  "' acts on the tool frame, but the robot has none (its tree "
+                                  "branches and no tip link was named); give the task a frame, "
+                                  "one of: " +
+                                  model_.frame_list());
+          }
+        } else {
+          index = model_.find_frame(name);
+          if (index < 0) {
+            throw InvalidArgument("resolver: task '" + task->name() + "': unknown frame '" + name +
+                                  "'; the robot's frames are: " + model_.frame_list());
+          }
+          if (std::find(frames.begin(), frames.end(), index) == frames.end())
+            frames.push_back(index);
+          if (task->reads_wrench() &&
+              std::find(wrench_frames.begin(), wrench_frames.end(), index) == wrench_frames.end())
+            wrench_frames.push_back(index);
+        }
+        indices.push_back(index);
+      }
+      task->bind_frames(std::move(indices));
+    }
+  }
+  frames_.setup(model_, frames, wrench_frames, options_.wrench_damping);
+}
+
 bool Resolver::fill_tasks() noexcept {
   // Row counts of this cycle, then offsets: lowest priority first in the stacked storage.
   std::size_t flat = 0;
@@ -178,8 +217,8 @@ bool Resolver::fill_tasks() noexcept {
     offset += level_rows_[k];
   }
 
-  const TaskContext context{q_,        q_v_,       tool_v_, jacobian_v_,    tool_,
-                            jacobian_, stiffness_, wrench_, options_.period};
+  const TaskContext context{q_,        q_v_,       tool_v_, jacobian_v_,     tool_,
+                            jacobian_, stiffness_, wrench_, options_.period, &frames_};
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     int row = level_offset_[i];
     for (Task* task : levels_[i].tasks) {
@@ -289,6 +328,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
   model_.pose_and_jacobian(q_v_, tool_v_, jacobian_v_);
   model_.pose_and_jacobian(q_, tool_, jacobian_);
   wrench_.update(jacobian_, stiffness_, q_v_, q_);
+  frames_.update(model_, q_v_, q_, stiffness_);
   shaper_.shape(q_, q_v_, qd_v_prev);
   report_.shaping_flags = shaper_.combined_flags();
   if (shaper_.has_torque_rows()) {

@@ -51,4 +51,40 @@ void JointLimits::validate(int n, const std::string& what) const {
   }
 }
 
+const std::string& RobotModel::frame_name(int frame) const {
+  static const std::string tool = "tool";
+  (void)frame;
+  return tool;
+}
+
+std::vector<int> RobotModel::frame_joints(int frame) const {
+  (void)frame;
+  std::vector<int> joints(static_cast<std::size_t>(dof()));
+  for (int j = 0; j < dof(); ++j)
+    joints[static_cast<std::size_t>(j)] = j;
+  return joints;
+}
+
+void RobotModel::frames_pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                          const std::vector<int>& frames, std::vector<Pose>& poses,
+                                          std::vector<Jacobian>& jacobians) const {
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    pose_and_jacobian(q, poses[i], jacobians[i]);
+}
+
+int RobotModel::find_frame(std::string_view name) const {
+  for (int f = has_tool_frame() ? 0 : 1; f < frame_count(); ++f) {
+    if (frame_name(f) == name)
+      return f;
+  }
+  return -1;
+}
+
+std::string RobotModel::frame_list() const {
+  std::string out;
+  for (int f = has_tool_frame() ? 0 : 1; f < frame_count(); ++f)
+    out += (out.empty() ? "" : ", ") + frame_name(f);
+  return out;
+}
+
 }  // namespace hitask

@@ -52,6 +52,19 @@ void Task::update_selection() {
   }
 }
 
+void Task::set_frames(std::vector<std::string> frames) {
+  frame_indices_.assign(frames.size(), -1);
+  frames_ = std::move(frames);
+}
+
+void Task::bind_frames(std::vector<int> indices) {
+  if (indices.size() != frames_.size()) {
+    throw InvalidArgument(prefix(name_) + "reads " + std::to_string(frames_.size()) +
+                          " frames, got " + std::to_string(indices.size()) + " indices");
+  }
+  frame_indices_ = std::move(indices);
+}
+
 void Task::prepare(int dof) {
   if (dof < 1) {
     throw InvalidArgument(prefix(name_) + "the robot must have at least one joint, got " +

@@ -51,7 +51,27 @@ void bind_chain_options(py::module_& m) {
       .def_property(
           "tool_rotation", [](const ChainOptions& o) { return o.tool_offset.rotation; },
           [](ChainOptions& o, const Eigen::Matrix3d& r) { o.tool_offset.rotation = r; })
-      .def_readwrite("gravity_vector", &ChainOptions::gravity_vector);
+      .def_readwrite("gravity_vector", &ChainOptions::gravity_vector)
+      .def(
+          "add_frame",
+          [](ChainOptions& o, const std::string& name, const std::string& link,
+             const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
+            Pose offset;
+            offset.position = position;
+            offset.rotation = rotation;
+            o.frames.push_back(FrameDefinition{name, link, offset});
+          },
+          py::arg("name"), py::arg("link"), py::arg("position") = Eigen::Vector3d::Zero(),
+          py::arg("rotation") = Eigen::Matrix3d::Identity(),
+          "A frame fixed to `link` by an offset (position in m, rotation: frame axes in link "
+          "axes)")
+      .def_property_readonly("frames", [](const ChainOptions& o) {
+        py::list out;
+        for (const FrameDefinition& f : o.frames)
+          out.append(py::make_tuple(f.name, f.link, VectorXd(f.offset.position),
+                                    MatrixXd(f.offset.rotation)));
+        return out;
+      });
 }
 
 void bind_robot_model(py::module_& m) {
@@ -76,7 +96,43 @@ void bind_robot_model(py::module_& m) {
             r.jacobian(q, jacobian);
             return MatrixXd(jacobian);
           },
-          py::arg("q"), "6 x n geometric Jacobian (linear rows, then angular) at q");
+          py::arg("q"), "6 x n geometric Jacobian (linear rows, then angular) at q")
+      .def_property_readonly("has_tool_frame", &RobotModel::has_tool_frame)
+      .def_property_readonly("frame_names",
+                             [](const RobotModel& r) {
+                               std::vector<std::string> names;
+                               for (int f = r.has_tool_frame() ? 0 : 1; f < r.frame_count(); ++f)
+                                 names.push_back(r.frame_name(f));
+                               return names;
+                             })
+      .def(
+          "frame_joints",
+          [](const RobotModel& r, const std::string& frame) {
+            const int f = r.find_frame(frame);
+            if (f < 0) {
+              throw InvalidArgument("unknown frame '" + frame +
+                                    "'; the robot's frames are: " + r.frame_list());
+            }
+            return r.frame_joints(f);
+          },
+          py::arg("frame"), "The joints (0-based) on the path from the base to the frame")
+      .def(
+          "frame_pose_and_jacobian",
+          [](const RobotModel& r, const Eigen::Ref<const VectorXd>& q, const std::string& frame) {
+            check_q(r, q, "q");
+            const int f = r.find_frame(frame);
+            if (f < 0) {
+              throw InvalidArgument("unknown frame '" + frame +
+                                    "'; the robot's frames are: " + r.frame_list());
+            }
+            std::vector<Pose> poses(1);
+            std::vector<Jacobian> jacobians(1, Jacobian::Zero(6, r.dof()));
+            r.frames_pose_and_jacobian(q, {f}, poses, jacobians);
+            return py::make_tuple(VectorXd(poses[0].position), MatrixXd(poses[0].rotation),
+                                  MatrixXd(jacobians[0]));
+          },
+          py::arg("q"), py::arg("frame"),
+          "(position (3,), rotation (3, 3), 6 x n Jacobian) of a named frame at q");
 }
 
 void bind_kdl_robot(py::module_& m) {
@@ -93,6 +149,7 @@ void bind_kdl_robot(py::module_& m) {
       .def_property_readonly("source", &KdlRobot::source)
       .def_property_readonly("base_link", &KdlRobot::base_link)
       .def_property_readonly("tip_link", &KdlRobot::tip_link)
+      .def_property_readonly("is_chain", &KdlRobot::is_chain)
       .def_property_readonly(
           "load_warnings", &KdlRobot::load_warnings,
           "What loaded but looks wrong (a massless moving link), one message each")
@@ -136,7 +193,7 @@ void bind_kdl_robot(py::module_& m) {
         return load_robot(name_or_path, options);
       },
       py::arg("name_or_urdf"), py::arg("options") = ChainOptions{},
-      "A built-in robot ('lbr4', 'iiwa14') or a URDF file");
+      "A built-in robot (see builtin_robot_names()) or a URDF file");
 }
 
 }  // namespace

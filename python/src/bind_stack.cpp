@@ -13,6 +13,7 @@
 #include "hitask/tasks/registry.hpp"
 #include "hitask/tasks/task_stack.hpp"
 #include "py_resolver.hpp"
+#include "stack_robot.hpp"
 
 namespace hitask::python {
 
@@ -30,17 +31,11 @@ std::unique_ptr<LoadedStack> load_stack(const std::string& path) {
   auto loaded = std::make_unique<LoadedStack>();
   loaded->path = path;
   const TaskStackFile file = read_task_stack_file(path);
-  KdlRobot robot = [&] {
-    try {
-      return load_robot(file.robot.value);
-    } catch (const InvalidArgument& e) {
-      throw FileError(file.robot.location, std::string("robot: ") + e.what());
-    }
-  }();
+  KdlRobot robot = load_stack_robot(file);
   std::vector<std::string_view> names;
   for (const BackendInfo& info : backends())
     names.push_back(info.name);
-  loaded->stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins(), names);
+  loaded->stack = build_task_stack(file, robot, TaskRegistry::with_builtins(), names);
   robot.set_limits(loaded->stack.limits);
   loaded->robot = py::cast(std::move(robot));
   loaded->options = resolver_options(loaded->stack);

@@ -1,62 +1,164 @@
 #include "hitask/robots/kdl_robot.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <kdl/chaindynparam.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
+#include <kdl/tree.hpp>
+#include <kdl/treeidsolver_recursive_newton_euler.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "builtin_urdf.hpp"
 #include "hitask/core/error.hpp"
-#include "urdf_chain.hpp"
+#include "urdf_tree.hpp"
 
 namespace hitask {
 
-// The KDL solvers keep a reference to the chain, so the chain lives here, before them, and an
-// Impl never moves (KdlRobot holds it by pointer).
+namespace {
+
+// A rigid transform as Eigen blocks: the kinematics below compose these without KDL temporaries.
+struct Constant {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+};
+
+Constant to_constant(const KDL::Frame& f) {
+  Constant c;
+  for (int r = 0; r < 3; ++r) {
+    c.position(r) = f.p(r);
+    for (int k = 0; k < 3; ++k)
+      c.rotation(r, k) = f.M(r, k);
+  }
+  return c;
+}
+
+Constant compose(const Constant& a, const Constant& b) {
+  return Constant{a.rotation * b.rotation, a.rotation * b.position + a.position};
+}
+
+// A rotation whose third column is the unit vector `z`.
+Eigen::Matrix3d basis_with_z(const Eigen::Vector3d& z) {
+  Eigen::Matrix3d Q;
+  if (z == Eigen::Vector3d::UnitZ()) {
+    Q.setIdentity();
+    return Q;
+  }
+  const Eigen::Vector3d helper =
+      std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d x = helper.cross(z).normalized();
+  Q.col(0) = x;
+  Q.col(1) = z.cross(x);
+  Q.col(2) = z;
+  return Q;
+}
+
+// A moving segment's pose at q is Frame(Q, o) M(q) Frame(Q^T, -Q^T o) pose(0), with M(q) a
+// rotation about (or a translation along) z and Q's z axis the joint axis through o. Returns
+// {Frame(Q, o), Frame(Q^T, -Q^T o) pose(0)}.
+std::pair<Constant, Constant> split_motion(const KDL::Segment& segment) {
+  const KDL::Joint& joint = segment.getJoint();
+  const KDL::Vector a = joint.JointAxis();
+  const KDL::Vector o = joint.JointOrigin();
+  const Eigen::Vector3d axis(a.x(), a.y(), a.z());
+  const Eigen::Vector3d origin(o.x(), o.y(), o.z());
+  const Eigen::Matrix3d Q = basis_with_z(axis);
+  return {Constant{Q, origin}, compose(Constant{Q.transpose(), -(Q.transpose() * origin)},
+                                       to_constant(segment.pose(0.0)))};
+}
+
+// Applies joint motion `value` to frame (R, p) whose z axis is the joint axis.
+void move(bool prismatic, double value, Eigen::Matrix3d& R, Eigen::Vector3d& p) {
+  if (prismatic) {
+    p += value * R.col(2);
+  } else {
+    const double c = std::cos(value);
+    const double sn = std::sin(value);
+    const Eigen::Vector3d x = R.col(0);
+    R.col(0) = c * x + sn * R.col(1);
+    R.col(1) = c * R.col(1) - sn * x;
+  }
+}
+
+}  // namespace
+
+// The KDL solvers keep a reference to the chain or tree, so those live here, before them, and
+// an Impl never moves (KdlRobot holds it by pointer).
 struct KdlRobot::Impl {
-  detail::ChainData data;
+  detail::RobotData data;
   Pose tool_offset;
   Eigen::Vector3d gravity_vector;
+  KDL::Chain chain;  // base to tool
+  KDL::Tree tree;    // every link, for the dynamics when the links are not one chain
 
-  KDL::ChainFkSolverPos_recursive fk_solver;
-  KDL::ChainDynParam dyn_solver;
+  std::unique_ptr<KDL::ChainDynParam> chain_dynamics;
+  std::unique_ptr<KDL::TreeIdSolver_RNE> tree_dynamics;  // with gravity
+  std::unique_ptr<KDL::TreeIdSolver_RNE> tree_dynamics_no_gravity;
 
   // Workspaces, sized at construction.
   KDL::JntArray q;
   KDL::JntArray qd;
+  KDL::JntArray qdd;
   KDL::JntArray torque;
-  KDL::Frame frame;
+  KDL::JntArray torque_at_rest;
   KDL::JntSpaceInertiaMatrix mass;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> axes;     // joint axes in base axes
-  Eigen::Matrix<double, 3, Eigen::Dynamic> origins;  // points on the joint axes, base frame
-  std::vector<char> prismatic;
+  KDL::WrenchMap no_wrenches;
+
+  // The tool path: tool = C_0 M_0(q_c0) C_1 ... M_{k-1}(q_c(k-1)) C_k over its k joints c0 < c1
+  // < ..., fixed segments folded into the C's. Per cycle this is one sincos, a rotation of two
+  // columns and one constant frame product per joint.
+  std::vector<Constant> constants;  // k + 1 frames
+  std::vector<int> chain_joints;    // the tool path's joints, as model joint indices
+  std::vector<char> chain_prismatic;
+  bool chain_has_all_joints = false;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> axes;     // tool path: joint axes in base axes
+  Eigen::Matrix<double, 3, Eigen::Dynamic> origins;  // tool path: points on the joint axes
   Pose scratch;
 
-  Impl(detail::ChainData chain_data, const Pose& tool, const Eigen::Vector3d& gravity)
-      : data(std::move(chain_data)),
+  // The whole tree, per segment: `pre` and `post` around the joint motion (only `post` for a
+  // fixed joint), and per cycle each link's pose and each joint's axis and axis point.
+  std::vector<Constant> pre;
+  std::vector<Constant> post;
+  std::vector<char> segment_prismatic;
+  std::vector<std::vector<int>> frame_paths;  // per frame, its joints ascending
+  std::vector<Constant> link_poses;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> tree_axes;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> tree_origins;
+
+  Impl(detail::RobotData robot_data, const Pose& tool, const Eigen::Vector3d& gravity)
+      : data(std::move(robot_data)),
         tool_offset(tool),
         gravity_vector(gravity),
-        fk_solver(data.chain),
-        dyn_solver(data.chain, KDL::Vector(gravity.x(), gravity.y(), gravity.z())),
-        q(data.chain.getNrOfJoints()),
-        qd(data.chain.getNrOfJoints()),
-        torque(data.chain.getNrOfJoints()),
-        mass(data.chain.getNrOfJoints()),
-        axes(3, data.chain.getNrOfJoints()),
-        origins(3, data.chain.getNrOfJoints()),
-        prismatic(data.chain.getNrOfJoints(), 0) {
-    unsigned int j = 0;
-    for (unsigned int s = 0; s < data.chain.getNrOfSegments(); ++s) {
-      const KDL::Joint::JointType type = data.chain.getSegment(s).getJoint().getType();
-      if (type != KDL::Joint::Fixed)
-        prismatic[j++] = type == KDL::Joint::TransAxis;
+        chain(data.chain()),
+        tree(data.base_link) {
+    const int n = static_cast<int>(data.joint_names.size());
+    q.resize(n);
+    qd.resize(n);
+    qdd.resize(n);
+    torque.resize(n);
+    torque_at_rest.resize(n);
+    mass.resize(n);
+    const KDL::Vector g(gravity.x(), gravity.y(), gravity.z());
+    if (data.is_chain) {
+      chain_dynamics = std::make_unique<KDL::ChainDynParam>(chain, g);
+    } else {
+      const std::size_t links = data.segments.size() - (data.tool_segment ? 1 : 0);
+      for (std::size_t i = 0; i < links; ++i) {  // the massless tool segment moves nothing
+        const detail::TreeSegment& s = data.segments[i];
+        const std::string parent =
+            s.parent < 0 ? data.base_link
+                         : data.segments[static_cast<std::size_t>(s.parent)].segment.getName();
+        tree.addSegment(s.segment, parent);
+      }
+      tree_dynamics = std::make_unique<KDL::TreeIdSolver_RNE>(tree, g);
+      tree_dynamics_no_gravity = std::make_unique<KDL::TreeIdSolver_RNE>(tree, KDL::Vector::Zero());
     }
-    build_constants();
+    build_tool_path();
+    build_tree();
   }
 
   Impl(const Impl& other) : Impl(other.data, other.tool_offset, other.gravity_vector) {}
@@ -67,94 +169,73 @@ struct KdlRobot::Impl {
     target.data = values;
   }
 
-  // The chain as constant frames between joint motions, built once from the KDL chain at
-  // q = 0: tool = C_0 M_0(q_0) C_1 M_1(q_1) ... M_{n-1}(q_{n-1}) C_n, where M_j is a rotation
-  // about (or a translation along) z of a frame whose z axis is joint j's axis and whose origin
-  // lies on it. Fixed segments are folded into the C's. Per cycle this is one sincos, a rotation
-  // of two columns and one constant frame product per joint, with no KDL frame temporaries.
-  struct Constant {
-    Eigen::Matrix3d rotation;
-    Eigen::Vector3d position;
-  };
-  std::vector<Constant> constants;  // n + 1 frames C_0 ... C_n
-
-  static Constant to_constant(const KDL::Frame& f) {
-    Constant c;
-    for (int r = 0; r < 3; ++r) {
-      c.position(r) = f.p(r);
-      for (int k = 0; k < 3; ++k)
-        c.rotation(r, k) = f.M(r, k);
-    }
-    return c;
-  }
-
-  static Constant compose(const Constant& a, const Constant& b) {
-    return Constant{a.rotation * b.rotation, a.rotation * b.position + a.position};
-  }
-
-  // A rotation whose third column is the unit vector `z`.
-  static Eigen::Matrix3d basis_with_z(const Eigen::Vector3d& z) {
-    Eigen::Matrix3d Q;
-    if (z == Eigen::Vector3d::UnitZ()) {
-      Q.setIdentity();
-      return Q;
-    }
-    const Eigen::Vector3d helper =
-        std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d x = helper.cross(z).normalized();
-    Q.col(0) = x;
-    Q.col(1) = z.cross(x);
-    Q.col(2) = z;
-    return Q;
-  }
-
-  void build_constants() {
+  void build_tool_path() {
+    const int n = static_cast<int>(data.joint_names.size());
     constants.clear();
-    Constant accumulated{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
-    for (unsigned int s = 0; s < data.chain.getNrOfSegments(); ++s) {
-      const KDL::Segment& segment = data.chain.getSegment(s);
-      const KDL::Joint& joint = segment.getJoint();
-      const Constant at_zero = to_constant(segment.pose(0.0));
-      if (joint.getType() == KDL::Joint::Fixed) {
-        accumulated = compose(accumulated, at_zero);
+    Constant accumulated;
+    for (int index : data.chain_segments) {
+      const detail::TreeSegment& s = data.segments[static_cast<std::size_t>(index)];
+      if (s.joint < 0) {
+        accumulated = compose(accumulated, to_constant(s.segment.pose(0.0)));
         continue;
       }
-      const KDL::Vector a = joint.JointAxis();
-      const KDL::Vector o = joint.JointOrigin();
-      const Eigen::Vector3d axis(a.x(), a.y(), a.z());
-      const Eigen::Vector3d origin(o.x(), o.y(), o.z());
-      // Segment pose at q: the motion about the axis line through `origin` applied to its pose
-      // at 0, = Frame(Q, origin) M(q) Frame(Q^T, -Q^T origin) pose(0).
-      const Eigen::Matrix3d Q = basis_with_z(axis);
-      constants.push_back(compose(accumulated, Constant{Q, origin}));
-      accumulated = compose(Constant{Q.transpose(), -(Q.transpose() * origin)}, at_zero);
+      const auto [before, after] = split_motion(s.segment);
+      constants.push_back(compose(accumulated, before));
+      accumulated = after;
+      chain_joints.push_back(s.joint);
+      chain_prismatic.push_back(s.segment.getJoint().getType() == KDL::Joint::TransAxis);
     }
     constants.push_back(accumulated);
+    chain_has_all_joints = static_cast<int>(chain_joints.size()) == n;
+    axes.setZero(3, static_cast<Eigen::Index>(chain_joints.size()));
+    origins.setZero(3, static_cast<Eigen::Index>(chain_joints.size()));
   }
 
-  // The tool frame and, if `J` is given, the Jacobian (base axes, reference point at the tool
+  void build_tree() {
+    const int n = static_cast<int>(data.joint_names.size());
+    const std::size_t count = data.segments.size();
+    pre.assign(count, Constant{});
+    post.assign(count, Constant{});
+    segment_prismatic.assign(count, 0);
+    for (std::size_t i = 0; i < count; ++i) {
+      const detail::TreeSegment& s = data.segments[i];
+      if (s.joint < 0) {
+        post[i] = to_constant(s.segment.pose(0.0));
+      } else {
+        std::tie(pre[i], post[i]) = split_motion(s.segment);
+        segment_prismatic[i] = s.segment.getJoint().getType() == KDL::Joint::TransAxis;
+      }
+    }
+    link_poses.assign(count, Constant{});
+    tree_axes.setZero(3, n);
+    tree_origins.setZero(3, n);
+    frame_paths.assign(data.frames.size() + 1, {});
+    frame_paths[0] = chain_joints;
+    for (std::size_t f = 0; f < data.frames.size(); ++f) {
+      std::vector<int>& path = frame_paths[f + 1];
+      for (int i = data.frames[f].segment; i >= 0;
+           i = data.segments[static_cast<std::size_t>(i)].parent) {
+        if (data.segments[static_cast<std::size_t>(i)].joint >= 0)
+          path.insert(path.begin(), data.segments[static_cast<std::size_t>(i)].joint);
+      }
+    }
+  }
+
+  // The tool frame and, if `J` is given, its Jacobian (base axes, reference point at the tool
   // point). Column j is [a x (p_tool - o); a] for a revolute joint with axis a through o and
   // [a; 0] for a prismatic one. Equivalent to KDL's ChainJntToJacSolver (which the tests
   // cross-check through the DH reference) but without its per-column reference-point shifts.
   void tool_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& values, Pose& tool, Jacobian* J) {
-    eigen_assert(values.size() + 1 == static_cast<Eigen::Index>(constants.size()));
     Eigen::Matrix3d R = constants[0].rotation;
     Eigen::Vector3d p = constants[0].position;
-    const int n = static_cast<int>(constants.size()) - 1;
-    for (int j = 0; j < n; ++j) {
+    const int k = static_cast<int>(constants.size()) - 1;
+    for (int j = 0; j < k; ++j) {
       if (J != nullptr) {
         axes.col(j) = R.col(2);
         origins.col(j) = p;
       }
-      if (prismatic[static_cast<std::size_t>(j)]) {
-        p += values(j) * R.col(2);
-      } else {
-        const double c = std::cos(values(j));
-        const double sn = std::sin(values(j));
-        const Eigen::Vector3d x = R.col(0);
-        R.col(0) = c * x + sn * R.col(1);
-        R.col(1) = c * R.col(1) - sn * x;
-      }
+      move(chain_prismatic[static_cast<std::size_t>(j)] != 0,
+           values(chain_joints[static_cast<std::size_t>(j)]), R, p);
       const Constant& next = constants[static_cast<std::size_t>(j) + 1];
       p.noalias() += R * next.position;
       R = (R * next.rotation).eval();
@@ -163,21 +244,59 @@ struct KdlRobot::Impl {
     tool.rotation = R;
     if (J == nullptr)
       return;
-    for (int c = 0; c < n; ++c) {
+    if (!chain_has_all_joints)
+      J->setZero();
+    for (int c = 0; c < k; ++c) {
       const Eigen::Vector3d a = axes.col(c);
-      if (prismatic[static_cast<std::size_t>(c)]) {
-        J->col(c) << a, Eigen::Vector3d::Zero();
+      const int column = chain_joints[static_cast<std::size_t>(c)];
+      if (chain_prismatic[static_cast<std::size_t>(c)]) {
+        J->col(column) << a, Eigen::Vector3d::Zero();
       } else {
-        J->col(c) << a.cross(tool.position - origins.col(c)), a;
+        J->col(column) << a.cross(tool.position - origins.col(c)), a;
       }
     }
   }
 
-  static void store(const KDL::Frame& f, Pose& pose) {
-    pose.position << f.p.x(), f.p.y(), f.p.z();
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c)
-        pose.rotation(r, c) = f.M(r, c);
+  // One pass over the tree: every link's pose and every joint's axis and axis point.
+  void tree_pass(const Eigen::Ref<const Eigen::VectorXd>& values) {
+    static const Constant base;
+    for (std::size_t i = 0; i < data.segments.size(); ++i) {
+      const detail::TreeSegment& s = data.segments[i];
+      const Constant& parent = s.parent < 0 ? base : link_poses[static_cast<std::size_t>(s.parent)];
+      if (s.joint < 0) {
+        link_poses[i] = compose(parent, post[i]);
+        continue;
+      }
+      Constant frame = compose(parent, pre[i]);
+      tree_axes.col(s.joint) = frame.rotation.col(2);
+      tree_origins.col(s.joint) = frame.position;
+      move(segment_prismatic[i] != 0, values(s.joint), frame.rotation, frame.position);
+      link_poses[i] = compose(frame, post[i]);
+    }
+  }
+
+  // Frame `frame` (>= 1) from the last tree pass.
+  void named_frame(int frame, Pose& pose, Jacobian& J) const {
+    const detail::NamedFrame& f = data.frames[static_cast<std::size_t>(frame) - 1];
+    if (f.segment < 0) {
+      pose = Pose{};
+    } else {
+      const Constant& link = link_poses[static_cast<std::size_t>(f.segment)];
+      pose.rotation = link.rotation;
+      pose.position = link.position;
+    }
+    if (f.has_offset) {
+      pose.position += pose.rotation * f.offset.position;
+      pose.rotation = (pose.rotation * f.offset.rotation).eval();
+    }
+    J.setZero();
+    for (int j : frame_paths[static_cast<std::size_t>(frame)]) {
+      const Eigen::Vector3d a = tree_axes.col(j);
+      if (data.joint_kinds[static_cast<std::size_t>(j)] == JointKind::prismatic) {
+        J.col(j) << a, Eigen::Vector3d::Zero();
+      } else {
+        J.col(j) << a.cross(pose.position - tree_origins.col(j)), a;
+      }
     }
   }
 };
@@ -198,7 +317,7 @@ KdlRobot KdlRobot::from_urdf_string(const std::string& urdf, const ChainOptions&
   if (!options.gravity_vector.allFinite()) {
     throw InvalidArgument(source + ": gravity vector has a non-finite entry");
   }
-  return KdlRobot(std::make_unique<Impl>(detail::chain_from_urdf(urdf, options, source),
+  return KdlRobot(std::make_unique<Impl>(detail::tree_from_urdf(urdf, options, source),
                                          options.tool_offset, options.gravity_vector));
 }
 
@@ -283,19 +402,87 @@ void KdlRobot::pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Pos
   w.tool_and_jacobian(q, tool, &jacobian);
 }
 
+int KdlRobot::frame_count() const {
+  return static_cast<int>(impl_->data.frames.size()) + 1;
+}
+
+const std::string& KdlRobot::frame_name(int frame) const {
+  static const std::string tool = "tool";
+  eigen_assert(frame >= 0 && frame < frame_count());
+  return frame == 0 ? tool : impl_->data.frames[static_cast<std::size_t>(frame) - 1].name;
+}
+
+const std::string& KdlRobot::frame_link(int frame) const {
+  eigen_assert(frame >= 0 && frame < frame_count());
+  if (frame == 0)
+    return impl_->data.tip_link;
+  const detail::NamedFrame& f = impl_->data.frames[static_cast<std::size_t>(frame) - 1];
+  return f.segment < 0
+             ? impl_->data.base_link
+             : impl_->data.segments[static_cast<std::size_t>(f.segment)].segment.getName();
+}
+
+bool KdlRobot::has_tool_frame() const {
+  return !impl_->data.tip_link.empty();
+}
+
+std::vector<int> KdlRobot::frame_joints(int frame) const {
+  eigen_assert(frame >= 0 && frame < frame_count());
+  std::vector<int> joints = impl_->frame_paths[static_cast<std::size_t>(frame)];
+  std::sort(joints.begin(), joints.end());
+  return joints;
+}
+
+void KdlRobot::frames_pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const std::vector<int>& frames, std::vector<Pose>& poses,
+                                        std::vector<Jacobian>& jacobians) const {
+  Impl& w = *impl_;
+  eigen_assert(poses.size() >= frames.size() && jacobians.size() >= frames.size());
+  bool named = false;
+  for (int f : frames)
+    named = named || f != 0;
+  if (named)
+    w.tree_pass(q);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    eigen_assert(jacobians[i].cols() == dof());
+    if (frames[i] == 0)
+      w.tool_and_jacobian(q, poses[i], &jacobians[i]);
+    else
+      w.named_frame(frames[i], poses[i], jacobians[i]);
+  }
+}
+
+bool KdlRobot::is_chain() const {
+  return impl_->data.is_chain;
+}
+
 void KdlRobot::body_pose(const Eigen::Ref<const Eigen::VectorXd>& q, int index, Pose& pose) const {
   Impl& w = *impl_;
   eigen_assert(index >= 0 && index < static_cast<int>(w.data.bodies.size()));
-  w.load(q, w.q);
-  w.fk_solver.JntToCart(w.q, w.frame, index + 1);
-  Impl::store(w.frame, pose);
+  w.tree_pass(q);
+  pose.rotation = w.link_poses[static_cast<std::size_t>(index)].rotation;
+  pose.position = w.link_poses[static_cast<std::size_t>(index)].position;
 }
 
 void KdlRobot::mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::MatrixXd& M) const {
   Impl& w = *impl_;
   w.load(q, w.q);
-  w.dyn_solver.JntToMass(w.q, w.mass);
-  M = w.mass.data;
+  if (w.chain_dynamics) {
+    w.chain_dynamics->JntToMass(w.q, w.mass);
+    M = w.mass.data;
+    return;
+  }
+  // Column i of M is the torque that accelerates joint i alone, at rest and without gravity.
+  const int n = dof();
+  M.resize(n, n);
+  SetToZero(w.qd);
+  for (int i = 0; i < n; ++i) {
+    SetToZero(w.qdd);
+    w.qdd(static_cast<unsigned int>(i)) = 1.0;
+    w.tree_dynamics_no_gravity->CartToJnt(w.q, w.qd, w.qdd, w.no_wrenches, w.torque);
+    M.col(i) = w.torque.data;
+  }
+  M = (0.5 * (M + M.transpose())).eval();
 }
 
 void KdlRobot::coriolis(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -304,7 +491,12 @@ void KdlRobot::coriolis(const Eigen::Ref<const Eigen::VectorXd>& q,
   Impl& w = *impl_;
   w.load(q, w.q);
   w.load(qd, w.qd);
-  w.dyn_solver.JntToCoriolis(w.q, w.qd, w.torque);
+  if (w.chain_dynamics) {
+    w.chain_dynamics->JntToCoriolis(w.q, w.qd, w.torque);
+  } else {
+    SetToZero(w.qdd);
+    w.tree_dynamics_no_gravity->CartToJnt(w.q, w.qd, w.qdd, w.no_wrenches, w.torque);
+  }
   c = w.torque.data;
 }
 
@@ -312,7 +504,13 @@ void KdlRobot::gravity(const Eigen::Ref<const Eigen::VectorXd>& q,
                        Eigen::Ref<Eigen::VectorXd> g) const {
   Impl& w = *impl_;
   w.load(q, w.q);
-  w.dyn_solver.JntToGravity(w.q, w.torque);
+  if (w.chain_dynamics) {
+    w.chain_dynamics->JntToGravity(w.q, w.torque);
+  } else {
+    SetToZero(w.qd);
+    SetToZero(w.qdd);
+    w.tree_dynamics->CartToJnt(w.q, w.qd, w.qdd, w.no_wrenches, w.torque);
+  }
   g = w.torque.data;
 }
 

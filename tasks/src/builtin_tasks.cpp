@@ -25,7 +25,10 @@ void check_dof(const Task& task, int expected, int dof) {
 
 // --- Cartesian pose ---
 
-CartesianPoseTask::CartesianPoseTask(std::string name) : Task(std::move(name), 6) {}
+CartesianPoseTask::CartesianPoseTask(std::string name, std::string frame)
+    : Task(std::move(name), 6) {
+  set_frames({std::move(frame)});
+}
 
 void CartesianPoseTask::set_reference_orientation(const Eigen::Matrix3d& R_ref) {
   if (!R_ref.allFinite()) {
@@ -52,16 +55,18 @@ void CartesianPoseTask::use_initial_orientation() {
 void CartesianPoseTask::capture_reference(const TaskContext& context) {
   if (!initial_reference_)
     return;
-  reference_ = context.tool_v.rotation;
+  reference_ = context.pose_v_of(frame_indices()[0]).rotation;
   reference_pending_ = false;
 }
 
 void CartesianPoseTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
                                  Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  sigma.head<3>() = context.tool_v.position;
-  const Eigen::Matrix3d error = context.tool_v.rotation * reference_.transpose();
+  const int frame = frame_indices()[0];
+  const Pose& pose = context.pose_v_of(frame);
+  sigma.head<3>() = pose.position;
+  const Eigen::Matrix3d error = pose.rotation * reference_.transpose();
   sigma.tail<3>() = rotation_vector(error);
-  jacobian = context.jacobian_v;
+  jacobian = context.jacobian_v_of(frame);
 }
 
 // --- joint position ---
@@ -81,13 +86,16 @@ void JointPositionTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::V
 
 // --- wrench ---
 
-WrenchTask::WrenchTask(std::string name) : Task(std::move(name), 6) {}
+WrenchTask::WrenchTask(std::string name, std::string frame) : Task(std::move(name), 6) {
+  set_frames({std::move(frame)});
+}
 
 void WrenchTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
                           Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  assert(context.wrench.map().cols() == jacobian.cols());
-  sigma = context.wrench.wrench();
-  jacobian = context.wrench.map();
+  const WrenchEstimator& wrench = context.wrench_of(frame_indices()[0]);
+  assert(wrench.map().cols() == jacobian.cols());
+  sigma = wrench.wrench();
+  jacobian = wrench.map();
 }
 
 // --- joint torque ---

@@ -76,8 +76,27 @@ void read_reference(CartesianPoseTask& task, const TaskParameters& p) {
   }
 }
 
-std::unique_ptr<Task> make_pose(const TaskParameters& p, const TaskSetup&) {
-  auto task = std::make_unique<CartesianPoseTask>(p.name());
+// The optional `frame:` of a Cartesian task, checked against the robot when there is one.
+std::string read_frame(const TaskParameters& p, const TaskSetup& setup) {
+  const std::string frame = p.has("frame") ? p.word("frame") : std::string();
+  if (setup.robot == nullptr)
+    return frame;
+  if (frame.empty()) {
+    if (!setup.robot->has_tool_frame()) {
+      p.fail(
+          "the robot has no tool frame (its tree branches and no robot.tip is given): give "
+          "the task a 'frame', one of: " +
+          setup.robot->frame_list());
+    }
+  } else if (setup.robot->find_frame(frame) < 0) {
+    p.fail("frame",
+           "unknown frame '" + frame + "'; the robot's frames are: " + setup.robot->frame_list());
+  }
+  return frame;
+}
+
+std::unique_ptr<Task> make_pose(const TaskParameters& p, const TaskSetup& setup) {
+  auto task = std::make_unique<CartesianPoseTask>(p.name(), read_frame(p, setup));
   apply_common_parameters(*task, p, cartesian_axis_names());
   read_reference(*task, p);
   return task;
@@ -89,8 +108,8 @@ std::unique_ptr<Task> make_joint_position(const TaskParameters& p, const TaskSet
   return task;
 }
 
-std::unique_ptr<Task> make_wrench(const TaskParameters& p, const TaskSetup&) {
-  auto task = std::make_unique<WrenchTask>(p.name());
+std::unique_ptr<Task> make_wrench(const TaskParameters& p, const TaskSetup& setup) {
+  auto task = std::make_unique<WrenchTask>(p.name(), read_frame(p, setup));
   apply_common_parameters(*task, p, cartesian_axis_names());
   return task;
 }
@@ -106,11 +125,13 @@ std::unique_ptr<Task> make_joint_torque(const TaskParameters& p, const TaskSetup
 TaskRegistry TaskRegistry::with_builtins() {
   TaskRegistry r;
   r.add(std::string(CartesianPoseTask::kType), make_pose,
-        "tool position (m) and orientation error (rotation vector, rad) of the virtual robot");
+        "position (m) and orientation error (rotation vector, rad) of a frame of the virtual robot "
+        "(frame:, default the tool)");
   r.add(std::string(JointPositionTask::kType), make_joint_position,
         "virtual joint positions q_v (rad)");
   r.add(std::string(WrenchTask::kType), make_wrench,
-        "static tool wrench h = (J^T)^+ K (q_v - q): force (N), torque (Nm)");
+        "static wrench at a frame h = (J_f^T)^+ K (q_v - q): force (N), torque (Nm) (frame:, "
+        "default the tool)");
   r.add(std::string(JointTorqueTask::kType), make_joint_torque,
         "static joint torque K (q_v - q) (Nm)");
   return r;

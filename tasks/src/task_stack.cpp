@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -18,6 +19,7 @@
 #include <utility>
 
 #include "hitask/core/error.hpp"
+#include "hitask/tasks/rotation.hpp"
 
 namespace hitask {
 
@@ -471,6 +473,99 @@ std::vector<std::vector<TaskParameters>> read_levels(const Reader& r, const YAML
   return levels;
 }
 
+// `robot:` as a name or path, or as a mapping with the model's base, tip and frames.
+void read_robot(const Reader& r, const YAML::Node& value, const SourceLocation& key_at,
+                TaskStackFile& file) {
+  if (value.IsScalar()) {
+    if (value.Scalar().empty())
+      r.fail(key_at, "robot", "expected a robot name (e.g. lbr4, iiwa14) or a URDF path");
+    file.robot = {value.Scalar(), r.at(value)};
+    return;
+  }
+  if (!value.IsMap()) {
+    r.fail(key_at, "robot",
+           "expected a robot name (e.g. lbr4, iiwa14), a URDF path or a mapping with 'name' or "
+           "'urdf', got " +
+               Reader::kind_of(value));
+  }
+  static constexpr std::array<std::string_view, 5> kKnown{"name", "urdf", "base", "tip", "frames"};
+  for_each_field(
+      r, value, "'robot'",
+      [&](const std::string& key, const YAML::Node& v, const SourceLocation& at) {
+        const std::string field = "robot." + key;
+        if (key == "name" || key == "urdf") {
+          if (file.robot.given())
+            r.fail(at, field, "give only one of 'robot.name' and 'robot.urdf'");
+          file.robot = {r.word(v, field, at), r.at(v, at)};
+          file.robot_is_urdf = key == "urdf";
+        } else if (key == "base") {
+          file.robot_base = {r.word(v, field, at), r.at(v, at)};
+        } else if (key == "tip") {
+          file.robot_tip = {r.word(v, field, at), r.at(v, at)};
+        } else if (key == "frames") {
+          if (!v.IsMap())
+            r.fail(at, field,
+                   "expected a mapping of frame names to links, got " + Reader::kind_of(v));
+          for_each_field(
+              r, v, "'robot.frames'",
+              [&](const std::string& name, const YAML::Node& f, const SourceLocation& name_at) {
+                const std::string where = field + "." + name;
+                TaskStackFile::Frame frame;
+                frame.name = {name, name_at};
+                if (f.IsScalar()) {
+                  frame.link = r.word(f, where, name_at);
+                } else if (f.IsMap()) {
+                  bool have_rpy = false;
+                  for_each_field(
+                      r, f, "'" + where + "'",
+                      [&](const std::string& k, const YAML::Node& x, const SourceLocation& k_at) {
+                        const std::string sub = where + "." + k;
+                        if (k == "link") {
+                          frame.link = r.word(x, sub, k_at);
+                          return;
+                        }
+                        if (k != "xyz" && k != "rpy" && k != "rpy_deg") {
+                          r.fail(k_at, sub,
+                                 "unknown field, expected one of: link, xyz, rpy, rpy_deg");
+                        }
+                        const ParameterValue numbers = r.value(x, sub, k_at);
+                        if (numbers.kind != ParameterValue::Kind::numbers || numbers.scalar ||
+                            numbers.numbers.size() != 3) {
+                          r.fail(numbers.location, sub,
+                                 "expected a list of 3 numbers, got " + numbers.describe());
+                        }
+                        const Eigen::Vector3d v3(numbers.numbers[0], numbers.numbers[1],
+                                                 numbers.numbers[2]);
+                        if (!v3.allFinite())
+                          r.fail(numbers.location, sub, "expected finite numbers");
+                        if (k == "xyz") {
+                          frame.offset.position = v3;
+                        } else {
+                          if (have_rpy)
+                            r.fail(k_at, sub, "give only one of 'rpy' and 'rpy_deg'");
+                          have_rpy = true;
+                          const Eigen::Vector3d rpy =
+                              k == "rpy" ? v3 : Eigen::Vector3d(v3 * std::numbers::pi / 180.0);
+                          frame.offset.rotation = rotation_from_rpy(rpy(0), rpy(1), rpy(2));
+                        }
+                      });
+                  if (frame.link.empty())
+                    r.fail(name_at, where, "missing field 'link' (the link the frame is fixed to)");
+                } else {
+                  r.fail(name_at, where,
+                         "expected a link name or a mapping {link, xyz, rpy}, got " +
+                             Reader::kind_of(f));
+                }
+                file.robot_frames.push_back(std::move(frame));
+              });
+        } else {
+          r.fail(at, field, "unknown field, expected one of: " + join(kKnown));
+        }
+      });
+  if (!file.robot.given())
+    r.fail(key_at, "robot", "missing 'name' (a built-in robot) or 'urdf' (a URDF path)");
+}
+
 TaskStackFile parse_document(const YAML::Node& root, const std::string& source) {
   const Reader r(source);
   TaskStackFile file;
@@ -489,12 +584,7 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
       r, root, "the file",
       [&](const std::string& key, const YAML::Node& value, const SourceLocation& key_at) {
         if (key == "robot") {
-          if (!value.IsScalar() || value.Scalar().empty()) {
-            r.fail(key_at, key,
-                   "expected a robot name (e.g. lbr4, iiwa14) or a URDF path, got " +
-                       Reader::kind_of(value));
-          }
-          file.robot = {value.Scalar(), r.at(value)};
+          read_robot(r, value, key_at, file);
         } else if (key == "control_rate") {
           const double v = r.number(value, key, key_at);
           if (!(v > 0.0))
@@ -649,11 +739,29 @@ TaskStackFile read_task_stack_file(const std::string& path) {
   text << in.rdbuf();
   if (in.bad())
     throw FileError(SourceLocation{path, 0, 0}, "cannot read task-stack file");
-  return parse_task_stack(text.str(), path);
+  TaskStackFile file = parse_task_stack(text.str(), path);
+  // A `robot.urdf` path is relative to the file's folder.
+  const std::filesystem::path urdf(file.robot.value);
+  if (file.robot_is_urdf && urdf.is_relative())
+    file.robot.value =
+        (std::filesystem::path(path).parent_path() / urdf).lexically_normal().string();
+  return file;
 }
 
 TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
                            const TaskRegistry& registry,
+                           std::span<const std::string_view> known_backends) {
+  return build_task_stack(file, robot_limits, nullptr, registry, known_backends);
+}
+
+TaskStack build_task_stack(const TaskStackFile& file, const RobotModel& robot,
+                           const TaskRegistry& registry,
+                           std::span<const std::string_view> known_backends) {
+  return build_task_stack(file, robot.limits(), &robot, registry, known_backends);
+}
+
+TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
+                           const RobotModel* robot, const TaskRegistry& registry,
                            std::span<const std::string_view> known_backends) {
   const int n = robot_limits.size();
   const SourceLocation top{file.source, 0, 0};
@@ -715,7 +823,7 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
     throw FileError(where, e.what());
   }
 
-  build_levels(file, registry, TaskSetup{n}, stack);
+  build_levels(file, registry, TaskSetup{n, robot}, stack);
   return stack;
 }
 

@@ -185,13 +185,16 @@ TEST(KdlRobot, ToolOffsetMovesTheReferencePoint) {
   }
 }
 
-TEST(KdlRobot, SubChainBetweenInnerLinks) {
+// A base link inside the arm keeps the links below it; the tip only places the tool frame.
+TEST(KdlRobot, SubTreeBelowAnInnerBase) {
   ChainOptions options;
   options.base_link = "link_2";
   options.tip_link = "link_5";
   const KdlRobot sub = KdlRobot::builtin("lbr4", options);
-  ASSERT_EQ(sub.dof(), 3);
-  EXPECT_EQ(sub.joint_names(), (std::vector<std::string>{"E1", "A3", "A4"}));
+  ASSERT_EQ(sub.dof(), 5);
+  EXPECT_EQ(sub.joint_names(), (std::vector<std::string>{"E1", "A3", "A4", "A5", "A6"}));
+  EXPECT_FALSE(sub.is_chain());
+  EXPECT_EQ(sub.frame_joints(0), (std::vector<int>{0, 1, 2}));
   const KdlRobot full = KdlRobot::builtin("lbr4");
   std::mt19937 rng(17);
   const Eigen::VectorXd q = random_q(full.limits(), rng);
@@ -201,12 +204,15 @@ TEST(KdlRobot, SubChainBetweenInnerLinks) {
   full.body_pose(q, 4, tip);
   ASSERT_EQ(full.bodies()[1].name, "link_2");
   ASSERT_EQ(full.bodies()[4].name, "link_5");
-  sub.forward_kinematics(q.segment(2, 3), rel);
+  sub.forward_kinematics(q.segment(2, 5), rel);
   EXPECT_LE((base.rotation.transpose() * (tip.position - base.position) - rel.position)
                 .cwiseAbs()
                 .maxCoeff(),
             1e-12);
   EXPECT_LE((base.rotation.transpose() * tip.rotation - rel.rotation).cwiseAbs().maxCoeff(), 1e-12);
+  Jacobian J(6, sub.dof());
+  sub.jacobian(q.segment(2, 5), J);
+  EXPECT_EQ(J.rightCols(2).cwiseAbs().maxCoeff(), 0.0);  // A5, A6 are beyond the tool
 }
 
 TEST(KdlRobot, CopiesAreIndependent) {
@@ -255,7 +261,7 @@ TEST(KdlRobot, CheckConfiguration) {
 }
 
 TEST(KdlRobot, BuiltinNames) {
-  EXPECT_EQ(builtin_robot_names(), (std::vector<std::string>{"lbr4", "iiwa14"}));
+  EXPECT_EQ(builtin_robot_names(), (std::vector<std::string>{"lbr4", "iiwa14", "dual_lbr4"}));
   EXPECT_TRUE(is_builtin_robot("lbr4"));
   EXPECT_FALSE(is_builtin_robot("ur5"));
   EXPECT_NE(builtin_robot_urdf("iiwa14").find("<robot name=\"iiwa14\">"), std::string::npos);

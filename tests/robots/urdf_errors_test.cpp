@@ -134,7 +134,8 @@ TEST(UrdfErrors, MissingFile) {
     load_robot("no_such_robot");
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_CONTAINS(e.what(), "'no_such_robot' is neither a built-in robot (lbr4, iiwa14)");
+    EXPECT_CONTAINS(e.what(),
+                    "'no_such_robot' is neither a built-in robot (lbr4, iiwa14, dual_lbr4)");
   }
 }
 
@@ -222,12 +223,16 @@ TEST(UrdfErrors, UnsupportedJointTypes) {
     EXPECT_CONTAINS(msg, "joint 'j2' (from link 'l1' to link 'l2') is " + std::string(type));
     EXPECT_CONTAINS(msg, "revolute, continuous, prismatic and fixed");
   }
-  // A floating joint outside the chain is fine.
+  // Every link below the base belongs to the model, so a floating joint anywhere below it is
+  // refused whatever the tip; a base below it leaves it out.
   ChainOptions options;
   options.tip_link = "l1";
   const std::string joint2 =
       R"(<joint name="j2" type="floating"><parent link="l1"/><child link="l2"/></joint>)";
-  EXPECT_EQ(KdlRobot::from_urdf_string(urdf_with(joint2), options).dof(), 1);
+  EXPECT_CONTAINS(message_of(urdf_with(joint2), options), "is floating");
+  options.base_link = "l2";
+  options.tip_link = "";
+  EXPECT_CONTAINS(message_of(urdf_with(joint2), options), "no moving joint below base link 'l2'");
 }
 
 TEST(UrdfErrors, MimicJoint) {
@@ -239,17 +244,53 @@ TEST(UrdfErrors, MimicJoint) {
                   "joint 'j2' (from link 'l1' to link 'l2') mimics joint 'j1'");
 }
 
-TEST(UrdfErrors, BranchNeedsATip) {
+// A tree that branches loads without a tool frame: its tasks name their frames.
+TEST(UrdfLoading, BranchWithoutATipHasNoToolFrame) {
   const std::string extra = R"(
   <link name="camera"/>
   <joint name="cam" type="fixed"><parent link="l1"/><child link="camera"/></joint>)";
-  const std::string msg = message_of(urdf_with(kRevolute2, extra));
-  EXPECT_CONTAINS(msg, "link 'l1' branches into");
-  EXPECT_CONTAINS(msg, "'camera'");
-  EXPECT_CONTAINS(msg, "choose a tip link");
+  const KdlRobot tree = KdlRobot::from_urdf_string(urdf_with(kRevolute2, extra), {}, "test.urdf");
+  EXPECT_EQ(tree.dof(), 2);
+  EXPECT_FALSE(tree.has_tool_frame());
+  EXPECT_EQ(tree.tip_link(), "");
+  EXPECT_EQ(tree.find_frame("tool"), -1);
+  EXPECT_GT(tree.find_frame("camera"), 0);
+  EXPECT_EQ(tree.frame_list(), "base, l1, camera, l2");
   ChainOptions options;
   options.tip_link = "l2";
-  EXPECT_EQ(KdlRobot::from_urdf_string(urdf_with(kRevolute2, extra), options).dof(), 2);
+  const KdlRobot tipped = KdlRobot::from_urdf_string(urdf_with(kRevolute2, extra), options);
+  EXPECT_TRUE(tipped.has_tool_frame());
+  EXPECT_EQ(tipped.dof(), 2);
+  EXPECT_FALSE(tipped.is_chain());  // the camera hangs off the base-to-tip path
+  options.tool_offset.position.x() = 0.1;
+  options.tip_link = "";
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2, extra), options),
+                  "a tool offset is given but the tree branches");
+}
+
+TEST(UrdfErrors, FrameDefinitions) {
+  ChainOptions options;
+  options.frames.push_back(FrameDefinition{"grasp", "nowhere", Pose{}});
+  std::string msg = message_of(urdf_with(kRevolute2), options);
+  EXPECT_CONTAINS(msg, "test.urdf: frame 'grasp': link 'nowhere' is not a link at or below base");
+  EXPECT_CONTAINS(msg, "base, l1, l2");
+  options.frames = {FrameDefinition{"l1", "l2", Pose{}}};
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "the name 'l1' is taken");
+  options.frames = {FrameDefinition{"tool", "l2", Pose{}}};
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "the name 'tool' is taken");
+  options.frames = {FrameDefinition{"a", "l2", Pose{}}, FrameDefinition{"a", "l1", Pose{}}};
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "the name 'a' is taken");
+  options.frames = {FrameDefinition{"", "l2", Pose{}}};
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "has an empty name");
+  Pose skew;
+  skew.rotation(0, 1) = 0.5;
+  options.frames = {FrameDefinition{"a", "l2", skew}};
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options),
+                  "frame 'a' offset rotation is not a rotation matrix");
+  skew = Pose{};
+  skew.position.y() = NAN;
+  options.frames = {FrameDefinition{"a", "l2", skew}};
+  EXPECT_CONTAINS(message_of(urdf_with(kRevolute2), options), "frame 'a' offset has a non-finite");
 }
 
 TEST(UrdfErrors, BadLimitsAndInertia) {
@@ -271,8 +312,7 @@ TEST(UrdfErrors, OnlyFixedJoints) {
   options.tip_link = "l2";
   const std::string joint2 =
       R"(<joint name="j2" type="fixed"><parent link="l1"/><child link="l2"/></joint>)";
-  EXPECT_CONTAINS(message_of(urdf_with(joint2), options),
-                  "no moving joint between base link 'l1' and tip link 'l2'");
+  EXPECT_CONTAINS(message_of(urdf_with(joint2), options), "no moving joint below base link 'l1'");
 }
 
 TEST(UrdfErrors, BadToolOffset) {

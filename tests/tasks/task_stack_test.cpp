@@ -509,9 +509,21 @@ TEST(TaskStackErrors, RobotFieldOfTheWrongType) {
       "    gain: 1\n",
       1, {"'robot'", "robot name"});
   expect_error(
-      "robot:\n  name: lbr4\nstiffness: 200\ntasks:\n  - type: joint_position\n"
+      "robot:\n  model: lbr4\nstiffness: 200\ntasks:\n  - type: joint_position\n"
       "    target: 0\n    gain: 1\n",
-      1, {"'robot'", "a mapping"});
+      2, {"'robot.model'", "unknown field", "name, urdf, base, tip, frames"});
+  expect_error(
+      "robot:\n  base: world\nstiffness: 200\ntasks:\n  - type: joint_position\n"
+      "    target: 0\n    gain: 1\n",
+      1, {"'robot'", "missing 'name'"});
+  expect_error(
+      "robot:\n  name: lbr4\n  frames:\n    cam: {xyz: [0, 0, 1]}\nstiffness: 200\ntasks:\n"
+      "  - type: joint_position\n    target: 0\n    gain: 1\n",
+      4, {"'robot.frames.cam'", "missing field 'link'"});
+  expect_error(
+      "robot:\n  name: lbr4\n  frames:\n    cam: {link: link_7, xyz: [0, 1]}\nstiffness: 200\n"
+      "tasks:\n  - type: joint_position\n    target: 0\n    gain: 1\n",
+      4, {"'robot.frames.cam.xyz'", "a list of 3 numbers"});
   expect_error("stiffness: 200\ntasks:\n  - type: joint_position\n    target: 0\n    gain: 1\n", 1,
                {"'robot'", "missing"});
 }

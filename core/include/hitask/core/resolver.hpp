@@ -24,6 +24,7 @@
 
 #include "hitask/core/active_set.hpp"
 #include "hitask/core/conflict_diagnosis.hpp"
+#include "hitask/core/frame_kinematics.hpp"
 #include "hitask/core/impedance.hpp"
 #include "hitask/core/joint_limit_shaping.hpp"
 #include "hitask/core/level_backends.hpp"
@@ -149,6 +150,8 @@ class Resolver {
   /// The joint-limit shaping of the last cycle (bounds, torque rows, flags).
   const JointLimitShaper& shaper() const { return shaper_; }
   const WrenchEstimator& wrench_estimator() const { return wrench_; }
+  /// The named frames the tasks read, as evaluated in the last resolve().
+  const FrameKinematics& frame_kinematics() const { return frames_; }
   /// The backend given at construction. It solves level 1; levels 2.. use fresh instances of
   /// it (QpBackend::fresh_instance) when it provides them, else it solves every level.
   QpBackend& backend() { return *backend_; }
@@ -180,6 +183,7 @@ class Resolver {
  private:
   // resolver.cpp: setup and the cycle's steps.
   void setup(const Eigen::MatrixXd& stiffness);
+  void bind_task_frames();
   void clear_report() noexcept;
   bool fill_tasks() noexcept;
   // The primal tolerance in the solver's scaled units for a row of this squared norm:
@@ -221,6 +225,7 @@ class Resolver {
   Jacobian jacobian_v_;
   Jacobian jacobian_;
   WrenchEstimator wrench_;
+  FrameKinematics frames_;  // the named frames the tasks read
   JointLimitShaper shaper_;
   std::vector<int> level_rows_;  // rows of each level this cycle
   // Stacked task rows, lowest priority first so that the frozen rows of levels i-1..0 form one

@@ -1,19 +1,21 @@
-// The abstract kinematic model the resolver needs: dimension, limits, tool pose and Jacobian.
+// The abstract kinematic model the resolver needs: dimension, limits, and the poses and Jacobians
+// of the tool frame and of named frames.
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace hitask {
 
-/// Tool pose in base axes.
+/// Pose of a frame (the tool, a link, a frame fixed to a link) in base axes.
 struct Pose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< m
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< tool axes in base axes
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< frame axes in base axes
 };
 
-/// 6 x n geometric Jacobian in base axes: rows 0-2 linear velocity of the tool point (m/s),
+/// 6 x n geometric Jacobian in base axes: rows 0-2 linear velocity of the frame's origin (m/s),
 /// rows 3-5 angular velocity (rad/s), per unit joint velocity.
 using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
@@ -34,8 +36,11 @@ struct JointLimits {
   void validate(int n, const std::string& what = "joint limits") const;
 };
 
-/// A serial robot's kinematics. Implementations keep internal workspaces, so one instance must
-/// not be used from two threads at once; the calls below do not allocate after construction.
+/// A robot's kinematics: a serial chain or a fixed-base tree. Frame 0 is the tool frame, the one
+/// `forward_kinematics` and `jacobian` report; a model may name more frames (links, frames fixed
+/// to links), which tasks select by name (docs/robots.md, "Frames"). Implementations keep internal
+/// workspaces, so one instance must not be used from two threads at once; the calls below do not
+/// allocate after construction.
 class RobotModel {
  public:
   virtual ~RobotModel() = default;
@@ -56,6 +61,29 @@ class RobotModel {
     forward_kinematics(q, tool);
     this->jacobian(q, jacobian);
   }
+
+  /// Number of frames, >= 1 (frame 0 is the tool frame). Default: 1.
+  virtual int frame_count() const { return 1; }
+  /// Name of frame `frame` (0 <= frame < frame_count()). Default: "tool".
+  virtual const std::string& frame_name(int frame) const;
+  /// False when the model has no tool frame (a branching tree loaded without a tip link): frame
+  /// 0 then stays at the base with a zero Jacobian and a task must name its frame.
+  virtual bool has_tool_frame() const { return true; }
+  /// The joints on the path from the base to `frame`, ascending: the only columns of its
+  /// Jacobian that can be nonzero. Default: every joint. For setup (allocates).
+  virtual std::vector<int> frame_joints(int frame) const;
+  /// Poses and Jacobians (6 x n each) of the frames `frames` at q, computed together:
+  /// `poses[i]` and `jacobians[i]` belong to `frames[i]`. The vectors must already have
+  /// frames.size() entries and the Jacobians n columns; no allocation. Default: frame 0 only.
+  virtual void frames_pose_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const std::vector<int>& frames, std::vector<Pose>& poses,
+                                        std::vector<Jacobian>& jacobians) const;
+
+  /// Index of the frame called `name`, -1 if there is none (the tool frame of a model without
+  /// one is not found).
+  int find_frame(std::string_view name) const;
+  /// The frame names, comma separated, for error messages.
+  std::string frame_list() const;
 };
 
 }  // namespace hitask

@@ -5,7 +5,9 @@
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "hitask/core/frame_kinematics.hpp"
 #include "hitask/core/impedance.hpp"
 #include "hitask/core/robot_model.hpp"
 
@@ -22,6 +24,23 @@ struct TaskContext {
   const Eigen::MatrixXd& stiffness;  ///< K
   const WrenchEstimator& wrench;     ///< h and (J(q)^T)^+ K, updated this cycle
   double period;                     ///< control period T, s
+  /// The named frames the stack reads (Task::frames()), updated this cycle; null when it reads
+  /// none.
+  const FrameKinematics* frames = nullptr;
+
+  /// A frame of Task::frame_indices(): -1 is the tool frame (the members above), any other
+  /// index a model frame of `frames`.
+  const Pose& pose_v_of(int frame) const { return frame < 0 ? tool_v : frames->pose_v(frame); }
+  const Jacobian& jacobian_v_of(int frame) const {
+    return frame < 0 ? jacobian_v : frames->jacobian_v(frame);
+  }
+  const Pose& pose_of(int frame) const { return frame < 0 ? tool : frames->pose(frame); }
+  const Jacobian& jacobian_of(int frame) const {
+    return frame < 0 ? jacobian : frames->jacobian(frame);
+  }
+  const WrenchEstimator& wrench_of(int frame) const {
+    return frame < 0 ? wrench : frames->wrench(frame);
+  }
 };
 
 /// Base of every task type, built-in or user-defined. A derived type says how to evaluate the
@@ -53,6 +72,20 @@ class Task {
   virtual void prepare(int dof);
   /// The n passed to prepare(), 0 before.
   int dof() const { return dof_; }
+
+  /// The robot frames the task reads, by name, in the order evaluate() uses them; "" is the
+  /// model's tool frame. The resolver resolves the names at setup (an unknown name is an error
+  /// that lists the model's frames). Setup only; resets frame_indices() to -1 (the tool).
+  void set_frames(std::vector<std::string> frames);
+  const std::vector<std::string>& frames() const { return frames_; }
+  /// The model index of each of frames(), -1 for the tool frame; set by the resolver at setup.
+  /// Pass these to TaskContext::pose_v_of() and its siblings.
+  const std::vector<int>& frame_indices() const { return frame_indices_; }
+  /// Sets frame_indices(); throws InvalidArgument unless there is one per frame.
+  void bind_frames(std::vector<int> indices);
+  /// True if evaluate() reads the wrench estimate at its frames (TaskContext::wrench_of()), so
+  /// the resolver estimates the wrench there. Default false.
+  virtual bool reads_wrench() const { return false; }
 
   /// Reference capture ("initial" references). Some tasks define their variable relative to a
   /// reference taken from the state at start, e.g. a pose task's orientation reference R_ref.
@@ -100,6 +133,8 @@ class Task {
  private:
   std::string name_;
   int full_dimension_;
+  std::vector<std::string> frames_;
+  std::vector<int> frame_indices_;
   int dof_ = 0;
   Eigen::MatrixXd subspace_;
   Eigen::VectorXd sigma_min_;

@@ -25,7 +25,8 @@ class CartesianPoseTask : public Task {
  public:
   static constexpr std::string_view kType = "cartesian_pose";
 
-  explicit CartesianPoseTask(std::string name);
+  /// `frame`: the robot frame whose pose this is; "" (the default) is the tool frame.
+  explicit CartesianPoseTask(std::string name, std::string frame = "");
   std::string_view type() const override { return kType; }
 
   /// Fixed reference orientation (orthonormal, det +1 to 1e-9; throws InvalidArgument otherwise).
@@ -66,16 +67,20 @@ class JointPositionTask : public Task {
                 Eigen::Ref<Eigen::MatrixXd> jacobian) override;
 };
 
-/// Static end-effector wrench (force N, then torque Nm; base axes, at the tool point) that the
-/// robot exerts on its environment: sigma = h = (J(q)^T)^+ K (q_v - q), A = (J(q)^T)^+ K,
-/// both read from the context's WrenchEstimator (which must be updated for this cycle). q is the
-/// physical position, so only q_v moves the wrench. Full dimension 6.
+/// Static wrench (force N, then torque Nm; base axes, at the frame's origin) that the robot
+/// exerts on its environment at its frame (the tool frame by default): sigma = h =
+/// (J_f(q)^T)^+ K (q_v - q), A = (J_f(q)^T)^+ K, read from the context's wrench estimate at that
+/// frame (updated for this cycle). J_f is zero outside the joints on the frame's path, so only
+/// their torques count (docs/tasks.md, "Frames"). q is the physical position, so only q_v moves
+/// the wrench. Full dimension 6.
 class WrenchTask : public Task {
  public:
   static constexpr std::string_view kType = "wrench";
 
-  explicit WrenchTask(std::string name);
+  /// `frame`: the robot frame the wrench acts at; "" (the default) is the tool frame.
+  explicit WrenchTask(std::string name, std::string frame = "");
   std::string_view type() const override { return kType; }
+  bool reads_wrench() const override { return true; }
 
  protected:
   void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,

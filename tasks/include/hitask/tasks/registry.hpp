@@ -19,6 +19,9 @@ namespace hitask {
 /// What a factory knows about the robot when it builds a task.
 struct TaskSetup {
   int dof = 0;  ///< number of joints n
+  /// The robot model, when the caller has one: factories check frame names against it. Null:
+  /// names are checked by the resolver at setup.
+  const RobotModel* robot = nullptr;
 };
 
 /// Builds a task from its parameters. Read fields with the TaskParameters accessors (fields left

@@ -39,7 +39,21 @@ struct Located {
 struct TaskStackFile {
   std::string source;  ///< path or name used in messages
 
-  Located<std::string> robot;  ///< built-in name ("lbr4", "iiwa14") or URDF path, as written
+  /// `robot:` a built-in name ("lbr4", "iiwa14") or a URDF path (relative to the working
+  /// directory), or a mapping with `name:` (built-in) or `urdf:` (a path relative to the file's
+  /// folder; resolved here when the file is read from disk), and optionally `base:`, `tip:` and
+  /// `frames:` (docs/task-stack.md, "Robot").
+  Located<std::string> robot;
+  bool robot_is_urdf = false;       ///< given as `robot.urdf`
+  Located<std::string> robot_base;  ///< `robot.base`: the model's base link
+  Located<std::string> robot_tip;   ///< `robot.tip`: the link that carries the tool frame
+  /// `robot.frames`: name -> a link, or {link, xyz (m), rpy (rad) or rpy_deg}.
+  struct Frame {
+    Located<std::string> name;
+    std::string link;
+    Pose offset;
+  };
+  std::vector<Frame> robot_frames;
   Located<double> control_rate{500.0, {}};  ///< Hz; default 500
   /// K in Nm/rad: a number (K = k I), a list (diagonal) or a matrix; required.
   std::optional<ParameterValue> stiffness;
@@ -112,6 +126,15 @@ struct TaskStack {
 /// choice). Throws FileError.
 TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
                            const TaskRegistry& registry,
+                           std::span<const std::string_view> known_backends = {});
+/// The same for a robot model: its limits, and its frames for the tasks' `frame:` fields (an
+/// unknown frame is an error at the field).
+TaskStack build_task_stack(const TaskStackFile& file, const RobotModel& robot,
+                           const TaskRegistry& registry,
+                           std::span<const std::string_view> known_backends = {});
+/// Both at once; `robot` may be null.
+TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_limits,
+                           const RobotModel* robot, const TaskRegistry& registry,
                            std::span<const std::string_view> known_backends = {});
 
 /// The resolver options the stack's file sets: period, rho, freeze_mode and

@@ -1,4 +1,4 @@
-#include "urdf_chain.hpp"
+#include "urdf_tree.hpp"
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -235,35 +235,59 @@ void add_visuals(const urdf::Link& link, int body, const std::string& source,
 // A moving joint whose link (with the links fixed to it) has no mass moves nothing of its own;
 // where nothing after it has mass or inertia either, the simulated mass matrix is singular
 // along it. Both load, with a warning: URDFs often carry massless helper links.
-void warn_massless_joints(const std::vector<urdf::LinkConstSharedPtr>& path,
-                          const std::vector<BodyInertial>& bodies, const std::string& source,
-                          std::vector<std::string>& warnings) {
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    const urdf::Joint& joint = *path[i]->parent_joint;
-    if (joint.type == urdf::Joint::FIXED)
+void warn_massless_joints(const RobotData& data, std::vector<std::string>& warnings) {
+  const std::size_t count = data.segments.size();
+  std::vector<std::vector<int>> children(count);
+  for (std::size_t s = 0; s < count; ++s) {
+    if (data.segments[s].parent >= 0)
+      children[static_cast<std::size_t>(data.segments[s].parent)].push_back(static_cast<int>(s));
+  }
+  for (std::size_t s = 0; s < count; ++s) {
+    if (data.segments[s].joint < 0)
       continue;
-    // The joint's link and the links fixed to it move as one body.
+    // The joint's link and the links fixed to it move as one body; the rest of its subtree
+    // moves with it.
     double own = 0.0;
+    double outboard = 0.0;
     std::string links;
-    std::size_t k = i;
-    do {
-      own += bodies[k].mass;
-      links += (links.empty() ? "link '" : ", '") + path[k]->name + "'";
-      ++k;
-    } while (k < path.size() && path[k]->parent_joint->type == urdf::Joint::FIXED);
+    std::vector<std::pair<int, bool>> stack{{static_cast<int>(s), true}};
+    while (!stack.empty()) {
+      const auto [k, rigid] = stack.back();
+      stack.pop_back();
+      const BodyInertial& body = data.bodies[static_cast<std::size_t>(k)];
+      outboard += body.mass + body.inertia.trace();
+      if (rigid) {
+        own += body.mass;
+        links += (links.empty() ? "link '" : ", '") + body.name + "'";
+      }
+      for (int child : children[static_cast<std::size_t>(k)])
+        stack.push_back({child, rigid && data.segments[static_cast<std::size_t>(child)].joint < 0});
+    }
     if (own > 0.0)
       continue;
-    double outboard = 0.0;
-    for (k = i; k < path.size(); ++k)
-      outboard += bodies[k].mass + bodies[k].inertia.trace();
-    std::string message = source + ": joint '" + joint.name + "' moves " + links +
-                          " with zero mass (no <inertial>, or mass 0)";
+    std::string message = data.source + ": joint '" +
+                          data.joint_names[static_cast<std::size_t>(data.segments[s].joint)] +
+                          "' moves " + links + " with zero mass (no <inertial>, or mass 0)";
     if (outboard == 0.0)
       message +=
           "; nothing after it has mass or inertia, so the simulated mass matrix is "
           "singular along it";
     warnings.push_back(message);
   }
+}
+
+void check_offset(const Pose& offset, const std::string& what) {
+  if (!offset.position.allFinite() || !offset.rotation.allFinite())
+    throw InvalidArgument(what + " has a non-finite entry");
+  const Eigen::Matrix3d& r = offset.rotation;
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+      r.determinant() < 0.0) {
+    throw InvalidArgument(what + " rotation is not a rotation matrix");
+  }
+}
+
+bool is_identity(const Pose& pose) {
+  return pose.position.isZero(0.0) && pose.rotation.isIdentity(0.0);
 }
 
 KDL::RigidBodyInertia to_kdl(const BodyInertial& body) {
@@ -275,22 +299,21 @@ KDL::RigidBodyInertia to_kdl(const BodyInertial& body) {
 
 }  // namespace
 
-ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
-                          const std::string& source) {
+KDL::Chain RobotData::chain() const {
+  KDL::Chain out;
+  for (int s : chain_segments)
+    out.addSegment(segments[static_cast<std::size_t>(s)].segment);
+  return out;
+}
+
+RobotData tree_from_urdf(const std::string& urdf, const ChainOptions& options,
+                         const std::string& source) {
   const urdf::ModelInterfaceSharedPtr model = parse(urdf, source);
   check_tree(*model, source);
-  ChainData data;
+  RobotData data;
   data.robot_name = model->getName();
   data.source = source;
-
-  if (!options.tool_offset.position.allFinite() || !options.tool_offset.rotation.allFinite()) {
-    throw InvalidArgument(source + ": tool offset has a non-finite entry");
-  }
-  const Eigen::Matrix3d& tool_r = options.tool_offset.rotation;
-  if ((tool_r.transpose() * tool_r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
-      tool_r.determinant() < 0.0) {
-    throw InvalidArgument(source + ": tool offset rotation is not a rotation matrix");
-  }
+  check_offset(options.tool_offset, source + ": tool offset");
 
   // Base and tip links.
   const std::string base = options.base_link.empty() ? model->getRoot()->name : options.base_link;
@@ -304,119 +327,185 @@ ChainData chain_from_urdf(const std::string& urdf, const ChainOptions& options,
     urdf::LinkConstSharedPtr link = base_link;
     while (link->child_links.size() == 1)
       link = link->child_links.front();
-    if (link->child_links.size() > 1) {
-      std::string children;
-      for (const auto& child : link->child_links) {
-        children += (children.empty() ? "'" : ", '") + child->name + "'";
+    // Where the tree branches there is no single tool: tasks name their frames.
+    if (link->child_links.empty() && link != base_link)
+      tip = link->name;
+  }
+  if (!tip.empty()) {
+    urdf::LinkConstSharedPtr tip_link = model->getLink(tip);
+    if (!tip_link) {
+      throw InvalidArgument(source + ": tip link '" + tip +
+                            "' not found; links are: " + link_list(*model));
+    }
+    if (tip == base) {
+      throw InvalidArgument(source + ": tip link '" + tip +
+                            "' is the base link; the tool needs at least one joint between them");
+    }
+    for (urdf::LinkConstSharedPtr link = tip_link; link->name != base; link = link->getParent()) {
+      if (!link->getParent()) {
+        throw InvalidArgument(source + ": tip link '" + tip + "' is not below base link '" + base +
+                              "' in the URDF tree");
       }
-      throw InvalidArgument(source + ": link '" + link->name + "' branches into " + children +
-                            "; choose a tip link");
     }
-    tip = link->name;
+  } else if (!is_identity(options.tool_offset)) {
+    throw InvalidArgument(source + ": a tool offset is given but the tree branches below base '" +
+                          base + "' and no tip link is named; name the tip link");
   }
-  urdf::LinkConstSharedPtr tip_link = model->getLink(tip);
-  if (!tip_link) {
-    throw InvalidArgument(source + ": tip link '" + tip +
-                          "' not found; links are: " + link_list(*model));
-  }
-  if (tip == base) {
-    throw InvalidArgument(source + ": tip link '" + tip +
-                          "' is the base link; a chain needs at "
-                          "least one joint between them");
-  }
-
-  // Path tip -> base through parent links.
-  std::vector<urdf::LinkConstSharedPtr> path;
-  for (urdf::LinkConstSharedPtr link = tip_link; link->name != base;) {
-    path.push_back(link);
-    urdf::LinkConstSharedPtr parent = link->getParent();
-    if (!parent) {
-      throw InvalidArgument(source + ": tip link '" + tip + "' is not below base link '" + base +
-                            "' in the URDF tree");
-    }
-    link = parent;
-  }
-  std::reverse(path.begin(), path.end());
   data.base_link = base;
   data.tip_link = tip;
 
+  // Depth-first from the base, children in the order of their joints' names.
   add_visuals(*base_link, -1, source, data.visuals);
   std::vector<double> lower, upper, velocity, effort;
-  for (const urdf::LinkConstSharedPtr& link : path) {
-    const urdf::Joint& joint = *link->parent_joint;
-    const std::string label = source + ": " + joint_label(joint);
-    const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
-    const KDL::Vector axis = origin.M * KDL::Vector(joint.axis.x, joint.axis.y, joint.axis.z);
-    KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
-    switch (joint.type) {
-      case urdf::Joint::FIXED:
-        break;
-      case urdf::Joint::REVOLUTE:
-      case urdf::Joint::CONTINUOUS:
-      case urdf::Joint::PRISMATIC: {
-        if (joint.mimic) {
-          throw InvalidArgument(label + " mimics joint '" + joint.mimic->joint_name +
-                                "'; mimic joints are not supported in a chain");
-        }
-        if (!(axis.Norm() > 1e-9))
-          throw InvalidArgument(label + " has a zero axis");
-        const bool prismatic = joint.type == urdf::Joint::PRISMATIC;
-        // KDL rotates (or slides) about the axis line through `origin.p`; the segment's tip
-        // frame at q = 0 is the URDF joint frame, which is the child link's frame.
-        kdl_joint = KDL::Joint(joint.name, origin.p, axis,
-                               prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-        double lo = -kInfinity, hi = kInfinity, vel = kInfinity, eff = kInfinity;
-        if (joint.limits) {
-          if (joint.type != urdf::Joint::CONTINUOUS) {
-            lo = joint.limits->lower;
-            hi = joint.limits->upper;
+  std::vector<std::pair<urdf::LinkConstSharedPtr, int>> pending{{base_link, -1}};
+  bool first = true;
+  while (!pending.empty()) {
+    const auto [link, parent] = pending.back();
+    pending.pop_back();
+    int index = -1;
+    if (!first) {
+      index = static_cast<int>(data.segments.size());
+      const urdf::Joint& joint = *link->parent_joint;
+      const std::string label = source + ": " + joint_label(joint);
+      const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
+      const KDL::Vector axis = origin.M * KDL::Vector(joint.axis.x, joint.axis.y, joint.axis.z);
+      KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
+      int joint_index = -1;
+      switch (joint.type) {
+        case urdf::Joint::FIXED:
+          break;
+        case urdf::Joint::REVOLUTE:
+        case urdf::Joint::CONTINUOUS:
+        case urdf::Joint::PRISMATIC: {
+          if (joint.mimic) {
+            throw InvalidArgument(label + " mimics joint '" + joint.mimic->joint_name +
+                                  "'; mimic joints are not supported (make it an independent "
+                                  "joint, or fixed)");
           }
-          // URDF writes 0 (or omits the attribute) where a limit is not known.
-          if (joint.limits->velocity > 0.0)
-            vel = joint.limits->velocity;
-          if (joint.limits->effort > 0.0)
-            eff = joint.limits->effort;
+          if (!(axis.Norm() > 1e-9))
+            throw InvalidArgument(label + " has a zero axis");
+          const bool prismatic = joint.type == urdf::Joint::PRISMATIC;
+          // KDL rotates (or slides) about the axis line through `origin.p`; the segment's tip
+          // frame at q = 0 is the URDF joint frame, which is the child link's frame.
+          kdl_joint = KDL::Joint(joint.name, origin.p, axis,
+                                 prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+          double lo = -kInfinity, hi = kInfinity, vel = kInfinity, eff = kInfinity;
+          if (joint.limits) {
+            if (joint.type != urdf::Joint::CONTINUOUS) {
+              lo = joint.limits->lower;
+              hi = joint.limits->upper;
+            }
+            // URDF writes 0 (or omits the attribute) where a limit is not known.
+            if (joint.limits->velocity > 0.0)
+              vel = joint.limits->velocity;
+            if (joint.limits->effort > 0.0)
+              eff = joint.limits->effort;
+          }
+          if (!(lo <= hi)) {
+            throw InvalidArgument(label + ": lower limit " + std::to_string(lo) +
+                                  " is greater than upper limit " + std::to_string(hi));
+          }
+          if (std::isnan(vel) || std::isnan(eff)) {
+            throw InvalidArgument(label + ": velocity or effort limit is NaN");
+          }
+          joint_index = static_cast<int>(data.joint_names.size());
+          data.joint_names.push_back(joint.name);
+          data.joint_kinds.push_back(prismatic                               ? JointKind::prismatic
+                                     : joint.type == urdf::Joint::CONTINUOUS ? JointKind::continuous
+                                                                             : JointKind::revolute);
+          lower.push_back(lo);
+          upper.push_back(hi);
+          velocity.push_back(vel);
+          effort.push_back(eff);
+          break;
         }
-        if (!(lo <= hi)) {
-          throw InvalidArgument(label + ": lower limit " + std::to_string(lo) +
-                                " is greater than upper limit " + std::to_string(hi));
-        }
-        if (std::isnan(vel) || std::isnan(eff)) {
-          throw InvalidArgument(label + ": velocity or effort limit is NaN");
-        }
-        data.joint_names.push_back(joint.name);
-        data.joint_kinds.push_back(prismatic                               ? JointKind::prismatic
-                                   : joint.type == urdf::Joint::CONTINUOUS ? JointKind::continuous
-                                                                           : JointKind::revolute);
-        lower.push_back(lo);
-        upper.push_back(hi);
-        velocity.push_back(vel);
-        effort.push_back(eff);
-        break;
+        default:
+          throw InvalidArgument(label + " is " + type_name(joint.type) +
+                                "; hitask supports revolute, continuous, prismatic and fixed "
+                                "joints on a fixed-base tree");
       }
-      default:
-        throw InvalidArgument(label + " is " + type_name(joint.type) +
-                              "; a serial chain supports revolute, continuous, prismatic and "
-                              "fixed joints");
+      BodyInertial body = body_of(*link, source);
+      body.parent = parent;
+      add_visuals(*link, index, source, data.visuals);
+      data.segments.push_back(TreeSegment{
+          parent, joint_index, KDL::Segment(link->name, kdl_joint, origin, to_kdl(body))});
+      data.bodies.push_back(std::move(body));
     }
-    BodyInertial body = body_of(*link, source);
-    add_visuals(*link, static_cast<int>(data.bodies.size()), source, data.visuals);
-    data.chain.addSegment(KDL::Segment(link->name, kdl_joint, origin, to_kdl(body)));
-    data.bodies.push_back(std::move(body));
+    first = false;
+    std::vector<urdf::LinkConstSharedPtr> children(link->child_links.begin(),
+                                                   link->child_links.end());
+    std::sort(children.begin(), children.end(), [](const auto& a, const auto& b) {
+      return a->parent_joint->name < b->parent_joint->name;
+    });
+    // Reversed onto the stack so that the first child is visited first.
+    for (auto it = children.rbegin(); it != children.rend(); ++it)
+      pending.push_back({*it, index});
   }
-  warn_massless_joints(path, data.bodies, source, data.warnings);
   if (data.joint_names.empty()) {
-    throw InvalidArgument(source + ": no moving joint between base link '" + base +
-                          "' and tip link '" + tip + "'");
+    throw InvalidArgument(source + ": no moving joint below base link '" + base + "'");
+  }
+  warn_massless_joints(data, data.warnings);
+
+  const auto segment_of = [&](const std::string& link) {
+    if (link == base)
+      return -1;
+    for (std::size_t s = 0; s < data.segments.size(); ++s) {
+      if (data.segments[s].segment.getName() == link)
+        return static_cast<int>(s);
+    }
+    return -2;
+  };
+  const int link_segments = static_cast<int>(data.segments.size());
+  if (!tip.empty()) {
+    for (int s = segment_of(tip); s >= 0; s = data.segments[static_cast<std::size_t>(s)].parent)
+      data.chain_segments.insert(data.chain_segments.begin(), s);
+    data.is_chain = static_cast<int>(data.chain_segments.size()) == link_segments;
+    if (!is_identity(options.tool_offset)) {
+      BodyInertial body;
+      body.name = "tool";
+      body.parent = data.chain_segments.back();
+      data.chain_segments.push_back(static_cast<int>(data.segments.size()));
+      data.segments.push_back(
+          TreeSegment{body.parent, -1,
+                      KDL::Segment("tool", KDL::Joint("tool", KDL::Joint::Fixed),
+                                   to_kdl(options.tool_offset), to_kdl(body))});
+      data.bodies.push_back(body);
+      data.tool_segment = true;
+    }
   }
 
-  const Pose& tool = options.tool_offset;
-  if (!tool.position.isZero(0.0) || !tool.rotation.isIdentity(0.0)) {
-    BodyInertial body;
-    body.name = "tool";
-    data.chain.addSegment(
-        KDL::Segment("tool", KDL::Joint("tool", KDL::Joint::Fixed), to_kdl(tool), to_kdl(body)));
-    data.bodies.push_back(body);
+  // Frames: the base link, every link, then the user's; names are unique and "tool" is frame 0.
+  const auto add_frame = [&](NamedFrame frame, const std::string& what) {
+    if (frame.name.empty())
+      throw InvalidArgument(source + ": " + what + " has an empty name");
+    if (frame.name == "tool" ||
+        std::any_of(data.frames.begin(), data.frames.end(),
+                    [&](const NamedFrame& f) { return f.name == frame.name; })) {
+      throw InvalidArgument(source + ": " + what + ": the name '" + frame.name +
+                            "' is taken (by the tool frame or by a link or frame of that name); "
+                            "frame names must be unique");
+    }
+    data.frames.push_back(std::move(frame));
+  };
+  add_frame(NamedFrame{base, -1, Pose{}, false}, "base link '" + base + "'");
+  for (int s = 0; s < link_segments; ++s) {
+    const std::string& name = data.segments[static_cast<std::size_t>(s)].segment.getName();
+    // A link called "tool" that carries the tool frame unchanged is the tool frame itself.
+    if (name == "tool" && name == tip && is_identity(options.tool_offset))
+      continue;
+    add_frame(NamedFrame{name, s, Pose{}, false}, "link '" + name + "'");
+  }
+  for (const FrameDefinition& definition : options.frames) {
+    const std::string what = "frame '" + definition.name + "'";
+    const int s = segment_of(definition.link);
+    if (s == -2) {
+      throw InvalidArgument(source + ": " + what + ": link '" + definition.link +
+                            "' is not a link at or below base '" + base +
+                            "'; links are: " + link_list(*model));
+    }
+    check_offset(definition.offset, source + ": " + what + " offset");
+    add_frame(NamedFrame{definition.name, s, definition.offset, !is_identity(definition.offset)},
+              what);
   }
 
   const int n = static_cast<int>(data.joint_names.size());
