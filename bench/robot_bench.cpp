@@ -1,10 +1,12 @@
 // Robot kinematics on the LBR IV: what one control cycle asks of the robot model (tool pose and
-// Jacobian at the virtual set point q_v, Jacobian at the physical q), plus the wrench estimator
-// and, for the simulator, the dynamics.
+// Jacobian at the virtual set point q_v, Jacobian at the physical q), the named frames of lbr4
+// and dual_lbr4, the wrench estimator and, for the simulator, the dynamics.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <vector>
 
+#include "hitask/core/frame_kinematics.hpp"
 #include "hitask/core/impedance.hpp"
 #include "hitask/robots/kdl_robot.hpp"
 
@@ -59,6 +61,37 @@ void BM_Lbr4CycleKinematics(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Lbr4CycleKinematics);
+
+// One cycle's kinematics of named frames (FrameKinematics::update: every frame at q_v and at q):
+// lbr4 with its tool as frame 0 (the tool path) or as the link `flange` (the tree pass), and
+// dual_lbr4 with its two tools, or with six frames on both arms.
+void cycle_frames(benchmark::State& state, const char* robot_name,
+                  const std::vector<const char*>& names) {
+  const hitask::KdlRobot robot = hitask::KdlRobot::builtin(robot_name);
+  const int n = robot.dof();
+  Eigen::VectorXd q(n);
+  for (int j = 0; j < n; ++j)
+    q(j) = pose()(j % 7);
+  Eigen::VectorXd q_v = q + Eigen::VectorXd::Constant(n, 0.01);
+  std::vector<int> frames;
+  for (const char* name : names)
+    frames.push_back(robot.find_frame(name));
+  hitask::FrameKinematics kinematics;
+  kinematics.setup(robot, frames, {}, 1e-3);
+  const Eigen::MatrixXd K = 200.0 * Eigen::MatrixXd::Identity(n, n);
+  for (auto _ : state) {
+    q(0) += 1e-9;
+    q_v(0) += 1e-9;
+    kinematics.update(robot, q_v, q, K);
+    benchmark::DoNotOptimize(&kinematics.pose(frames.front()));
+  }
+}
+BENCHMARK_CAPTURE(cycle_frames, lbr4_tool, "lbr4", {"tool"});
+BENCHMARK_CAPTURE(cycle_frames, lbr4_flange_link, "lbr4", {"flange"});
+BENCHMARK_CAPTURE(cycle_frames, dual_lbr4_2_frames, "dual_lbr4", {"left_tool", "right_tool"});
+BENCHMARK_CAPTURE(cycle_frames, dual_lbr4_6_frames, "dual_lbr4",
+                  {"left_tool", "right_tool", "left_link_4", "right_link_4", "left_link_6",
+                   "right_link_2"});
 
 void BM_Lbr4WrenchEstimate(benchmark::State& state) {
   const hitask::KdlRobot robot = hitask::KdlRobot::builtin("lbr4");

@@ -265,7 +265,8 @@ std::string join(std::span<const std::string_view> names) {
 }
 
 Eigen::MatrixXd read_subspace(const Task& task, const TaskParameters& p,
-                              std::span<const std::string_view> axis_names) {
+                              std::span<const std::string_view> axis_names,
+                              std::span<const std::string> joint_names) {
   const int full = task.full_dimension();
   const bool joint_space = axis_names.empty();
   const char* select_key = joint_space ? "joints" : "axes";
@@ -276,7 +277,7 @@ Eigen::MatrixXd read_subspace(const Task& task, const TaskParameters& p,
   if (joint_space && p.has("axes")) {
     p.fail("axes",
            "this task type is in joint space: select rows with 'joints' (1-based joint "
-           "indices)");
+           "indices or joint names)");
   }
   if (given > 1) {
     p.fail("subspace", std::string("give either '") + select_key + "' or 'subspace', not both");
@@ -287,7 +288,20 @@ Eigen::MatrixXd read_subspace(const Task& task, const TaskParameters& p,
     return Eigen::MatrixXd::Identity(full, full);
 
   std::vector<int> rows;
-  if (joint_space) {
+  if (joint_space && p.value("joints").kind == ParameterValue::Kind::words) {
+    std::string known;
+    for (const std::string& name : joint_names)
+      known += (known.empty() ? "" : ", ") + name;
+    for (const std::string& w : p.words("joints")) {
+      const auto it = std::find(joint_names.begin(), joint_names.end(), w);
+      if (it == joint_names.end()) {
+        p.fail("joints", joint_names.empty()
+                             ? "joint names need the robot model; give 1-based joint indices"
+                             : "unknown joint '" + w + "', expected one of " + known);
+      }
+      rows.push_back(static_cast<int>(it - joint_names.begin()));
+    }
+  } else if (joint_space) {
     const Eigen::VectorXd j = p.vector("joints");
     for (Eigen::Index i = 0; i < j.size(); ++i) {
       const double v = j(i);
@@ -321,8 +335,9 @@ Eigen::MatrixXd read_subspace(const Task& task, const TaskParameters& p,
 }  // namespace
 
 void apply_common_parameters(Task& task, const TaskParameters& p,
-                             std::span<const std::string_view> axis_names, bool allow_degrees) {
-  const Eigen::MatrixXd S = read_subspace(task, p, axis_names);
+                             std::span<const std::string_view> axis_names, bool allow_degrees,
+                             std::span<const std::string> joint_names) {
+  const Eigen::MatrixXd S = read_subspace(task, p, axis_names, joint_names);
   try {
     task.set_subspace(S);
   } catch (const InvalidArgument& e) {

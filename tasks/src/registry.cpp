@@ -76,6 +76,13 @@ void read_reference(CartesianPoseTask& task, const TaskParameters& p) {
   }
 }
 
+// The robot's joint names, for `joints:` given by name (none without a robot).
+std::span<const std::string> joint_names(const TaskSetup& setup) {
+  if (setup.robot == nullptr)
+    return {};
+  return setup.robot->joint_names();
+}
+
 // The optional `frame:` of a Cartesian task, checked against the robot when there is one.
 std::string read_frame(const TaskParameters& p, const TaskSetup& setup) {
   const std::string frame = p.has("frame") ? p.word("frame") : std::string();
@@ -104,7 +111,7 @@ std::unique_ptr<Task> make_pose(const TaskParameters& p, const TaskSetup& setup)
 
 std::unique_ptr<Task> make_joint_position(const TaskParameters& p, const TaskSetup& setup) {
   auto task = std::make_unique<JointPositionTask>(p.name(), setup.dof);
-  apply_common_parameters(*task, p, {}, /*allow_degrees=*/true);
+  apply_common_parameters(*task, p, {}, /*allow_degrees=*/true, joint_names(setup));
   return task;
 }
 
@@ -116,7 +123,7 @@ std::unique_ptr<Task> make_wrench(const TaskParameters& p, const TaskSetup& setu
 
 std::unique_ptr<Task> make_joint_torque(const TaskParameters& p, const TaskSetup& setup) {
   auto task = std::make_unique<JointTorqueTask>(p.name(), setup.dof);
-  apply_common_parameters(*task, p, {});
+  apply_common_parameters(*task, p, {}, /*allow_degrees=*/false, joint_names(setup));
   return task;
 }
 

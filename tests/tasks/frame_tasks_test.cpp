@@ -172,6 +172,29 @@ tasks:
   EXPECT_LE((right.position - Eigen::Vector3d(0.5, -1.2, 0.6)).norm(), 1e-3);
 }
 
+TEST(FrameTasks, JointTasksSelectJointsByName) {
+  const KdlRobot robot = KdlRobot::builtin("dual_lbr4");
+  const std::string head = "robot: dual_lbr4\nstiffness: 200\ntasks:\n";
+  const TaskStack stack = build_task_stack(
+      parse_task_stack(head + "  - type: joint_torque\n    joints: [right_A1, left_E1]\n"
+                              "    max: 5\n    gain: 1\n",
+                       "names.yaml"),
+      robot, TaskRegistry::with_builtins());
+  const Eigen::MatrixXd& S = stack.tasks.front()->subspace();
+  ASSERT_EQ(S.rows(), 2);
+  EXPECT_EQ(S(0, 7), 1.0);
+  EXPECT_EQ(S(1, 2), 1.0);
+  const std::string message =
+      error_of(head +
+                   "  - type: joint_position\n    joints: [left_A1, left_A9]\n    target: 0\n"
+                   "    gain: 1\n",
+               robot);
+  EXPECT_NE(message.find("frames.yaml:5:13: "), std::string::npos) << message;
+  EXPECT_NE(message.find("unknown joint 'left_A9', expected one of left_A1, left_A2"),
+            std::string::npos)
+      << message;
+}
+
 TEST(FrameTasks, ResolverRefusesUnknownFramesAndAMissingToolFrame) {
   const KdlRobot robot = KdlRobot::from_urdf_file(kGripper);
   ActiveSetSolver solver;

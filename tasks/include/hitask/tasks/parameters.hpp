@@ -123,7 +123,8 @@ std::span<const std::string_view> cartesian_axis_names();
 
 /// Reads the fields every task has and applies them to `task` (whose full dimension is fixed):
 ///  - subspace: `axes` (words from `axis_names`, e.g. [x, y, z]) or `joints` (1-based joint
-///    indices, when axis_names is empty, i.e. joint-space tasks) or `subspace` (an explicit
+///    indices, or joint names from `joint_names`, when axis_names is empty, i.e. joint-space
+///    tasks) or `subspace` (an explicit
 ///    m x full matrix with orthonormal rows). At most one of them; default: all rows.
 ///  - bounds (in the subspace, m entries; a single number applies to every row):
 ///    `target` (sigma_min = sigma_max), or `min` and/or `max` (an omitted side is unbounded,
@@ -133,6 +134,7 @@ std::span<const std::string_view> cartesian_axis_names();
 /// Errors (InvalidArgument) name the file, line and field.
 void apply_common_parameters(Task& task, const TaskParameters& parameters,
                              std::span<const std::string_view> axis_names,
-                             bool allow_degrees = false);
+                             bool allow_degrees = false,
+                             std::span<const std::string> joint_names = {});
 
 }  // namespace hitask
