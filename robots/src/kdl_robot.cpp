@@ -119,13 +119,17 @@ struct KdlRobot::Impl {
   Eigen::Matrix<double, 3, Eigen::Dynamic> origins;  // tool path: points on the joint axes
   Pose scratch;
 
-  // The whole tree, per segment: `pre` and `post` around the joint motion (only `post` for a
-  // fixed joint), and per cycle each link's pose and each joint's axis and axis point.
-  std::vector<Constant> pre;
-  std::vector<Constant> post;
-  std::vector<char> segment_prismatic;
+  // The whole tree in the tool path's form: joint j's frame before its motion is
+  // F_anchor(j) joint_constants[j], with F_anchor the moved frame of the nearest moving ancestor
+  // (the base for none), and a link's frame is F_anchor link_constants[s]. Per cycle this is one
+  // product per joint, and one per frame asked for.
+  std::vector<int> joint_anchors;  // per joint: the anchor joint, -1 for the base
+  std::vector<Constant> joint_constants;
+  std::vector<char> joint_prismatic;
+  std::vector<int> link_anchors;  // per segment: the joint its link moves with, -1: none
+  std::vector<Constant> link_constants;
   std::vector<std::vector<int>> frame_paths;  // per frame, its joints ascending
-  std::vector<Constant> link_poses;
+  std::vector<Constant> joint_frames;         // per cycle: each joint's frame after its motion
   Eigen::Matrix<double, 3, Eigen::Dynamic> tree_axes;
   Eigen::Matrix<double, 3, Eigen::Dynamic> tree_origins;
 
@@ -194,19 +198,31 @@ struct KdlRobot::Impl {
   void build_tree() {
     const int n = static_cast<int>(data.joint_names.size());
     const std::size_t count = data.segments.size();
-    pre.assign(count, Constant{});
-    post.assign(count, Constant{});
-    segment_prismatic.assign(count, 0);
+    joint_anchors.assign(static_cast<std::size_t>(n), -1);
+    joint_constants.assign(static_cast<std::size_t>(n), Constant{});
+    joint_prismatic.assign(static_cast<std::size_t>(n), 0);
+    link_anchors.assign(count, -1);
+    link_constants.assign(count, Constant{});
     for (std::size_t i = 0; i < count; ++i) {
       const detail::TreeSegment& s = data.segments[i];
+      // From the anchor's moved frame to this segment's parent link frame.
+      const int anchor = s.parent < 0 ? -1 : link_anchors[static_cast<std::size_t>(s.parent)];
+      const Constant to_parent =
+          s.parent < 0 ? Constant{} : link_constants[static_cast<std::size_t>(s.parent)];
       if (s.joint < 0) {
-        post[i] = to_constant(s.segment.pose(0.0));
-      } else {
-        std::tie(pre[i], post[i]) = split_motion(s.segment);
-        segment_prismatic[i] = s.segment.getJoint().getType() == KDL::Joint::TransAxis;
+        link_anchors[i] = anchor;
+        link_constants[i] = compose(to_parent, to_constant(s.segment.pose(0.0)));
+        continue;
       }
+      const auto [before, after] = split_motion(s.segment);
+      const auto j = static_cast<std::size_t>(s.joint);
+      joint_anchors[j] = anchor;
+      joint_constants[j] = compose(to_parent, before);
+      joint_prismatic[j] = s.segment.getJoint().getType() == KDL::Joint::TransAxis;
+      link_anchors[i] = s.joint;
+      link_constants[i] = after;
     }
-    link_poses.assign(count, Constant{});
+    joint_frames.assign(static_cast<std::size_t>(n), Constant{});
     tree_axes.setZero(3, n);
     tree_origins.setZero(3, n);
     frame_paths.assign(data.frames.size() + 1, {});
@@ -257,34 +273,46 @@ struct KdlRobot::Impl {
     }
   }
 
-  // One pass over the tree: every link's pose and every joint's axis and axis point.
+  // One pass over the tree's joints (a parent before its children): every joint's axis, axis
+  // point and moved frame.
   void tree_pass(const Eigen::Ref<const Eigen::VectorXd>& values) {
     static const Constant base;
-    for (std::size_t i = 0; i < data.segments.size(); ++i) {
-      const detail::TreeSegment& s = data.segments[i];
-      const Constant& parent = s.parent < 0 ? base : link_poses[static_cast<std::size_t>(s.parent)];
-      if (s.joint < 0) {
-        link_poses[i] = compose(parent, post[i]);
-        continue;
-      }
-      Constant frame = compose(parent, pre[i]);
-      tree_axes.col(s.joint) = frame.rotation.col(2);
-      tree_origins.col(s.joint) = frame.position;
-      move(segment_prismatic[i] != 0, values(s.joint), frame.rotation, frame.position);
-      link_poses[i] = compose(frame, post[i]);
+    for (std::size_t j = 0; j < joint_frames.size(); ++j) {
+      const int anchor = joint_anchors[j];
+      Constant& frame = joint_frames[j];
+      const Constant& from = anchor < 0 ? base : joint_frames[static_cast<std::size_t>(anchor)];
+      frame.rotation.noalias() = from.rotation * joint_constants[j].rotation;
+      frame.position.noalias() = from.rotation * joint_constants[j].position;
+      frame.position += from.position;
+      const auto column = static_cast<Eigen::Index>(j);
+      tree_axes.col(column) = frame.rotation.col(2);
+      tree_origins.col(column) = frame.position;
+      move(joint_prismatic[j] != 0, values(column), frame.rotation, frame.position);
     }
+  }
+
+  // Segment `s`'s link frame from the last tree pass.
+  void link_pose(int s, Pose& pose) const {
+    const Constant& link = link_constants[static_cast<std::size_t>(s)];
+    const int anchor = link_anchors[static_cast<std::size_t>(s)];
+    if (anchor < 0) {
+      pose.rotation = link.rotation;
+      pose.position = link.position;
+      return;
+    }
+    const Constant& from = joint_frames[static_cast<std::size_t>(anchor)];
+    pose.rotation.noalias() = from.rotation * link.rotation;
+    pose.position.noalias() = from.rotation * link.position;
+    pose.position += from.position;
   }
 
   // Frame `frame` (>= 1) from the last tree pass.
   void named_frame(int frame, Pose& pose, Jacobian& J) const {
     const detail::NamedFrame& f = data.frames[static_cast<std::size_t>(frame) - 1];
-    if (f.segment < 0) {
+    if (f.segment < 0)
       pose = Pose{};
-    } else {
-      const Constant& link = link_poses[static_cast<std::size_t>(f.segment)];
-      pose.rotation = link.rotation;
-      pose.position = link.position;
-    }
+    else
+      link_pose(f.segment, pose);
     if (f.has_offset) {
       pose.position += pose.rotation * f.offset.position;
       pose.rotation = (pose.rotation * f.offset.rotation).eval();
@@ -460,8 +488,7 @@ void KdlRobot::body_pose(const Eigen::Ref<const Eigen::VectorXd>& q, int index, 
   Impl& w = *impl_;
   eigen_assert(index >= 0 && index < static_cast<int>(w.data.bodies.size()));
   w.tree_pass(q);
-  pose.rotation = w.link_poses[static_cast<std::size_t>(index)].rotation;
-  pose.position = w.link_poses[static_cast<std::size_t>(index)].position;
+  w.link_pose(index, pose);
 }
 
 void KdlRobot::mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::MatrixXd& M) const {
