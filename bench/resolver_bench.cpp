@@ -1,5 +1,6 @@
 // One full control cycle of the resolver (kinematics, task rows, joint-limit shaping, every
-// level's QP) for the paper's Table II and Table III stacks on the LBR IV, per backend.
+// level's QP) for the paper's Table II and Table III stacks on the LBR IV, and both at once on
+// dual_lbr4 (scenarios/dual_arm_decoupled.yaml, 14 joints, 7 levels), per backend.
 //
 // The states replayed are a recorded closed-loop run: the stack's resolver drives q_v from the
 // scenario's start pose for 2000 cycles (4 s) while the physical arm follows with a first-order
@@ -49,19 +50,26 @@ Setup load(const std::string& file) {
   Setup setup;
   const hitask::TaskStackFile parsed =
       hitask::read_task_stack_file(std::string(HITASK_SCENARIO_DIR) + "/" + file);
-  setup.robot = std::make_unique<hitask::KdlRobot>(hitask::KdlRobot::builtin(parsed.robot.value));
-  setup.stack = hitask::build_task_stack(parsed, setup.robot->limits(),
-                                         hitask::TaskRegistry::with_builtins());
+  hitask::ChainOptions chain;
+  chain.tip_link = parsed.robot_tip.value;
+  setup.robot =
+      std::make_unique<hitask::KdlRobot>(hitask::KdlRobot::builtin(parsed.robot.value, chain));
+  setup.stack =
+      hitask::build_task_stack(parsed, *setup.robot, hitask::TaskRegistry::with_builtins());
   setup.robot->set_limits(setup.stack.limits);
   setup.options = hitask::resolver_options(setup.stack);
   return setup;
 }
 
-// Start pose of the paper's runs (the Table II file's simulation section): tool pointing down.
-Eigen::VectorXd start_pose() {
+// Start pose of the paper's runs (the Table II file's simulation section): tool pointing down;
+// on each arm of a cell.
+Eigen::VectorXd start_pose(int n) {
   const double d = std::acos(-1.0) / 180.0;
-  Eigen::VectorXd q(7);
-  q << 45 * d, -50 * d, 0, 60 * d, 0, -70 * d, 0;
+  Eigen::VectorXd arm(7);
+  arm << 45 * d, -50 * d, 0, 60 * d, 0, -70 * d, 0;
+  Eigen::VectorXd q(n);
+  for (int j = 0; j < n; ++j)
+    q(j) = arm(j % 7);
   return q;
 }
 
@@ -71,10 +79,11 @@ Recorded record(const std::string& file, int cycles) {
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
   Recorded rec;
-  Eigen::VectorXd q = start_pose();
+  const int n = setup.robot->dof();
+  Eigen::VectorXd q = start_pose(n);
   Eigen::VectorXd q_v = q;
-  Eigen::VectorXd prev = Eigen::VectorXd::Zero(7);
-  Eigen::VectorXd qd(7);
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd qd(n);
   for (int k = 0; k < cycles; ++k) {
     rec.q.push_back(q);
     rec.q_v.push_back(q_v);
@@ -117,7 +126,7 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
-  Eigen::VectorXd qd(7);
+  Eigen::VectorXd qd(setup.robot->dof());
   const std::size_t count = rec->q.size();
   std::vector<double> total, qp, rest;
   total.reserve(1 << 20);
@@ -167,7 +176,9 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
 
 int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, std::string>> stacks{
-      {"table2", "table2_point_to_point.yaml"}, {"table3", "table3_cup_holding.yaml"}};
+      {"table2", "table2_point_to_point.yaml"},
+      {"table3", "table3_cup_holding.yaml"},
+      {"dual_arm_decoupled", "dual_arm_decoupled.yaml"}};
   static std::vector<Recorded> recordings;
   recordings.reserve(stacks.size());
   for (const auto& [label, file] : stacks)

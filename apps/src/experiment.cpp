@@ -277,7 +277,7 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   robot.set_limits(stack.limits);
   const int n = robot.dof();
 
-  SimulationSpec sim_spec = read_simulation_section(stack_path, n);
+  SimulationSpec sim_spec = read_simulation_section(stack_path, robot);
   if (overrides.duration)
     sim_spec.duration = *overrides.duration;
   refuse_degrees_on_prismatic_joints(file, stack, robot, sim_spec);

@@ -91,9 +91,7 @@ class SectionReader {
   std::string file_;
 };
 
-}  // namespace
-
-SimulationSpec read_simulation_section(const std::string& path, int dof) {
+SimulationSpec read_section(const std::string& path, int dof, const RobotModel* robot) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -151,6 +149,30 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
     }
   }
 
+  // An item's `frame:`: a frame of the robot (default: the tool frame, 0).
+  const auto frame_of = [&](const YAML::Node& item, const std::string& field) {
+    const YAML::Node node = item["frame"];
+    if (!node) {
+      if (robot != nullptr && !robot->has_tool_frame()) {
+        r.fail(item, field + ".frame",
+               "missing: the robot has no tool frame (its tree branches), so each contact names "
+               "its frame, one of: " +
+                   robot->frame_list());
+      }
+      return 0;
+    }
+    if (!node.IsScalar())
+      r.fail(node, field + ".frame", "expected a frame name");
+    if (robot == nullptr)
+      r.fail(node, field + ".frame", "frames need the robot model");
+    const int f = robot->find_frame(node.Scalar());
+    if (f < 0) {
+      r.fail(node, field + ".frame",
+             "unknown frame '" + node.Scalar() + "'; the robot's frames are: " +
+                 robot->frame_list());
+    }
+    return f;
+  };
   const auto list = [&](const char* key) {
     const YAML::Node node = section[key];
     if (node && !node.IsSequence())
@@ -161,7 +183,7 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
     for (std::size_t i = 0; i < planes.size(); ++i) {
       const std::string field = "planes[" + std::to_string(i) + "]";
       const YAML::Node p = planes[i];
-      r.require_map(p, field, {"point", "normal", "stiffness", "damping"});
+      r.require_map(p, field, {"point", "normal", "stiffness", "damping", "frame"});
       ContactPlane plane;
       plane.point = r.vector(r.child(p, "point", field), field + ".point", 3);
       const Eigen::VectorXd normal = r.vector(r.child(p, "normal", field), field + ".normal", 3);
@@ -169,6 +191,7 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
         r.fail(p["normal"], field + ".normal", "expected a non-zero vector");
       plane.normal = normal.normalized();
       plane.law = r.law(p, field);
+      plane.frame = frame_of(p, field);
       spec.environment.planes.push_back(plane);
     }
   }
@@ -176,7 +199,7 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       const std::string field = "boxes[" + std::to_string(i) + "]";
       const YAML::Node b = boxes[i];
-      r.require_map(b, field, {"min", "max", "stiffness", "damping"});
+      r.require_map(b, field, {"min", "max", "stiffness", "damping", "frame"});
       ContactBox box;
       box.min = r.vector(r.child(b, "min", field), field + ".min", 3);
       box.max = r.vector(r.child(b, "max", field), field + ".max", 3);
@@ -184,6 +207,7 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
         r.fail(b["max"], field + ".max", "expected max >= min on every axis");
       }
       box.law = r.law(b, field);
+      box.frame = frame_of(b, field);
       spec.environment.boxes.push_back(box);
     }
   }
@@ -191,7 +215,7 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
     for (std::size_t i = 0; i < pushes.size(); ++i) {
       const std::string field = "pushes[" + std::to_string(i) + "]";
       const YAML::Node p = pushes[i];
-      r.require_map(p, field, {"start", "duration", "ramp", "force"});
+      r.require_map(p, field, {"start", "duration", "ramp", "force", "frame"});
       Push push;
       push.start = r.number(r.child(p, "start", field), field + ".start");
       push.duration = r.number(r.child(p, "duration", field), field + ".duration");
@@ -201,10 +225,21 @@ SimulationSpec read_simulation_section(const std::string& path, int dof) {
       if (push.ramp < 0 || push.duration < 2 * push.ramp) {
         r.fail(p, field, "expected ramp >= 0 and duration >= 2 ramp");
       }
+      push.frame = frame_of(p, field);
       spec.environment.pushes.push_back(push);
     }
   }
   return spec;
+}
+
+}  // namespace
+
+SimulationSpec read_simulation_section(const std::string& path, int dof) {
+  return read_section(path, dof, nullptr);
+}
+
+SimulationSpec read_simulation_section(const std::string& path, const RobotModel& robot) {
+  return read_section(path, robot.dof(), &robot);
 }
 
 }  // namespace hitask::app

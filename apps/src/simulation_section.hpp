@@ -28,5 +28,8 @@ struct SimulationSpec {
 /// ("file:line:column: simulation.<field>: expected ..."); a missing section is an error too,
 /// since a run needs a start pose.
 SimulationSpec read_simulation_section(const std::string& path, int dof);
+/// The same for `robot`: its dof, and its frames for the planes', boxes' and pushes' `frame:`
+/// (default: the tool frame; an unknown frame is an error at the field listing the frames).
+SimulationSpec read_simulation_section(const std::string& path, const RobotModel& robot);
 
 }  // namespace hitask::app

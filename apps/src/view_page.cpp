@@ -355,7 +355,7 @@ std::string view_data_json(const RunLog& log, const ViewOptions& options) {
     if (i > 0)
       out += ',';
     const Eigen::Vector3d f =
-        log.environment.push_force(log.rows[picked[i]][static_cast<std::size_t>(t_col)]);
+        log.environment.push_force(0, log.rows[picked[i]][static_cast<std::size_t>(t_col)]);
     if (f.norm() > 1e-9)
       array(out, f);
     else

@@ -38,6 +38,10 @@ Eigen::Vector3d Push::at(double t) const {
 }
 
 void Environment::validate() const {
+  for (int f : frames()) {
+    if (f < 0)
+      throw InvalidArgument("environment: frame index " + std::to_string(f) + " is negative");
+  }
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const std::string what = "environment plane " + std::to_string(i + 1);
     if (!planes[i].point.allFinite() || !planes[i].normal.allFinite() ||
@@ -64,15 +68,19 @@ void Environment::validate() const {
   }
 }
 
-Eigen::Vector3d Environment::contact_force(const Eigen::Vector3d& position,
+Eigen::Vector3d Environment::contact_force(int frame, const Eigen::Vector3d& position,
                                            const Eigen::Vector3d& velocity) const {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   for (const ContactPlane& plane : planes) {
+    if (plane.frame != frame)
+      continue;
     const double depth = (plane.point - position).dot(plane.normal);
     if (depth > 0.0)
       force += spring_damper(plane.law, depth, plane.normal, velocity);
   }
   for (const ContactBox& box : boxes) {
+    if (box.frame != frame)
+      continue;
     if ((position.array() < box.min.array()).any() || (position.array() > box.max.array()).any()) {
       continue;
     }
@@ -96,11 +104,29 @@ Eigen::Vector3d Environment::contact_force(const Eigen::Vector3d& position,
   return force;
 }
 
-Eigen::Vector3d Environment::push_force(double t) const {
+Eigen::Vector3d Environment::push_force(int frame, double t) const {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  for (const Push& p : pushes)
-    force += p.at(t);
+  for (const Push& p : pushes) {
+    if (p.frame == frame)
+      force += p.at(t);
+  }
   return force;
+}
+
+std::vector<int> Environment::frames() const {
+  std::vector<int> out;
+  const auto add = [&](int f) {
+    if (std::find(out.begin(), out.end(), f) == out.end())
+      out.push_back(f);
+  };
+  for (const ContactPlane& plane : planes)
+    add(plane.frame);
+  for (const ContactBox& box : boxes)
+    add(box.frame);
+  for (const Push& push : pushes)
+    add(push.frame);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace hitask

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "hitask/core/error.hpp"
 #include "hitask/core/impedance.hpp"
@@ -36,6 +37,19 @@ ImpedanceSimulator::ImpedanceSimulator(const ArmDynamics& arm, const Eigen::Matr
   }
   M_.setZero(n, n);
   J_.setZero(6, n);
+  const RobotModel& model = arm.kinematics();
+  contact_frames_ = environment_.frames();
+  for (int f : contact_frames_) {
+    if (f < 0 || f >= model.frame_count() || (f == 0 && !model.has_tool_frame())) {
+      throw InvalidArgument("simulator environment: an item acts on frame " + std::to_string(f) +
+                            (f == 0 ? ", the tool frame, which the robot does not have"
+                                    : ", which the robot does not have") +
+                            "; its frames are: " + model.frame_list());
+    }
+  }
+  tool_only_ = contact_frames_.empty() || contact_frames_ == std::vector<int>{0};
+  contact_poses_.assign(contact_frames_.size(), Pose{});
+  contact_jacobians_.assign(contact_frames_.size(), Jacobian::Zero(6, n));
 }
 
 void ImpedanceSimulator::reset(const Eigen::Ref<const Eigen::VectorXd>& q0) {
@@ -65,12 +79,13 @@ const Eigen::VectorXd& ImpedanceSimulator::measured_torque() {
   return tau_;
 }
 
-Eigen::Vector3d ImpedanceSimulator::external_force() const {
-  Pose tool;
-  Jacobian J(6, arm_.dof());
-  arm_.kinematics().pose_and_jacobian(q_, tool, J);
-  const Eigen::Vector3d velocity = J.topRows<3>() * qd_;
-  return environment_.contact_force(tool.position, velocity) + environment_.push_force(time_);
+Eigen::Vector3d ImpedanceSimulator::external_force(int frame) const {
+  std::vector<Pose> pose(1);
+  std::vector<Jacobian> J(1, Jacobian::Zero(6, arm_.dof()));
+  arm_.kinematics().frames_pose_and_jacobian(q_, {frame}, pose, J);
+  const Eigen::Vector3d velocity = J[0].topRows<3>() * qd_;
+  return environment_.contact_force(frame, pose[0].position, velocity) +
+         environment_.push_force(frame, time_);
 }
 
 // M qdd = K (q_v - q) - D qd - c(q, qd) + J^T f; the controller's gravity feed-forward cancels
@@ -79,16 +94,31 @@ void ImpedanceSimulator::acceleration(double t, const Eigen::VectorXd& q, const 
                                       Eigen::VectorXd& qdd) {
   arm_.mass_matrix(q, M_);
   arm_.coriolis(q, qd, coriolis_);
-  arm_.kinematics().pose_and_jacobian(q, tool_, J_);
-  const Eigen::Vector3d velocity = J_.topRows<3>() * qd;
-  const Eigen::Vector3d force =
-      environment_.contact_force(tool_.position, velocity) + environment_.push_force(t);
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  if (tool_only_) {
+    arm_.kinematics().pose_and_jacobian(q, tool_, J_);
+    const Eigen::Vector3d velocity = J_.topRows<3>() * qd;
+    force = environment_.contact_force(0, tool_.position, velocity) + environment_.push_force(0, t);
+  }
   for (int i = 0; i < q.size(); ++i) {
     damping_(i) = 2.0 * options_.damping_ratio * std::sqrt(K_(i, i) * M_(i, i));
   }
   rhs_.noalias() = K_ * (q_v_ - q);
   rhs_ -= damping_.cwiseProduct(qd) + coriolis_;
-  rhs_.noalias() += J_.topRows<3>().transpose() * force;
+  if (tool_only_) {
+    rhs_.noalias() += J_.topRows<3>().transpose() * force;
+  } else {
+    // Each frame's contacts and pushes act through its own Jacobian.
+    arm_.kinematics().frames_pose_and_jacobian(q, contact_frames_, contact_poses_,
+                                               contact_jacobians_);
+    for (std::size_t k = 0; k < contact_frames_.size(); ++k) {
+      const auto Jk = contact_jacobians_[k].topRows<3>();
+      const Eigen::Vector3d velocity = Jk * qd;
+      force = environment_.contact_force(contact_frames_[k], contact_poses_[k].position, velocity) +
+              environment_.push_force(contact_frames_[k], t);
+      rhs_.noalias() += Jk.transpose() * force;
+    }
+  }
   M_factor_.compute(M_);
   qdd = M_factor_.solve(rhs_);
 }

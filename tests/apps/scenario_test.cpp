@@ -304,5 +304,38 @@ TEST(Run, OverridesReplaceTheFileValues) {
   }
 }
 
+// Two arms in one cascade (scenarios/dual_arm_decoupled.yaml): each arm moves as in its own
+// single-arm run. The arms share no joint, row or contact, so the cascade separates; what remains
+// is the last level of each arm, whose QP under seven nearly dependent frozen rows determines the
+// redundant joints only to about the solver's tolerance times its multipliers (~1e6): the runs
+// drift apart there by a few 1e-5 rad (docs/experiments.md, "Two arms in one cascade").
+TEST(Scenario, DualArmDecoupledMovesEachArmAsItsSingleArmRun) {
+  RunOverrides shortened;
+  shortened.duration = 8.0;  // the left arm's contact at about 3.5 s, both right pushes started
+  const RunLog dual = run_experiment(scenario("dual_arm_decoupled"), shortened);
+  const RunLog left = run_experiment(scenario("table2_point_to_point"), shortened);
+  const RunLog right = run_experiment(scenario("table3_cup_holding"), shortened);
+  ASSERT_EQ(dual.dof, 14);
+  ASSERT_EQ(dual.rows.size(), left.rows.size());
+  ASSERT_EQ(dual.failed_cycles, 0);
+  double worst_left = 0.0, worst_right = 0.0;
+  for (int j = 1; j <= 7; ++j) {
+    const std::vector<double> a = dual.series("q_v_" + std::to_string(j));
+    const std::vector<double> b = left.series("q_v_" + std::to_string(j));
+    const std::vector<double> c = dual.series("q_v_" + std::to_string(j + 7));
+    const std::vector<double> d = right.series("q_v_" + std::to_string(j));
+    for (std::size_t r = 0; r < a.size(); ++r) {
+      worst_left = std::max(worst_left, std::abs(a[r] - b[r]));
+      worst_right = std::max(worst_right, std::abs(c[r] - d[r]));
+    }
+  }
+  EXPECT_LE(worst_left, 2e-4) << "rad";
+  EXPECT_LE(worst_right, 2e-4) << "rad";
+  // The left arm still stops at the wall with its force in the band.
+  const std::vector<double> fx = dual.series("left_contact_force.fx");
+  EXPECT_GE(fx.back(), 5.0 - 0.05);
+  EXPECT_LE(fx.back(), 10.0 + 0.05);
+}
+
 }  // namespace
 }  // namespace hitask::app

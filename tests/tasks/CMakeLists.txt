@@ -8,7 +8,7 @@ target_compile_definitions(hitask_tasks_tests PRIVATE HITASK_SOURCE_DIR="${PROJE
 # A stack file's levels driving the Resolver (needs a QP backend, so a target of its own: the
 # tasks module itself depends only on core).
 hitask_add_test(hitask_task_stack_resolver_tests
-  SOURCES task_stack_resolver_test.cpp frame_tasks_test.cpp
+  SOURCES task_stack_resolver_test.cpp frame_tasks_test.cpp dual_arm_separation_test.cpp
   LIBS hitask::tasks hitask::solvers hitask::robots)
 target_compile_definitions(hitask_task_stack_resolver_tests PRIVATE
   HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,5 @@
-// What the simulated tool touches and who pushes it: spring-damper contacts with planes and
-// boxes at the tool point, and scripted external forces.
+// What the simulated robot touches and who pushes it: spring-damper contacts with planes and
+// boxes at a frame's origin (the tool by default), and scripted external forces on a frame.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +20,7 @@ struct ContactPlane {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();    ///< m, base axes
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit
   ContactLaw law;
+  int frame = 0;  ///< the robot frame whose origin touches it (RobotModel index; 0: the tool)
 };
 
 /// An axis-aligned solid box; the tool is pushed out through the nearest face.
@@ -27,6 +28,7 @@ struct ContactBox {
   Eigen::Vector3d min = Eigen::Vector3d::Zero();  ///< m
   Eigen::Vector3d max = Eigen::Vector3d::Zero();  ///< m
   ContactLaw law;
+  int frame = 0;  ///< the robot frame whose origin touches it (RobotModel index; 0: the tool)
 };
 
 /// A force on the tool (base axes) ramped up linearly over `ramp` s from `start`, held, and
@@ -36,6 +38,7 @@ struct Push {
   double duration = 1.0;                            ///< s, >= 2 ramp
   double ramp = 0.2;                                ///< s
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< N
+  int frame = 0;  ///< the robot frame it acts at (RobotModel index; 0: the tool)
 
   Eigen::Vector3d at(double t) const;
 };
@@ -49,11 +52,14 @@ struct Environment {
   /// damping, push durations shorter than two ramps, NaN anywhere.
   void validate() const;
 
-  /// Contact force on the tool at `position` moving with `velocity`.
-  Eigen::Vector3d contact_force(const Eigen::Vector3d& position,
+  /// Contact force of the planes and boxes of `frame` on its origin at `position` moving with
+  /// `velocity`.
+  Eigen::Vector3d contact_force(int frame, const Eigen::Vector3d& position,
                                 const Eigen::Vector3d& velocity) const;
-  /// Sum of the scripted pushes at time t.
-  Eigen::Vector3d push_force(double t) const;
+  /// Sum of the scripted pushes on `frame` at time t.
+  Eigen::Vector3d push_force(int frame, double t) const;
+  /// The frames that planes, boxes and pushes act on, ascending, each once.
+  std::vector<int> frames() const;
 };
 
 }  // namespace hitask

@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <vector>
 
 #include "hitask/robots/arm_dynamics.hpp"
 #include "hitask/robots/environment.hpp"
@@ -25,7 +26,9 @@ struct SimulatorOptions {
 
 class ImpedanceSimulator {
  public:
-  /// `arm` must outlive the simulator. K: n x n SPD stiffness (validated).
+  /// `arm` must outlive the simulator. K: n x n SPD stiffness (validated). The environment's
+  /// items act on frames of arm.kinematics(); an index out of range, or the tool frame of a
+  /// model without one, is an InvalidArgument naming the item.
   ImpedanceSimulator(const ArmDynamics& arm, const Eigen::MatrixXd& stiffness,
                      Environment environment, SimulatorOptions options = {});
 
@@ -42,8 +45,8 @@ class ImpedanceSimulator {
   const Eigen::VectorXd& q_v() const { return q_v_; }
   /// K (q_v - q): the static torque the impedance controller reports.
   const Eigen::VectorXd& measured_torque();
-  /// Contact plus push force acting on the tool at the current state, N, base axes.
-  Eigen::Vector3d external_force() const;
+  /// Contact plus push force acting at `frame` (0: the tool) at the current state, N, base axes.
+  Eigen::Vector3d external_force(int frame = 0) const;
   /// Damping used in the last step.
   const Eigen::VectorXd& damping() const { return damping_; }
   const Environment& environment() const { return environment_; }
@@ -66,6 +69,11 @@ class ImpedanceSimulator {
   Eigen::VectorXd k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, q_tmp_, qd_tmp_;
   Jacobian J_;
   Pose tool_;
+  // Contacts and pushes on frames other than the tool: their frames' poses and Jacobians.
+  bool tool_only_ = true;
+  std::vector<int> contact_frames_;
+  std::vector<Pose> contact_poses_;
+  std::vector<Jacobian> contact_jacobians_;
 };
 
 }  // namespace hitask
