@@ -273,7 +273,9 @@ RunLog run_experiment(const std::string& stack_path, const RunOverrides& overrid
   }
   refuse_degree_limits_on_prismatic_joints(file, robot);
   const std::vector<std::string_view> names = backend_names();
-  TaskStack stack = build_task_stack(file, robot, TaskRegistry::with_builtins(), names);
+  const TaskRegistry builtins = TaskRegistry::with_builtins();
+  const TaskRegistry& registry = overrides.registry != nullptr ? *overrides.registry : builtins;
+  TaskStack stack = build_task_stack(file, robot, registry, names);
   robot.set_limits(stack.limits);
   const int n = robot.dof();
 

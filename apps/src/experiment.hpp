@@ -15,6 +15,7 @@
 #include "hitask/core/robot_model.hpp"
 #include "hitask/robots/environment.hpp"
 #include "hitask/robots/kdl_robot.hpp"
+#include "hitask/tasks/registry.hpp"
 #include "joint_units.hpp"
 
 namespace hitask::app {
@@ -32,6 +33,9 @@ struct RunOverrides {
   /// Where the run's files will go: created and checked for writing after setup, before the
   /// first cycle (prepare_output_directory), so that a bad --out fails before a long run.
   std::optional<std::string> output_directory;
+  /// The task types the file may use; null: the built-in ones. A program that adds its own
+  /// types (examples/dual_arm_carry) passes its registry; it must outlive the call.
+  const TaskRegistry* registry = nullptr;
 };
 
 /// One task of a priority level and where its rows sit among the level's rows.

@@ -96,6 +96,16 @@ struct KdlRobot::Impl {
   KDL::Tree tree;    // every link, for the dynamics when the links are not one chain
 
   std::unique_ptr<KDL::ChainDynParam> chain_dynamics;
+  // A tree that is chains hanging from the base (dual_lbr4): each chain's own solver, its block
+  // of M. A part never moves (its solver keeps a reference to its chain).
+  struct ChainPart {
+    KDL::Chain chain;
+    std::vector<int> joints;  // model joint of each chain joint
+    std::unique_ptr<KDL::ChainDynParam> dynamics;
+    KDL::JntArray q, qd, torque;
+    KDL::JntSpaceInertiaMatrix mass;
+  };
+  std::vector<std::unique_ptr<ChainPart>> parts;
   std::unique_ptr<KDL::TreeIdSolver_RNE> tree_dynamics;  // with gravity
   std::unique_ptr<KDL::TreeIdSolver_RNE> tree_dynamics_no_gravity;
 
@@ -149,7 +159,7 @@ struct KdlRobot::Impl {
     const KDL::Vector g(gravity.x(), gravity.y(), gravity.z());
     if (data.is_chain) {
       chain_dynamics = std::make_unique<KDL::ChainDynParam>(chain, g);
-    } else {
+    } else if (!split_into_chains(g)) {
       const std::size_t links = data.segments.size() - (data.tool_segment ? 1 : 0);
       for (std::size_t i = 0; i < links; ++i) {  // the massless tool segment moves nothing
         const detail::TreeSegment& s = data.segments[i];
@@ -163,6 +173,55 @@ struct KdlRobot::Impl {
     }
     build_tool_path();
     build_tree();
+  }
+
+  // The parts, if every subtree of the base is a chain; false (and no parts) otherwise.
+  bool split_into_chains(const KDL::Vector& g) {
+    const std::size_t links = data.segments.size() - (data.tool_segment ? 1 : 0);
+    std::vector<std::vector<int>> children(links);
+    std::vector<int> roots;
+    for (std::size_t i = 0; i < links; ++i) {
+      const int parent = data.segments[i].parent;
+      (parent < 0 ? roots : children[static_cast<std::size_t>(parent)])
+          .push_back(static_cast<int>(i));
+    }
+    for (const std::vector<int>& c : children) {
+      if (c.size() > 1)
+        return false;
+    }
+    for (int root : roots) {
+      auto part = std::make_unique<ChainPart>();
+      for (int i = root;; i = children[static_cast<std::size_t>(i)].front()) {
+        const detail::TreeSegment& s = data.segments[static_cast<std::size_t>(i)];
+        part->chain.addSegment(s.segment);
+        if (s.joint >= 0)
+          part->joints.push_back(s.joint);
+        if (children[static_cast<std::size_t>(i)].empty())
+          break;
+      }
+      if (part->joints.empty())
+        continue;  // fixed to the base: no joint torque depends on it
+      const auto k = static_cast<unsigned int>(part->joints.size());
+      part->dynamics = std::make_unique<KDL::ChainDynParam>(part->chain, g);
+      part->q.resize(k);
+      part->qd.resize(k);
+      part->torque.resize(k);
+      part->mass.resize(k);
+      parts.push_back(std::move(part));
+    }
+    return true;
+  }
+
+  // `values` restricted to a part's joints.
+  static void gather(const Eigen::Ref<const Eigen::VectorXd>& values, const ChainPart& part,
+                     KDL::JntArray& target) {
+    for (std::size_t i = 0; i < part.joints.size(); ++i)
+      target.data(static_cast<Eigen::Index>(i)) = values(part.joints[i]);
+  }
+  template <class Out>
+  static void scatter(const KDL::JntArray& torque, const ChainPart& part, Out& out) {
+    for (std::size_t i = 0; i < part.joints.size(); ++i)
+      out(part.joints[i]) = torque.data(static_cast<Eigen::Index>(i));
   }
 
   Impl(const Impl& other) : Impl(other.data, other.tool_offset, other.gravity_vector) {}
@@ -499,9 +558,23 @@ void KdlRobot::mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ma
     M = w.mass.data;
     return;
   }
-  // Column i of M is the torque that accelerates joint i alone, at rest and without gravity.
   const int n = dof();
   M.resize(n, n);
+  if (!w.parts.empty()) {
+    M.setZero();
+    for (const auto& part : w.parts) {
+      Impl::gather(q, *part, part->q);
+      part->dynamics->JntToMass(part->q, part->mass);
+      for (std::size_t a = 0; a < part->joints.size(); ++a) {
+        for (std::size_t b = 0; b < part->joints.size(); ++b) {
+          M(part->joints[a], part->joints[b]) =
+              part->mass(static_cast<unsigned int>(a), static_cast<unsigned int>(b));
+        }
+      }
+    }
+    return;
+  }
+  // Column i of M is the torque that accelerates joint i alone, at rest and without gravity.
   SetToZero(w.qd);
   for (int i = 0; i < n; ++i) {
     SetToZero(w.qdd);
@@ -520,6 +593,15 @@ void KdlRobot::coriolis(const Eigen::Ref<const Eigen::VectorXd>& q,
   w.load(qd, w.qd);
   if (w.chain_dynamics) {
     w.chain_dynamics->JntToCoriolis(w.q, w.qd, w.torque);
+  } else if (!w.parts.empty()) {
+    c.setZero();
+    for (const auto& part : w.parts) {
+      Impl::gather(q, *part, part->q);
+      Impl::gather(qd, *part, part->qd);
+      part->dynamics->JntToCoriolis(part->q, part->qd, part->torque);
+      Impl::scatter(part->torque, *part, c);
+    }
+    return;
   } else {
     SetToZero(w.qdd);
     w.tree_dynamics_no_gravity->CartToJnt(w.q, w.qd, w.qdd, w.no_wrenches, w.torque);
@@ -533,6 +615,14 @@ void KdlRobot::gravity(const Eigen::Ref<const Eigen::VectorXd>& q,
   w.load(q, w.q);
   if (w.chain_dynamics) {
     w.chain_dynamics->JntToGravity(w.q, w.torque);
+  } else if (!w.parts.empty()) {
+    g.setZero();
+    for (const auto& part : w.parts) {
+      Impl::gather(q, *part, part->q);
+      part->dynamics->JntToGravity(part->q, part->torque);
+      Impl::scatter(part->torque, *part, g);
+    }
+    return;
   } else {
     SetToZero(w.qd);
     SetToZero(w.qdd);

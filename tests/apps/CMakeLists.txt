@@ -3,7 +3,7 @@ find_package(nlohmann_json REQUIRED)
 hitask_add_test(hitask_app_tests
   SOURCES scenario_test.cpp simulation_section_test.cpp readme_example_test.cpp replay_test.cpp
           task_levels_run_test.cpp setup_checks_test.cpp conflict_run_test.cpp
-          joint_units_run_test.cpp tree_run_test.cpp
+          joint_units_run_test.cpp tree_run_test.cpp dual_arm_carry_test.cpp
   LIBS hitask_app nlohmann_json::nlohmann_json)
 target_compile_definitions(hitask_app_tests PRIVATE HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

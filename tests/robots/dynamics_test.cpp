@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <random>
+#include <string>
 
 #include "allocation_counter.hpp"
 #include "hitask/robots/kdl_robot.hpp"
@@ -31,10 +32,18 @@ double potential_energy(const KdlRobot& robot, const Eigen::VectorXd& q) {
   return V;
 }
 
+// A built-in robot, or "lbr4_gripper": the branching fixture, whose dynamics come from KDL's tree
+// solver (dual_lbr4's from one chain solver per arm, lbr4's and iiwa14's from the chain's).
+KdlRobot load(const std::string& name) {
+  if (name == "lbr4_gripper")
+    return load_robot(std::string(HITASK_SOURCE_DIR) + "/tests/data/lbr4_gripper.urdf");
+  return KdlRobot::builtin(name);
+}
+
 class RobotDynamics : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RobotDynamics, GravityIsTheGradientOfPotentialEnergy) {
-  const KdlRobot robot = KdlRobot::builtin(GetParam());
+  const KdlRobot robot = load(GetParam());
   const int n = robot.dof();
   std::mt19937 rng(21);
   Eigen::VectorXd g(n);
@@ -58,7 +67,7 @@ TEST_P(RobotDynamics, GravityIsTheGradientOfPotentialEnergy) {
 }
 
 TEST_P(RobotDynamics, MassMatrixFromBodyJacobians) {
-  const KdlRobot robot = KdlRobot::builtin(GetParam());
+  const KdlRobot robot = load(GetParam());
   const int n = robot.dof();
   std::mt19937 rng(23);
   Eigen::MatrixXd M(n, n);
@@ -96,7 +105,7 @@ TEST_P(RobotDynamics, MassMatrixFromBodyJacobians) {
 }
 
 TEST_P(RobotDynamics, CoriolisMatchesMassMatrixRate) {
-  const KdlRobot robot = KdlRobot::builtin(GetParam());
+  const KdlRobot robot = load(GetParam());
   const int n = robot.dof();
   std::mt19937 rng(29);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -122,7 +131,8 @@ TEST_P(RobotDynamics, CoriolisMatchesMassMatrixRate) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, RobotDynamics, ::testing::Values("lbr4", "iiwa14"));
+INSTANTIATE_TEST_SUITE_P(Robots, RobotDynamics,
+                         ::testing::Values("lbr4", "iiwa14", "dual_lbr4", "lbr4_gripper"));
 
 TEST(RobotDynamics, CustomGravityVector) {
   ChainOptions options;

@@ -131,7 +131,8 @@ TEST(RobotFrames, OffsetFrameIsTheLinkFrameComposedWithTheOffset) {
 }
 
 // dual_lbr4 is two lbr4 side by side: its frames are theirs shifted by the mount, its dynamics
-// block diagonal with theirs (KDL's tree solver against its chain solver).
+// block diagonal with theirs (one chain solver per arm; tests/robots/dynamics_test.cpp checks
+// the tree solver of a tree that does not split into chains).
 TEST(RobotFrames, DualLbr4IsTwoLbr4) {
   const KdlRobot dual = KdlRobot::builtin("dual_lbr4");
   const KdlRobot single = KdlRobot::builtin("lbr4");

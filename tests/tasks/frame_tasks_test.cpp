@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../../examples/dual_arm_carry/relative_position_task.hpp"
 #include "allocation_counter.hpp"
 #include "hitask/core/error.hpp"
 #include "hitask/core/resolver.hpp"
@@ -193,6 +194,32 @@ TEST(FrameTasks, JointTasksSelectJointsByName) {
   EXPECT_NE(message.find("unknown joint 'left_A9', expected one of left_A1, left_A2"),
             std::string::npos)
       << message;
+}
+
+// Every file in scenarios/ builds against its own robot (with the example's task type for the
+// bar), and a resolver takes it.
+TEST(FrameTasks, EveryShippedScenarioLoadsOnItsRobot) {
+  TaskRegistry registry = TaskRegistry::with_builtins();
+  carry::register_relative_position(registry);
+  int count = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(HITASK_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(entry.path().string());
+    const TaskStackFile file = read_task_stack_file(entry.path().string());
+    ChainOptions options;
+    options.base_link = file.robot_base.value;
+    options.tip_link = file.robot_tip.value;
+    KdlRobot robot = load_robot(file.robot.value, options);
+    TaskStack stack = build_task_stack(file, robot, registry);
+    robot.set_limits(stack.limits);
+    ActiveSetSolver solver;
+    EXPECT_NO_THROW(
+        Resolver(robot, stack.stiffness, stack.levels, solver, resolver_options(stack)));
+    ++count;
+  }
+  EXPECT_GE(count, 8);
 }
 
 TEST(FrameTasks, ResolverRefusesUnknownFramesAndAMissingToolFrame) {

@@ -128,6 +128,10 @@ TEST(TaskStackFile, EveryShippedScenarioLoads) {
     if (entry.path().extension() != ".yaml")
       continue;
     SCOPED_TRACE(entry.path().string());
+    // The LBR IV's files against the DH reference arm; every file against its own robot in
+    // FrameTasks.EveryShippedScenarioLoadsOnItsRobot.
+    if (read_task_stack_file(entry.path().string()).robot.value != "lbr4")
+      continue;
     EXPECT_NO_THROW({
       const TaskStack stack = load_file_for_test(entry.path().string());
       EXPECT_FALSE(stack.tasks.empty());
