@@ -58,5 +58,26 @@ TEST(TreeRun, BranchingRobotWithoutATipIsRefusedAtTheRobotField) {
   }
 }
 
+TEST(TreeRun, RobotFieldErrorsPointAtTheirField) {
+  const auto error = [](const std::string& robot) {
+    try {
+      run_experiment(scenario(robot, "  - type: joint_position\n    target: 0\n    gain: 1\n"));
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string message = error("robot:\n  urdf: " + kGripper +
+                              "\n  tip: flange\n  frames:\n    lens: {link: lense}\n");
+  EXPECT_NE(message.find(":5:5: robot.frames.lens: "), std::string::npos) << message;
+  EXPECT_NE(message.find("link 'lense' is not a link at or below base"), std::string::npos)
+      << message;
+  message = error("robot:\n  urdf: " + kGripper + "\n  tip: palm\n");
+  EXPECT_NE(message.find(":3:8: robot.tip: "), std::string::npos) << message;
+  EXPECT_NE(message.find("tip link 'palm' not found"), std::string::npos) << message;
+  message = error("robot:\n  urdf: no_such_dir/arm.urdf\n");
+  EXPECT_NE(message.find(":2:9: robot: "), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace hitask::app
