@@ -248,14 +248,18 @@ std::string view_data_json(const RunLog& log, const ViewOptions& options) {
   out += "[{\"name\":";
   string(out, robot.base_link());
   out += ",\"parent\":-1}";
+  int tool = -1;  // the link whose frame is the tool pose of the RobotModel
   for (int b = 0; b < bodies; ++b) {
+    const BodyInertial& body = robot.bodies()[static_cast<std::size_t>(b)];
     out += ",{\"name\":";
-    string(out, robot.bodies()[static_cast<std::size_t>(b)].name);
-    out += ",\"parent\":" + std::to_string(b) + "}";
+    string(out, body.name);
+    out += ",\"parent\":" + std::to_string(body.parent + 1) + "}";
+    if (robot.has_tool_frame() && (body.name == robot.tip_link() || body.name == "tool"))
+      tool = b + 1;  // the tool offset's segment, if any, comes after its tip link
   }
   out += "]";
-  key(out, "tools");  // the link whose frame is the tool pose of the RobotModel
-  out += "[" + std::to_string(bodies) + "]";
+  key(out, "tools");
+  out += tool >= 0 ? "[" + std::to_string(tool) + "]" : std::string("[]");
   key(out, "visuals");
   out += '[';
   for (const VisualShape& v : robot.visuals()) {

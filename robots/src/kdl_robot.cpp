@@ -114,7 +114,6 @@ struct KdlRobot::Impl {
   KDL::JntArray qd;
   KDL::JntArray qdd;
   KDL::JntArray torque;
-  KDL::JntArray torque_at_rest;
   KDL::JntSpaceInertiaMatrix mass;
   KDL::WrenchMap no_wrenches;
 
@@ -154,7 +153,6 @@ struct KdlRobot::Impl {
     qd.resize(n);
     qdd.resize(n);
     torque.resize(n);
-    torque_at_rest.resize(n);
     mass.resize(n);
     const KDL::Vector g(gravity.x(), gravity.y(), gravity.z());
     if (data.is_chain) {
