@@ -1,6 +1,7 @@
 // One full control cycle of the resolver (kinematics, task rows, joint-limit shaping, every
 // level's QP) for the paper's Table II and Table III stacks on the LBR IV, and both at once on
-// dual_lbr4 (scenarios/dual_arm_decoupled.yaml, 14 joints, 7 levels), per backend.
+// dual_lbr4 (scenarios/dual_arm_decoupled.yaml, 14 joints, 7 levels), and the two arms
+// carrying a bar (scenarios/dual_arm_carry.yaml, a user-defined coupling task), per backend.
 //
 // The states replayed are a recorded closed-loop run: the stack's resolver drives q_v from the
 // scenario's start pose for 2000 cycles (4 s) while the physical arm follows with a first-order
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "../examples/dual_arm_carry/relative_position_task.hpp"
 #include "hitask/core/resolver.hpp"
 #include "hitask/robots/kdl_robot.hpp"
 #include "hitask/solvers/registry.hpp"
@@ -54,8 +56,10 @@ Setup load(const std::string& file) {
   chain.tip_link = parsed.robot_tip.value;
   setup.robot =
       std::make_unique<hitask::KdlRobot>(hitask::KdlRobot::builtin(parsed.robot.value, chain));
-  setup.stack =
-      hitask::build_task_stack(parsed, *setup.robot, hitask::TaskRegistry::with_builtins());
+  // The built-in types and the carry example's coupling task.
+  hitask::TaskRegistry registry = hitask::TaskRegistry::with_builtins();
+  carry::register_relative_position(registry);
+  setup.stack = hitask::build_task_stack(parsed, *setup.robot, registry);
   setup.robot->set_limits(setup.stack.limits);
   setup.options = hitask::resolver_options(setup.stack);
   return setup;
@@ -178,7 +182,8 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, std::string>> stacks{
       {"table2", "table2_point_to_point.yaml"},
       {"table3", "table3_cup_holding.yaml"},
-      {"dual_arm_decoupled", "dual_arm_decoupled.yaml"}};
+      {"dual_arm_decoupled", "dual_arm_decoupled.yaml"},
+      {"dual_arm_carry", "dual_arm_carry.yaml"}};
   static std::vector<Recorded> recordings;
   recordings.reserve(stacks.size());
   for (const auto& [label, file] : stacks)
