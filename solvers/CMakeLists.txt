@@ -7,6 +7,7 @@ set(HITASK_SOLVER_SOURCES
   src/active_set_backend.cpp
   src/active_set_solver.cpp
   src/active_set_dual.cpp
+  src/active_set_equilibration.cpp
   src/active_set_least_distance.cpp
   src/active_set_retry.cpp
   src/active_set_settings.cpp

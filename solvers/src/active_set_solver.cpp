@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "active_set_dual.hpp"
+#include "active_set_equilibration.hpp"
 #include "active_set_factor_cache.hpp"
 #include "active_set_judgement.hpp"
 #include "active_set_retry.hpp"
@@ -57,6 +58,12 @@ struct ActiveSetSolver::Impl {
   std::unique_ptr<Impl> feasibility_solver;
   QpProblem feasibility_problem;
   QpSolution feasibility_solution;
+  // The retry of a QP not solved as given, equilibrated (settings.equilibration_passes): the
+  // scaled QP's solver (its settings without the retry) and its solution. Top level only.
+  detail::Equilibration equilibration;
+  std::unique_ptr<Impl> equilibrated_solver;
+  QpSolution equilibrated_solution;
+  QpSolution answer;  // the retry's answer in p's units
 
   void setup(QpDims cap, const QpOptions& opts, bool inner_solver = false) {
     opts.validate();
@@ -100,6 +107,17 @@ struct ActiveSetSolver::Impl {
       feasibility_problem.reserve(cap);
       feasibility_solution.reserve(cap);
     }
+    if (!inner_solver && settings.equilibration_passes > 0) {
+      ActiveSetSettings without_retry = settings;
+      without_retry.equilibration_passes = 0;
+      equilibration.reserve(cap);
+      equilibrated_solver = std::make_unique<Impl>(without_retry);
+      equilibrated_solver->setup(cap, inner);
+      equilibrated_solution.reserve(cap);
+      answer.reserve(cap);
+    } else {
+      equilibrated_solver.reset();
+    }
   }
 
   QpStatus solve(const QpProblem& p, QpSolution& s, const ActiveSet* warm) {
@@ -141,6 +159,8 @@ struct ActiveSetSolver::Impl {
     if (!factors.update(p, match, version, dual)) {
       invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
       detail::SolutionJudgement::fail(p, s, QpStatus::numerical_error);
+      if (equilibrated_solver != nullptr)
+        solve_equilibrated(p, s);
       return s.status;
     }
     const bool semidefinite = factors.semidefinite();
@@ -160,12 +180,56 @@ struct ActiveSetSolver::Impl {
       attempt(p, s, start, warm_centre, eps);
       retry.finish(p, s);
     }
+    if (s.status != QpStatus::solved && equilibrated_solver != nullptr)
+      solve_equilibrated(p, s);
     if (is_usable(s.status)) {
       last_x.head(p.variables()) = s.x();
       last_x_valid = true;
       last_x_dims = p.dims();
     }
     return s.status;
+  }
+
+  // The retry of a QP not solved as given: the same QP in equilibrated units, solved cold. Its
+  // answer replaces the first one if it is better and, mapped back, meets the KKT conditions of
+  // the given QP; an `infeasible` verdict that the equilibrated QP does not repeat becomes
+  // numerical_error (the two solves disagree, so neither verdict stands).
+  void solve_equilibrated(const QpProblem& p, QpSolution& s) {
+    if (!equilibration.scale(p, settings.equilibration_passes))
+      return;
+    info.equilibrated = true;
+    const QpStatus first = s.status;
+    const int first_iterations = s.iterations;
+    const QpStatus second =
+        equilibrated_solver->solve(equilibration.scaled(), equilibrated_solution, nullptr);
+    info.total_iterations += equilibrated_solver->info.total_iterations;
+    if (first == QpStatus::infeasible && second != QpStatus::infeasible && !is_usable(second)) {
+      s.status = QpStatus::numerical_error;
+      return;
+    }
+    if (!is_usable(second) || (first == QpStatus::solved_inaccurate && second != QpStatus::solved))
+      return;
+    equilibration.unscale(p, equilibrated_solution, answer);
+    detail::SolutionJudgement::fail(p, answer, answer.status);  // onto [lb, ub] against rounding
+    const KktResiduals r =
+        kkt_residuals(p, answer.x(), answer.row_multipliers(), answer.bound_multipliers());
+    const double limit = settings.equilibrated_residual;
+    QpStatus status = second;
+    if (r.scaled() > limit)
+      status = r.scaled() <= settings.inaccurate_factor * limit ? QpStatus::solved_inaccurate
+                                                                : QpStatus::not_run;
+    if (status == QpStatus::not_run ||
+        (first == QpStatus::solved_inaccurate && status != QpStatus::solved))
+      return;
+    s.x() = answer.x();
+    s.row_multipliers() = answer.row_multipliers();
+    s.bound_multipliers() = answer.bound_multipliers();
+    s.active.assign(answer.active);
+    s.objective = answer.objective;
+    s.primal_residual = answer.primal_residual;
+    s.dual_residual = answer.dual_residual;
+    s.status = status;
+    s.iterations = answer.iterations + first_iterations;
   }
 
   // Validation of the parts that may have changed: an H and C equal to validated copies need no

@@ -1,11 +1,15 @@
 # The QP catalogue runs against every backend compiled into this build; the active_set tests
 # cover the in-house solver's own guarantees.
-add_library(hitask_qp_catalogue STATIC qp_catalogue.cpp)
+add_library(hitask_qp_catalogue STATIC qp_catalogue.cpp qp_hard_problems.cpp)
 target_include_directories(hitask_qp_catalogue PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hitask_qp_catalogue PUBLIC hitask::solvers PRIVATE hitask_build_flags)
 
 hitask_add_test(hitask_qp_catalogue_tests
   SOURCES qp_catalogue_test.cpp
+  LIBS hitask_qp_catalogue hitask::solvers)
+
+hitask_add_test(hitask_qp_hard_problems_tests
+  SOURCES qp_hard_problems_test.cpp
   LIBS hitask_qp_catalogue hitask::solvers)
 
 hitask_add_test(hitask_active_set_tests

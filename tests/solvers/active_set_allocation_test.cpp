@@ -1,17 +1,20 @@
 // solve() after setup() never allocates: counted over many cold and warm solves of varied
 // sizes, including semi-definite and infeasible problems and QPs solved without their equality
-// slacks.
+// slacks, and badly scaled QPs solved again equilibrated.
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
 #include "hitask/solvers/active_set_solver.hpp"
 #include "qp_catalogue.hpp"
+#include "qp_hard_problems.hpp"
 
 namespace hitask::test {
 namespace {
 
 TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   std::vector<CatalogueProblem> pool = qp_catalogue();  // sizes 0..40, PSD, infeasible
+  for (const ScaledProblem& sp : scaled_catalogue())    // solved again equilibrated
+    pool.push_back(sp.scaled);
   const QpDims cap = catalogue_capacity(pool);
   // Each problem copied into capacity-sized storage, as a control loop would hold it.
   std::vector<QpProblem> problems;
@@ -37,6 +40,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   int infeasible = 0;
   int proximal = 0;
   int eliminated = 0;
+  int equilibrated = 0;
   {
     AllocationScope scope;
     for (int round = 0; solves < 10000; ++round) {
@@ -46,6 +50,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
         infeasible += st == QpStatus::infeasible ? 1 : 0;
         proximal += solver.last_solve().proximal ? 1 : 0;
         eliminated += solver.last_solve().eliminated_slacks > 0 ? 1 : 0;
+        equilibrated += solver.last_solve().equilibrated ? 1 : 0;
         ++solves;
       }
       for (int tick = 0; tick < 100; ++tick) {
@@ -61,6 +66,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   EXPECT_GT(infeasible, 100);
   EXPECT_GT(proximal, 100);
   EXPECT_GT(eliminated, 100);  // the reduced QPs of equality slacks were solved too
+  EXPECT_GT(equilibrated, 100);
 }
 
 }  // namespace

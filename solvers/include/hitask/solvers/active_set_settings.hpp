@@ -20,6 +20,10 @@ struct ActiveSetSettings {
   /// leave the QP, which is solved smaller and expanded back; the answer is that of the whole
   /// QP, which is solved as given if the smaller one is not solved.
   bool eliminate_equality_slacks = true;
+  /// A QP not solved as given is solved again equilibrated: rows and columns scaled by powers
+  /// of two (exactly the same QP in other units) in this many passes of Ruiz's iteration, the
+  /// objective scaled to about one. 0 turns the retry off. >= 0.
+  int equilibration_passes = 20;
 
   // --- Tolerances of the dual iteration ---------------------------------------------------
   /// A candidate whose LDL' pivot is below this fraction of |m_k|^2 is linearly dependent on
@@ -66,6 +70,11 @@ struct ActiveSetSettings {
   /// The floor of the automatic iteration cap (QpOptions::iteration_cap): a tiny problem at a
   /// degenerate vertex still gets room to leave it. >= 1.
   int minimum_iteration_cap = 100;
+  /// The equilibrated retry's answer, mapped back, keeps `solved` only if its KKT residual on
+  /// the given QP relative to that QP's largest entry (kkt_residuals(...).scaled()) is below
+  /// this, and `solved_inaccurate` within inaccurate_factor of it; otherwise the first answer
+  /// stands. (0, 1).
+  double equilibrated_residual = 1e-7;
 
   /// Throws InvalidArgument naming the first field that is out of range.
   void validate() const;

@@ -31,6 +31,9 @@ class ActiveSetSolver final : public QpBackend {
     /// Equality slacks eliminated (ActiveSetSettings::eliminate_equality_slacks): the flags above
     /// then describe the solve of the reduced QP. 0 if the QP was solved as given.
     int eliminated_slacks = 0;
+    /// The QP was not solved as given and was solved again equilibrated
+    /// (ActiveSetSettings::equilibration_passes); the flags above describe the first solve.
+    bool equilibrated = false;
   };
 
   /// Throws InvalidArgument naming the first setting out of range.
