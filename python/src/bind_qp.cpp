@@ -238,6 +238,8 @@ void bind_backend(py::module_& m) {
       .def_readwrite("narrow_band", &S::narrow_band)
       .def_readwrite("row_rounding", &S::row_rounding)
       .def_readwrite("minimum_iteration_cap", &S::minimum_iteration_cap)
+      .def_readwrite("equilibration_passes", &S::equilibration_passes)
+      .def_readwrite("equilibrated_residual", &S::equilibrated_residual)
       .def("validate", &S::validate);
   py::class_<ActiveSetSolver, QpBackend>(m, "ActiveSetSolver")
       .def(py::init<const ActiveSetSettings&>(), py::arg("settings") = ActiveSetSettings{},

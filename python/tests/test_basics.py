@@ -89,6 +89,11 @@ def test_active_set_settings_reach_the_solver():
     bad.proximal_weight = 0.0
     with pytest.raises(ValueError, match="proximal_weight"):
         hitask.ActiveSetSolver(bad)
+    assert hitask.ActiveSetSettings().equilibration_passes == 20
+    bad = hitask.ActiveSetSettings()
+    bad.equilibration_passes = -1
+    with pytest.raises(ValueError, match="equilibration_passes"):
+        hitask.ActiveSetSolver(bad)
 
 
 @pytest.mark.parametrize("name", [n for n, available in hitask.backends() if available])
