@@ -157,7 +157,16 @@ int qp_solver_one_input(const std::uint8_t* data, std::size_t size) {
     check(s.x().isZero(0.0), "invalid_problem with x != 0\n" + describe(p, s));
     return 0;
   }
-  check(status != QpStatus::invalid_problem, "a valid problem was rejected\n" + describe(p, s));
+  if (status == QpStatus::invalid_problem) {
+    // Documented: a solve that fails on a problem with an entry outside the supported range
+    // (qp_check.hpp) names that entry instead.
+    const ProblemDefect range = find_range_defect(p);
+    check(range && s.defect.kind == range.kind && s.defect.row == range.row &&
+              s.defect.col == range.col,
+          "a valid problem was rejected\n" + describe(p, s));
+    check(s.x().isZero(0.0), "invalid_problem with x != 0\n" + describe(p, s));
+    return 0;
+  }
 
   // Bounds on x hold for every status of a valid problem (documented projection).
   for (int j = 0; j < n; ++j) {

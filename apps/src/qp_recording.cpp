@@ -107,16 +107,21 @@ std::string_view defect_fields(DefectKind kind) {
   switch (kind) {
     case DefectKind::nonfinite_H:
     case DefectKind::asymmetric_H:
+    case DefectKind::out_of_range_H:
       return "H";
     case DefectKind::nonfinite_g:
+    case DefectKind::out_of_range_g:
       return "g";
     case DefectKind::nonfinite_C:
+    case DefectKind::out_of_range_C:
       return "C";
     case DefectKind::invalid_row_bound:
     case DefectKind::crossed_row_bounds:
+    case DefectKind::out_of_range_row_bound:
       return "lbC/ubC";
     case DefectKind::invalid_bound:
     case DefectKind::crossed_bounds:
+    case DefectKind::out_of_range_bound:
       return "lb/ub";
     default:
       return "?";

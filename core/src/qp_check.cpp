@@ -11,6 +11,11 @@ namespace hitask {
 
 namespace {
 
+constexpr const char* kOutOfRange =
+    " is outside the supported range: expected 0 or a magnitude in [1e-100, 1e100]";
+constexpr const char* kBoundOutOfRange =
+    " is outside the supported range: expected +-inf, 0 or a magnitude in [1e-100, 1e100]";
+
 // Symmetry is judged relative to the largest entry of H so that scaled problems behave alike.
 constexpr double kSymmetryTolerance = 1e-10;
 
@@ -84,7 +89,7 @@ ProblemDefect hessian_defect(const QpProblem& p) {
   if (finite) {
     h_max = n == 0 ? 0.0 : H.cwiseAbs().maxCoeff();
     const double tolerance = kSymmetryTolerance * (1.0 + h_max);
-    bool symmetric = true;
+    bool symmetric = h_max <= kMaxSupportedMagnitude;
     for (int j = 0; j + 1 < n && symmetric; ++j) {
       // Column j below the diagonal against row j right of it.
       symmetric =
@@ -102,6 +107,12 @@ ProblemDefect hessian_defect(const QpProblem& p) {
     }
   }
   for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(H(i, j)) > kMaxSupportedMagnitude)
+        return {DefectKind::out_of_range_H, i, j};
+    }
+  }
+  for (int j = 0; j < n; ++j) {
     for (int i = j + 1; i < n; ++i) {
       if (std::abs(H(i, j) - H(j, i)) > kSymmetryTolerance * (1.0 + h_max)) {
         return {DefectKind::asymmetric_H, i, j};
@@ -112,11 +123,15 @@ ProblemDefect hessian_defect(const QpProblem& p) {
 }
 
 ProblemDefect g_defect(const QpProblem& p) {
-  if (all_finite(p.g().data(), p.variables()))
+  if (all_within(p.g().data(), p.variables(), kMaxSupportedMagnitude))
     return {};
   for (int j = 0; j < p.variables(); ++j) {
     if (!std::isfinite(p.g()(j)))
       return {DefectKind::nonfinite_g, j, -1};
+  }
+  for (int j = 0; j < p.variables(); ++j) {
+    if (std::abs(p.g()(j)) > kMaxSupportedMagnitude)
+      return {DefectKind::out_of_range_g, j, -1};
   }
   return {};
 }
@@ -125,14 +140,14 @@ ProblemDefect c_defect(const QpProblem& p) {
   const int n = p.variables();
   const int m = p.rows();
   const auto C = p.C();
-  bool finite = true;
+  bool within = true;
   if (C.outerStride() == m) {  // one block of memory: one reduction
-    finite = all_finite(C.data(), static_cast<Eigen::Index>(m) * n);
+    within = all_within(C.data(), static_cast<Eigen::Index>(m) * n, kMaxSupportedMagnitude);
   } else {
-    for (int j = 0; j < n && finite; ++j)
-      finite = all_finite(C.col(j).data(), m);
+    for (int j = 0; j < n && within; ++j)
+      within = all_within(C.col(j).data(), m, kMaxSupportedMagnitude);
   }
-  if (finite)
+  if (within)
     return {};
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < m; ++i) {
@@ -140,7 +155,22 @@ ProblemDefect c_defect(const QpProblem& p) {
         return {DefectKind::nonfinite_C, i, j};
     }
   }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i) {
+      if (std::abs(C(i, j)) > kMaxSupportedMagnitude)
+        return {DefectKind::out_of_range_C, i, j};
+    }
+  }
   return {};
+}
+
+// A matrix entry or a finite bound outside the supported range (0 is inside).
+bool outside_range(double v) {
+  const double a = std::abs(v);
+  return a > kMaxSupportedMagnitude || (a < kMinSupportedMagnitude && a != 0.0);
+}
+bool bound_outside_range(double v) {
+  return std::isfinite(v) && outside_range(v);
 }
 
 // The first entry of lo/hi that is not a valid band, as `invalid` or `crossed`.
@@ -192,6 +222,36 @@ ProblemDefect find_defect(const QpProblem& p, DefectScope scope) {
   return bounds_defect(p);
 }
 
+ProblemDefect find_range_defect(const QpProblem& p) {
+  const int n = p.variables();
+  const int m = p.rows();
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      if (outside_range(p.H()(i, j)))
+        return {DefectKind::out_of_range_H, i, j};
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (outside_range(p.g()(j)))
+      return {DefectKind::out_of_range_g, j, -1};
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i) {
+      if (outside_range(p.C()(i, j)))
+        return {DefectKind::out_of_range_C, i, j};
+    }
+  }
+  for (int i = 0; i < m; ++i) {
+    if (bound_outside_range(p.lbC()(i)) || bound_outside_range(p.ubC()(i)))
+      return {DefectKind::out_of_range_row_bound, i, -1};
+  }
+  for (int j = 0; j < n; ++j) {
+    if (bound_outside_range(p.lb()(j)) || bound_outside_range(p.ub()(j)))
+      return {DefectKind::out_of_range_bound, j, -1};
+  }
+  return {};
+}
+
 std::string ProblemDefect::describe(const QpProblem& p) const {
   std::ostringstream out;
   out.precision(17);
@@ -233,6 +293,23 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
     case DefectKind::crossed_bounds:
       out << at("lb", row) << " = " << p.lb()(row) << " is greater than " << at("ub", row) << " = "
           << p.ub()(row);
+      break;
+    case DefectKind::out_of_range_H:
+      out << "H(" << row << "," << col << ") = " << p.H()(row, col) << kOutOfRange;
+      break;
+    case DefectKind::out_of_range_g:
+      out << at("g", row) << " = " << p.g()(row) << kOutOfRange;
+      break;
+    case DefectKind::out_of_range_C:
+      out << "C(" << row << "," << col << ") = " << p.C()(row, col) << kOutOfRange;
+      break;
+    case DefectKind::out_of_range_row_bound:
+      out << at("lbC", row) << " = " << p.lbC()(row) << ", " << at("ubC", row) << " = "
+          << p.ubC()(row) << ": a finite bound" << kBoundOutOfRange;
+      break;
+    case DefectKind::out_of_range_bound:
+      out << at("lb", row) << " = " << p.lb()(row) << ", " << at("ub", row) << " = " << p.ub()(row)
+          << ": a finite bound" << kBoundOutOfRange;
       break;
   }
   return out.str();

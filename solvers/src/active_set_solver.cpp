@@ -161,6 +161,8 @@ struct ActiveSetSolver::Impl {
       detail::SolutionJudgement::fail(p, s, QpStatus::numerical_error);
       if (equilibrated_solver != nullptr)
         solve_equilibrated(p, s);
+      if (!is_usable(s.status))
+        refuse_outside_range(p, s);
       return s.status;
     }
     const bool semidefinite = factors.semidefinite();
@@ -182,6 +184,8 @@ struct ActiveSetSolver::Impl {
     }
     if (s.status != QpStatus::solved && equilibrated_solver != nullptr)
       solve_equilibrated(p, s);
+    if (!is_usable(s.status))
+      refuse_outside_range(p, s);
     if (is_usable(s.status)) {
       last_x.head(p.variables()) = s.x();
       last_x_valid = true;
@@ -230,6 +234,16 @@ struct ActiveSetSolver::Impl {
     s.dual_residual = answer.dual_residual;
     s.status = status;
     s.iterations = answer.iterations + first_iterations;
+  }
+
+  // A failed solve of a problem with an entry outside the supported range (qp_check.hpp) is
+  // reported as invalid_problem naming that entry: the failure is the input's, not the solver's.
+  // Checked only after a failure, since the check is a pass over every entry.
+  void refuse_outside_range(const QpProblem& p, QpSolution& s) {
+    if (!options.validate_problem)
+      return;
+    if (const ProblemDefect defect = find_range_defect(p))
+      invalid(s, defect);
   }
 
   // Validation of the parts that may have changed: an H and C equal to validated copies need no

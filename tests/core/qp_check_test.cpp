@@ -106,6 +106,12 @@ ProblemDefect first_defect(const QpProblem& p, DefectScope scope) {
       }
     }
     for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        if (std::abs(p.H()(i, j)) > 1e100)
+          return {DefectKind::out_of_range_H, i, j};
+      }
+    }
+    for (int j = 0; j < n; ++j) {
       for (int i = j + 1; i < n; ++i) {
         if (std::abs(p.H()(i, j) - p.H()(j, i)) > 1e-10 * (1.0 + h_max))
           return {DefectKind::asymmetric_H, i, j};
@@ -116,11 +122,21 @@ ProblemDefect first_defect(const QpProblem& p, DefectScope scope) {
     if (!std::isfinite(p.g()(j)))
       return {DefectKind::nonfinite_g, j, -1};
   }
+  for (int j = 0; j < n; ++j) {
+    if (std::abs(p.g()(j)) > 1e100)
+      return {DefectKind::out_of_range_g, j, -1};
+  }
   if (scope != DefectScope::vectors) {
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < m; ++i) {
         if (!std::isfinite(p.C()(i, j)))
           return {DefectKind::nonfinite_C, i, j};
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < m; ++i) {
+        if (std::abs(p.C()(i, j)) > 1e100)
+          return {DefectKind::out_of_range_C, i, j};
       }
     }
   }
@@ -142,7 +158,7 @@ ProblemDefect first_defect(const QpProblem& p, DefectScope scope) {
 TEST(FindDefect, FastChecksFindTheSameFirstDefectAsEntryByEntryLoops) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const double bad_values[] = {kNaN, kInf, -kInf, 1e308};
+  const double bad_values[] = {kNaN, kInf, -kInf, 1e308, 6e99};
   int defects_seen = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     const int n = 1 + static_cast<int>(rng() % 16);
@@ -166,10 +182,11 @@ TEST(FindDefect, FastChecksFindTheSameFirstDefectAsEntryByEntryLoops) {
       p.lbC()(i) = rng() % 4 == 0 ? -kInf : -1.0;
       p.ubC()(i) = rng() % 4 == 0 ? kInf : 1.0;
     }
-    // Up to three defects (or huge finite entries, whose sums overflow but which are valid).
+    // Up to three defects: NaN, infinities, 1e308 (outside the supported range in H, g and C,
+    // a valid bound) or 6e99 (valid, but sums of a few exceed the range).
     const int count = static_cast<int>(rng() % 4);
     for (int d = 0; d < count; ++d) {
-      const double bad = bad_values[rng() % 4];
+      const double bad = bad_values[rng() % 5];
       const int j = static_cast<int>(rng() % static_cast<unsigned>(n));
       const int i = m > 0 ? static_cast<int>(rng() % static_cast<unsigned>(m)) : 0;
       switch (rng() % 7) {
@@ -212,6 +229,35 @@ TEST(FindDefect, FastChecksFindTheSameFirstDefectAsEntryByEntryLoops) {
     ASSERT_EQ(full.kind, first_defect(p, DefectScope::all).kind);
   }
   EXPECT_GT(defects_seen, 3000);  // most trials carry a defect in some scope
+}
+
+TEST(FindRangeDefect, NamesTheFirstEntryOutsideTheSupportedRange) {
+  QpProblem p = small_problem();
+  EXPECT_FALSE(find_range_defect(p));
+  EXPECT_FALSE(find_defect(p));
+  p.lb()(0) = -kInf;  // infinite bounds and zeros are inside
+  p.H()(0, 1) = p.H()(1, 0) = 0.0;
+  EXPECT_FALSE(find_range_defect(p));
+  p.ub()(1) = 2e101;
+  EXPECT_EQ(find_range_defect(p).kind, DefectKind::out_of_range_bound);
+  EXPECT_EQ(find_range_defect(p).row, 1);
+  EXPECT_FALSE(find_defect(p));  // bounds are not checked before a solve
+  EXPECT_NE(find_range_defect(p).describe(p).find("ub(1) = 2e+101"), std::string::npos)
+      << find_range_defect(p).describe(p);
+  p.lbC()(0) = -1e-300;
+  EXPECT_EQ(find_range_defect(p).kind, DefectKind::out_of_range_row_bound);
+  p.C()(0, 1) = 1e-101;
+  EXPECT_EQ(find_range_defect(p).kind, DefectKind::out_of_range_C);
+  EXPECT_EQ(find_range_defect(p).col, 1);
+  EXPECT_FALSE(find_defect(p));  // nor tiny entries
+  p.g()(1) = -2e100;
+  EXPECT_EQ(find_range_defect(p).kind, DefectKind::out_of_range_g);
+  EXPECT_EQ(find_defect(p).kind, DefectKind::out_of_range_g);  // too large: refused up front
+  p.H()(1, 1) = 4.9e-324;
+  const ProblemDefect h = find_range_defect(p);
+  EXPECT_EQ(h.kind, DefectKind::out_of_range_H);
+  EXPECT_NE(h.describe(p).find("H(1,1) = 4.94"), std::string::npos) << h.describe(p);
+  EXPECT_NE(h.describe(p).find("[1e-100, 1e100]"), std::string::npos) << h.describe(p);
 }
 
 TEST(FindDefect, NarrowerScopesSkipTheMatricesOnly) {

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 #include "hitask/core/qp_check.hpp"
 #include "hitask/solvers/registry.hpp"
 #include "qp_catalogue.hpp"
@@ -137,6 +138,40 @@ TEST_F(BadInput, AsymmetricH) {
   problem_.H()(0, 1) = 0.5;
   expect_invalid(DefectKind::asymmetric_H);
 }
+TEST_F(BadInput, EntryAboveTheSupportedRangeIsRefusedBeforeSolving) {
+  problem_.C()(0, 0) = 1e150;
+  expect_invalid(DefectKind::out_of_range_C);
+}
+
+// Entries below the supported range are not looked for before a solve; a solve that fails on
+// such a problem names the entry (the failure is the input's).
+TEST(OutsideTheSupportedRange, AFailedSolveNamesTheTinyEntry) {
+  QpProblem p({3, 1});
+  p.H().setIdentity();
+  p.g().setConstant(-5.0);  // every upper bound becomes active: three working-set changes
+  p.C() << 1.0, 0.5, 0.0;
+  p.lbC() << -kInfinity;
+  p.ubC() << kInfinity;
+  p.lb().setConstant(-1.0);
+  p.ub().setConstant(1.0);
+  QpOptions capped;
+  capped.max_iterations = 1;
+  ActiveSetSolver solver;
+  solver.setup({3, 1}, capped);
+  QpSolution s({3, 1});
+  EXPECT_EQ(solver.solve(p, s), QpStatus::iteration_limit);  // inside the range: the cap's status
+  p.C()(0, 1) = 1e-200;
+  EXPECT_EQ(solver.solve(p, s), QpStatus::invalid_problem);
+  EXPECT_EQ(s.defect.kind, DefectKind::out_of_range_C);
+  EXPECT_EQ(s.defect.col, 1);
+  EXPECT_TRUE(s.x().isZero(0.0));
+  // Solved, the same problem is an answer like any other.
+  ActiveSetSolver uncapped;
+  uncapped.setup({3, 1}, QpOptions{});
+  EXPECT_EQ(uncapped.solve(p, s), QpStatus::solved);
+  EXPECT_TRUE(s.x().isApprox(Eigen::Vector3d::Ones()));
+}
+
 TEST_F(BadInput, DimsBeyondCapacity) {
   QpProblem big({5, 1});
   big.H().setIdentity();
@@ -385,7 +420,8 @@ TEST(ActiveSetSolver, InfeasibleProblemsGiveAFiniteBoxedX) {
 
 TEST(ActiveSetSolver, RowsBeyondTheSquareRootOfTheLargestDoubleStillBind) {
   // |C(i, :)|^2 overflows for entries above ~1e154; the row must keep its weight, not be
-  // scaled to zero and dropped.
+  // scaled to zero and dropped. Such entries are outside the supported range, so validation
+  // refuses them; without validation the solver still handles them.
   for (const double big : {1e160, 1e200, 1e300}) {
     QpProblem p({3, 2});
     p.H().setIdentity();
@@ -395,9 +431,15 @@ TEST(ActiveSetSolver, RowsBeyondTheSquareRootOfTheLargestDoubleStillBind) {
     p.ubC() << 2.0 * big, -0.5 * big;  // x0 + x1 = 2 and x2 - x1 <= -0.5
     p.lb().setConstant(-10.0);
     p.ub().setConstant(10.0);
-    ActiveSetSolver solver;
-    solver.setup(p.dims(), QpOptions{});
+    ActiveSetSolver validating;
+    validating.setup(p.dims(), QpOptions{});
     QpSolution s(p.dims());
+    ASSERT_EQ(validating.solve(p, s), QpStatus::invalid_problem) << big;
+    EXPECT_EQ(s.defect.kind, DefectKind::out_of_range_C);
+    QpOptions trusted;
+    trusted.validate_problem = false;
+    ActiveSetSolver solver;
+    solver.setup(p.dims(), trusted);
     ASSERT_EQ(solver.solve(p, s), QpStatus::solved) << big;
     // min |x|^2 with x0 + x1 = 2: x = (1, 1, 0), where the second row holds with room.
     EXPECT_NEAR(s.x()(0), 1.0, 1e-12) << big;

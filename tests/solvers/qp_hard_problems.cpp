@@ -208,7 +208,7 @@ std::vector<CatalogueProblem> hard_catalogue() {
 std::vector<ScaledProblem> scaled_catalogue() {
   std::vector<ScaledProblem> out;
   std::uint32_t seed = 8000;
-  for (double decades : {3.0, 10.0, 25.0, 50.0}) {
+  for (double decades : {3.0, 10.0, 25.0, 45.0}) {
     RandomQpSpec spec;
     spec.variables = 60;
     spec.rows = 90;

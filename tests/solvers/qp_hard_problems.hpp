@@ -42,7 +42,8 @@ ScaledProblem badly_scaled(const CatalogueProblem& base, double decades, std::ui
 /// The LP-like, many-row, degenerate and rank-deficient problems of 50 to 500 variables.
 std::vector<CatalogueProblem> hard_catalogue();
 
-/// Badly scaled copies of catalogue problems with entries from about 1e-100 to 1e100.
+/// Badly scaled copies of catalogue problems, over up to +-45 decades: their entries reach
+/// beyond 1e85 and below 1e-85, inside the supported range (qp_check.hpp).
 std::vector<ScaledProblem> scaled_catalogue();
 
 }  // namespace hitask::test

@@ -101,8 +101,33 @@ TEST(BadlyScaled, ActiveSetSolvesTheCopyAsTheWellScaledProblem) {
   std::unique_ptr<QpBackend> backend = make_backend("active_set");
   backend->setup(cap, QpOptions{});
   QpSolution s(cap);
+  double largest = 0.0;
+  double smallest = 1.0;
+  const auto span = [&](const auto& values) {
+    for (Eigen::Index k = 0; k < values.size(); ++k) {
+      const double a = std::abs(values(k));
+      if (a != 0.0 && std::isfinite(a)) {
+        largest = std::max(largest, a);
+        smallest = std::min(smallest, a);
+      }
+    }
+  };
+  for (const ScaledProblem& sp : problems) {
+    const QpProblem& p = sp.scaled.problem;
+    span(p.H().reshaped());
+    span(p.C().reshaped());
+    span(p.g());
+    span(p.lbC());
+    span(p.ubC());
+    span(p.lb());
+    span(p.ub());
+  }
+  // The copies reach far into both ends of the supported range [1e-100, 1e100].
+  EXPECT_GT(largest, 1e85);
+  EXPECT_LT(smallest, 1e-85);
   for (const ScaledProblem& sp : problems) {
     SCOPED_TRACE(sp.scaled.name);
+    ASSERT_FALSE(find_range_defect(sp.scaled.problem));  // inside the supported range
     backend->solve(sp.scaled.problem, s);
     if (!solved(s))
       continue;

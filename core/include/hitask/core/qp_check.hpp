@@ -22,7 +22,20 @@ enum class DefectKind : std::uint8_t {
   crossed_row_bounds,    ///< lbC(row) > ubC(row)
   invalid_bound,         ///< lb(row) or ub(row) is NaN, lb = +inf or ub = -inf
   crossed_bounds,        ///< lb(row) > ub(row)
+  // Outside the supported range (kMinSupportedMagnitude..kMaxSupportedMagnitude).
+  out_of_range_H,          ///< H(row, col) is finite but outside the supported range
+  out_of_range_g,          ///< g(row) ...
+  out_of_range_C,          ///< C(row, col) ...
+  out_of_range_row_bound,  ///< lbC(row) or ubC(row) is finite but outside it
+  out_of_range_bound,      ///< lb(row) or ub(row) ...
 };
+
+/// The supported range of magnitudes: every entry of H, g and C and every finite bound is 0 or
+/// has a magnitude in [kMinSupportedMagnitude, kMaxSupportedMagnitude]. find_defect refuses
+/// entries of H, g and C above the range (that check rides on the NaN check and costs nothing);
+/// find_range_defect finds every entry outside it, for a backend to run when a solve fails.
+inline constexpr double kMinSupportedMagnitude = 1e-100;
+inline constexpr double kMaxSupportedMagnitude = 1e100;
 
 /// What is wrong with a problem and where (row/col are -1 where not applicable).
 struct ProblemDefect {
@@ -36,7 +49,8 @@ struct ProblemDefect {
 };
 
 /// First defect found, or kind none, checking H, g, C, the row bounds and the bounds in that
-/// order. No allocation.
+/// order (in H and C column by column; in H the first non-finite entry, then the first above
+/// kMaxSupportedMagnitude, then asymmetry). No allocation.
 ProblemDefect find_defect(const QpProblem& problem, QpDims capacity);
 ProblemDefect find_defect(const QpProblem& problem);
 
@@ -49,6 +63,10 @@ enum class DefectScope : std::uint8_t {
   vectors,          ///< g, row bounds, bounds
 };
 ProblemDefect find_defect(const QpProblem& problem, DefectScope scope);
+
+/// The first entry outside the supported range, in the order of find_defect (H, g, C, row
+/// bounds, bounds), or kind none. For a problem without find_defect's defects. No allocation.
+ProblemDefect find_range_defect(const QpProblem& problem);
 
 /// Throws InvalidArgument with the defect's description if the problem is invalid.
 void check_problem(const QpProblem& problem);
