@@ -441,11 +441,21 @@ bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const
   ldl_.solve(cross_.data());
   double shift = 0.0;
   double magnitude = std::abs(values_[add.k]);  // of the terms summed, for their rounding
+  double weights = 1.0;                         // 1 + sum |alpha_p|
   for (int p = 0; p < size; ++p) {
     const double term = cross_[p] * (bound_of(p, b) - values_[index_[p]]);
     shift += term;
     magnitude += std::abs(term);
+    weights += std::abs(cross_[p]);
   }
+  // Each value is itself a rounded sum: a scaled row C(i, :) x (|C(i, :)| <= 1) is off by up to
+  // a rounding of sqrt(n) |x|_inf, whatever the cancellation that made it small.
+  const int m = form.rows();
+  const int n = form.variables();
+  double x_size = 0.0;
+  for (int j = 0; j < n; ++j)
+    x_size = std::max(x_size, std::abs(values_[m + j]));
+  magnitude += weights * std::sqrt(static_cast<double>(n)) * x_size;
   const double exact = values_[add.k] + shift;
   const double certified = add.bound == Side::upper ? exact - b.hi[add.k] : b.lo[add.k] - exact;
   // A certificate must also exceed the rounding of its own sum: with huge entries the members'

@@ -107,6 +107,50 @@ bool Equilibration::scale(const QpProblem& p, int iterations) {
   return !identity && H.allFinite() && C.allFinite();
 }
 
+bool Equilibration::scale_box(const QpProblem& p) {
+  const int n = p.variables();
+  const int m = p.rows();
+  scaled_.resize(p.dims());
+  auto d = column_.head(n);
+  auto e = row_.head(m);
+  for (int j = 0; j < n; ++j) {
+    double size = 1.0;
+    for (const double bound : {p.lb()[j], p.ub()[j]}) {
+      if (std::isfinite(bound))
+        size = std::max(size, std::abs(bound));
+    }
+    d[j] = 1.0 / inverse_power_of_two(size);
+  }
+  for (int i = 0; i < m; ++i) {
+    double largest = 0.0;
+    for (int j = 0; j < n; ++j)
+      largest = std::max(largest, std::abs(p.C()(i, j)) * d[j]);
+    e[i] = inverse_power_of_two(largest);
+  }
+  cost_ = 1.0;
+  scaled_.H().setIdentity();
+  scaled_.g().setZero();
+  auto C = scaled_.C();
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i)
+      C(i, j) = p.C()(i, j) * (e[i] * d[j]);
+  }
+  scaled_.lbC() = e.cwiseProduct(p.lbC());
+  scaled_.ubC() = e.cwiseProduct(p.ubC());
+  scaled_.lb() = p.lb().cwiseQuotient(d);
+  scaled_.ub() = p.ub().cwiseQuotient(d);
+  for (int i = 0; i < m; ++i) {
+    if (!kept(p.lbC()[i], scaled_.lbC()[i]) || !kept(p.ubC()[i], scaled_.ubC()[i]))
+      return false;
+  }
+  return C.allFinite();
+}
+
+void Equilibration::unscale_point(const Eigen::Ref<const Eigen::VectorXd>& y,
+                                  Eigen::Ref<Eigen::VectorXd> x) const {
+  x = column_.head(x.size()).cwiseProduct(y);
+}
+
 void Equilibration::unscale(const QpProblem& p, const QpSolution& scaled, QpSolution& out) const {
   const int n = p.variables();
   const int m = p.rows();

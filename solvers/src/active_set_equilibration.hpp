@@ -23,8 +23,17 @@ class Equilibration {
   /// (a finite bound or entry overflows) or would be p itself (every factor one): then there is
   /// nothing to retry. No allocation within the reserved capacity.
   bool scale(const QpProblem& p, int iterations);
-  /// The QP of the last successful scale().
+  /// The feasibility QP of p's constraints in the units of its box: min |y|^2 / 2 over
+  /// x = D y, each D_j the power of two nearest the larger finite bound of x_j (at least 1),
+  /// each row then divided by its largest entry (rounded to a power of two). A variable of
+  /// 1e33 meeting rows of 1e33 beside others of about one is then a problem of about one.
+  /// False if the scaling would overflow.
+  bool scale_box(const QpProblem& p);
+  /// The QP of the last successful scale() or scale_box().
   const QpProblem& scaled() const { return scaled_; }
+  /// x = D y for a point y of the scaled QP, into `x` (size p.variables()).
+  void unscale_point(const Eigen::Ref<const Eigen::VectorXd>& y,
+                     Eigen::Ref<Eigen::VectorXd> x) const;
   /// The solution of scaled() as one of p: x, multipliers, active set, status, iterations,
   /// the objective of p and its residuals (absolute, in p's units).
   void unscale(const QpProblem& p, const QpSolution& scaled, QpSolution& out) const;

@@ -58,6 +58,8 @@ struct ActiveSetSolver::Impl {
   std::unique_ptr<Impl> feasibility_solver;
   QpProblem feasibility_problem;
   QpSolution feasibility_solution;
+  detail::Equilibration feasibility_scaling;  // the feasibility QP in the units of the box
+  Eigen::VectorXd feasibility_point;
   // The retry of a QP not solved as given, equilibrated (settings.equilibration_passes): the
   // scaled QP's solver (its settings without the retry) and its solution. Top level only.
   detail::Equilibration equilibration;
@@ -102,10 +104,16 @@ struct ActiveSetSolver::Impl {
       reduced_solver.reset();
     }
     if (!inner_solver) {
+      // The check of an infeasible verdict runs to the automatic cap, whatever the caller's: a
+      // check cut short refutes nothing, and a verdict is rare enough to afford it.
+      QpOptions uncapped = inner;
+      uncapped.max_iterations = 0;
       feasibility_solver = std::make_unique<Impl>(inner_settings);
-      feasibility_solver->setup(cap, inner, true);
+      feasibility_solver->setup(cap, uncapped, true);
       feasibility_problem.reserve(cap);
       feasibility_solution.reserve(cap);
+      feasibility_scaling.reserve(cap);
+      feasibility_point.setZero(cap.variables);
     }
     if (!inner_solver && settings.equilibration_passes > 0) {
       ActiveSetSettings without_retry = settings;
@@ -196,8 +204,8 @@ struct ActiveSetSolver::Impl {
 
   // The retry of a QP not solved as given: the same QP in equilibrated units, solved cold. Its
   // answer replaces the first one if it is better and, mapped back, meets the KKT conditions of
-  // the given QP; an `infeasible` verdict that the equilibrated QP does not repeat becomes
-  // numerical_error (the two solves disagree, so neither verdict stands).
+  // the given QP; otherwise an `infeasible` verdict that the equilibrated QP does not repeat
+  // becomes numerical_error (the two solves disagree, so neither verdict stands).
   void solve_equilibrated(const QpProblem& p, QpSolution& s) {
     if (!equilibration.scale(p, settings.equilibration_passes))
       return;
@@ -207,10 +215,8 @@ struct ActiveSetSolver::Impl {
     const QpStatus second =
         equilibrated_solver->solve(equilibration.scaled(), equilibrated_solution, nullptr);
     info.total_iterations += equilibrated_solver->info.total_iterations;
-    if (first == QpStatus::infeasible && second != QpStatus::infeasible && !is_usable(second)) {
-      s.status = QpStatus::numerical_error;
-      return;
-    }
+    if (first == QpStatus::infeasible && second != QpStatus::infeasible)
+      s.status = QpStatus::numerical_error;  // unless the answer below replaces it
     if (!is_usable(second) || (first == QpStatus::solved_inaccurate && second != QpStatus::solved))
       return;
     equilibration.unscale(p, equilibrated_solution, answer);
@@ -379,7 +385,16 @@ struct ActiveSetSolver::Impl {
     feasibility_solution.resize(p.dims());
     // Whatever its status, its x is finite and in [lb, ub]: the test is whether it meets the rows.
     feasibility_solver->solve(f, feasibility_solution, nullptr);
-    return judgement.satisfies_constraints(p, factors.form(), feasibility_solution.x());
+    if (judgement.satisfies_constraints(p, factors.form(), feasibility_solution.x()))
+      return true;
+    // The same in the units of the box, where bounds and rows of very different sizes meet.
+    if (!feasibility_scaling.scale_box(p))
+      return false;
+    feasibility_solver->solve(feasibility_scaling.scaled(), feasibility_solution, nullptr);
+    auto x_box = feasibility_point.head(p.variables());
+    feasibility_scaling.unscale_point(feasibility_solution.x(), x_box);
+    project_onto_bounds(p, x_box);
+    return judgement.satisfies_constraints(p, factors.form(), x_box);
   }
 
   // The unconstrained minimum for g (p's, or g_shifted in a proximal solve), and the bounds in one
