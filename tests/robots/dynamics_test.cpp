@@ -132,7 +132,8 @@ TEST_P(RobotDynamics, CoriolisMatchesMassMatrixRate) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, RobotDynamics,
-                         ::testing::Values("lbr4", "iiwa14", "dual_lbr4", "lbr4_gripper"));
+                         ::testing::Values("lbr4", "iiwa14", "dual_lbr4", "lbr4_gripper",
+                                           "workcell_lbr4_4"));
 
 TEST(RobotDynamics, CustomGravityVector) {
   ChainOptions options;

@@ -174,6 +174,52 @@ TEST(RobotFrames, DualLbr4IsTwoLbr4) {
   }
 }
 
+// workcell_lbr4_N is N lbr4 in a row: arm k's tool is lbr4's tool shifted k x 1.0 m along -y,
+// its Jacobian that of lbr4 in the arm's 7 columns and zero elsewhere; workcell_lbr4_2 is
+// dual_lbr4 under other names.
+TEST(RobotFrames, WorkcellIsARowOfLbr4) {
+  const KdlRobot single = KdlRobot::builtin("lbr4");
+  std::mt19937 rng(5);
+  for (const int arms : {1, 2, 4, 8, 16}) {
+    SCOPED_TRACE(arms);
+    const KdlRobot cell = KdlRobot::builtin("workcell_lbr4_" + std::to_string(arms));
+    ASSERT_EQ(cell.dof(), 7 * arms);
+    EXPECT_EQ(cell.has_tool_frame(), arms == 1);  // a branching tree has no tip of its own
+    const Eigen::VectorXd q = random_q(cell.limits(), rng);
+    for (int k = 0; k < arms; ++k) {
+      const std::string id = (k < 10 ? "arm0" : "arm") + std::to_string(k);
+      EXPECT_EQ(cell.joint_names()[static_cast<std::size_t>(7 * k)], id + "_A1");
+      const int frame = cell.find_frame(id + "_tool");
+      ASSERT_GE(frame, 0);
+      Jacobian J;
+      const Pose p = frame_pose(cell, q, frame, &J);
+      Pose ref;
+      Jacobian J_ref(6, 7);
+      single.pose_and_jacobian(q.segment(7 * k, 7), ref, J_ref);
+      const Eigen::Vector3d mount(0.0, -1.0 * k, 0.0);
+      EXPECT_LE((p.position - (ref.position + mount)).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LE((p.rotation - ref.rotation).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LE((J.middleCols(7 * k, 7) - J_ref).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_TRUE(J.leftCols(7 * k).isZero(0.0));
+      EXPECT_TRUE(J.rightCols(7 * (arms - k - 1)).isZero(0.0));
+    }
+  }
+  const KdlRobot cell = KdlRobot::builtin("workcell_lbr4_2");
+  const KdlRobot dual = KdlRobot::builtin("dual_lbr4");
+  const Eigen::VectorXd q = random_q(dual.limits(), rng);
+  for (const auto& [cell_frame, dual_frame] :
+       {std::pair{"arm00_tool", "left_tool"}, std::pair{"arm01_tool", "right_tool"}}) {
+    const Pose a = frame_pose(cell, q, cell.find_frame(cell_frame));
+    const Pose b = frame_pose(dual, q, dual.find_frame(dual_frame));
+    EXPECT_LE((a.position - b.position).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LE((a.rotation - b.rotation).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  Eigen::MatrixXd M_cell, M_dual;
+  cell.mass_matrix(q, M_cell);
+  dual.mass_matrix(q, M_dual);
+  EXPECT_LE((M_cell - M_dual).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(RobotFrames, FramesAreComputedWithoutAllocating) {
   const KdlRobot dual = KdlRobot::builtin("dual_lbr4");
   const std::vector<int> frames{dual.find_frame("left_tool"),   dual.find_frame("right_tool"),

@@ -261,7 +261,10 @@ TEST(KdlRobot, CheckConfiguration) {
 }
 
 TEST(KdlRobot, BuiltinNames) {
-  EXPECT_EQ(builtin_robot_names(), (std::vector<std::string>{"lbr4", "iiwa14", "dual_lbr4"}));
+  EXPECT_EQ(
+      builtin_robot_names(),
+      (std::vector<std::string>{"lbr4", "iiwa14", "dual_lbr4", "workcell_lbr4_1", "workcell_lbr4_2",
+                                "workcell_lbr4_4", "workcell_lbr4_8", "workcell_lbr4_16"}));
   EXPECT_TRUE(is_builtin_robot("lbr4"));
   EXPECT_FALSE(is_builtin_robot("ur5"));
   EXPECT_NE(builtin_robot_urdf("iiwa14").find("<robot name=\"iiwa14\">"), std::string::npos);

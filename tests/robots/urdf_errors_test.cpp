@@ -135,7 +135,8 @@ TEST(UrdfErrors, MissingFile) {
     FAIL();
   } catch (const InvalidArgument& e) {
     EXPECT_CONTAINS(e.what(),
-                    "'no_such_robot' is neither a built-in robot (lbr4, iiwa14, dual_lbr4)");
+                    "'no_such_robot' is neither a built-in robot (lbr4, iiwa14, dual_lbr4, "
+                    "workcell_lbr4_1, ");
   }
 }
 
