@@ -1,7 +1,8 @@
 // One full control cycle of the resolver (kinematics, task rows, joint-limit shaping, every
 // level's QP) for the paper's Table II and Table III stacks on the LBR IV, and both at once on
 // dual_lbr4 (scenarios/dual_arm_decoupled.yaml, 14 joints, 7 levels), and the two arms
-// carrying a bar (scenarios/dual_arm_carry.yaml, a user-defined coupling task), per backend.
+// carrying a bar (scenarios/dual_arm_carry.yaml, a user-defined coupling task), and the
+// workcells of N = 1 to 16 arms (workcell_stack()), per backend.
 //
 // The states replayed are a recorded closed-loop run: the stack's resolver drives q_v from the
 // scenario's start pose for 2000 cycles (4 s) while the physical arm follows with a first-order
@@ -48,10 +49,50 @@ struct Setup {
   hitask::ResolverOptions options;
 };
 
+// The workcell stack of `arms` LBR IV (workcell_lbr4_N): Table II's stack on every arm, its
+// target moved with the arm's mount, the levels merged across the arms (level 1 holds every
+// arm's force task, level 2 every orientation task, ...). The arms share no joint and no row.
+std::string workcell_stack(int arms) {
+  std::string yaml = "robot: workcell_lbr4_" + std::to_string(arms) +
+                     "\ncontrol_rate: 500\nstiffness: 200\nrho: 0.01\n"
+                     "freezing: shifted_band\nbackend: active_set\nlimits:\n"
+                     "  position_deg: 120\n  velocity_deg: 20\n  acceleration_deg: 1000\n"
+                     "  torque: 15\ntasks:\n";
+  const auto id = [](int k) { return (k < 10 ? "arm0" : "arm") + std::to_string(k); };
+  const auto level = [&](const auto& task) {
+    yaml += "  - level:\n";
+    for (int k = 0; k < arms; ++k)
+      yaml += "      - {" + task(k) + "}\n";
+  };
+  level([&](int k) {
+    return "type: wrench, name: " + id(k) + "_force, frame: " + id(k) +
+           "_tool, axes: [x], min: 5, max: 10, gain: 100";
+  });
+  level([&](int k) {
+    return "type: cartesian_pose, name: " + id(k) + "_orientation, frame: " + id(k) +
+           "_tool, axes: [rx, ry, rz], reference_orientation: initial, target: 0, gain: 3";
+  });
+  level([&](int k) {
+    return "type: cartesian_pose, name: " + id(k) + "_position, frame: " + id(k) +
+           "_tool, axes: [x, y, z], target: [0.8, " + std::to_string(-1.0 * k) + ", 0.3], gain: 3";
+  });
+  level([&](int k) {
+    std::string joints;
+    for (const char* j : {"A1", "A2", "E1", "A3", "A4", "A5", "A6"})
+      joints += (joints.empty() ? "" : ", ") + id(k) + "_" + j;
+    return "type: joint_position, name: " + id(k) + "_centre, joints: [" + joints +
+           "], target: 0, gain: 0.3";
+  });
+  return yaml;
+}
+
+// A stack from a scenario file, or "workcell_N" for workcell_stack(N).
 Setup load(const std::string& file) {
   Setup setup;
+  const bool workcell = file.rfind("workcell_", 0) == 0;
   const hitask::TaskStackFile parsed =
-      hitask::read_task_stack_file(std::string(HITASK_SCENARIO_DIR) + "/" + file);
+      workcell ? hitask::parse_task_stack(workcell_stack(std::stoi(file.substr(9))), file)
+               : hitask::read_task_stack_file(std::string(HITASK_SCENARIO_DIR) + "/" + file);
   hitask::ChainOptions chain;
   chain.tip_link = parsed.robot_tip.value;
   setup.robot =
@@ -183,31 +224,42 @@ int main(int argc, char** argv) {
       {"table2", "table2_point_to_point.yaml"},
       {"table3", "table3_cup_holding.yaml"},
       {"dual_arm_decoupled", "dual_arm_decoupled.yaml"},
-      {"dual_arm_carry", "dual_arm_carry.yaml"}};
-  static std::vector<Recorded> recordings;
-  recordings.reserve(stacks.size());
-  for (const auto& [label, file] : stacks)
-    recordings.push_back(record(file, 2000));
+      {"dual_arm_carry", "dual_arm_carry.yaml"},
+      {"workcell_1", "workcell_1"},
+      {"workcell_2", "workcell_2"},
+      {"workcell_4", "workcell_4"},
+      {"workcell_8", "workcell_8"},
+      {"workcell_16", "workcell_16"}};
+  // Recorded on first use, so that a filtered run records only the stacks it times.
+  static std::vector<std::unique_ptr<Recorded>> recordings(stacks.size());
   for (std::size_t s = 0; s < stacks.size(); ++s) {
+    const bool workcell = stacks[s].first.rfind("workcell_", 0) == 0;
+    const int arms = workcell ? std::stoi(stacks[s].first.substr(9)) : 0;
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
+        continue;
+      // The other backends where a run of theirs fits in a benchmark's time.
+      if (workcell && info.name != "active_set" && (info.name != "ipopt" ? arms > 2 : arms > 8))
         continue;
       const std::pair<const char*, Variant> variants[] = {
           {"", {}}, {"/untimed", {true, false}}, {"/diagnosis", {false, true}}};
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
-        if (!is_default && info.name != "active_set")
-          continue;  // the variants are compared on the default backend only
+        if (!is_default && (info.name != "active_set" || workcell))
+          continue;  // the variants are compared on the default backend's own stacks only
         const std::string name =
             "full_cycle/" + stacks[s].first + "/" + std::string(info.name) + suffix;
         const bool slow = info.name != "active_set";
         auto* bench = benchmark::RegisterBenchmark(
-            name.c_str(),
-            [file = stacks[s].second, backend = std::string(info.name), rec = &recordings[s],
-             variant](benchmark::State& st) { full_cycle(st, file, backend, rec, variant); });
+            name.c_str(), [file = stacks[s].second, backend = std::string(info.name),
+                           rec = &recordings[s], variant](benchmark::State& st) {
+              if (*rec == nullptr)
+                *rec = std::make_unique<Recorded>(record(file, 2000));
+              full_cycle(st, file, backend, rec->get(), variant);
+            });
         bench->Unit(benchmark::kMicrosecond);
         if (slow)
-          bench->Iterations(400);
+          bench->Iterations(workcell ? 50 : 400);
       }
     }
   }
