@@ -12,6 +12,7 @@
 #include "active_set_dual.hpp"
 #include "active_set_equilibration.hpp"
 #include "active_set_factor_cache.hpp"
+#include "active_set_fixed_variables.hpp"
 #include "active_set_judgement.hpp"
 #include "active_set_retry.hpp"
 #include "active_set_slack_elimination.hpp"
@@ -65,6 +66,12 @@ struct ActiveSetSolver::Impl {
   detail::Equilibration equilibration;
   std::unique_ptr<Impl> equilibrated_solver;
   QpSolution equilibrated_solution;
+  // The retry of a QP with fixed variables is a solve without them, by a solver that has the
+  // equilibrated retry of its own (and no such solver itself: `takes_out_fixed`).
+  bool takes_out_fixed = true;
+  detail::FixedVariables fixed;
+  std::unique_ptr<Impl> unfixed_solver;
+  QpSolution unfixed_solution;
   QpSolution answer;  // the retry's answer in p's units
 
   void setup(QpDims cap, const QpOptions& opts, bool inner_solver = false) {
@@ -126,6 +133,15 @@ struct ActiveSetSolver::Impl {
     } else {
       equilibrated_solver.reset();
     }
+    if (!inner_solver && settings.equilibration_passes > 0 && takes_out_fixed) {
+      fixed.reserve(cap);
+      unfixed_solver = std::make_unique<Impl>(settings);
+      unfixed_solver->takes_out_fixed = false;
+      unfixed_solver->setup(cap, inner);
+      unfixed_solution.reserve(cap);
+    } else {
+      unfixed_solver.reset();
+    }
   }
 
   QpStatus solve(const QpProblem& p, QpSolution& s, const ActiveSet* warm) {
@@ -168,7 +184,7 @@ struct ActiveSetSolver::Impl {
       invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
       detail::SolutionJudgement::fail(p, s, QpStatus::numerical_error);
       if (equilibrated_solver != nullptr)
-        solve_equilibrated(p, s);
+        solve_again(p, s);
       if (!is_usable(s.status))
         refuse_outside_range(p, s);
       return s.status;
@@ -191,7 +207,7 @@ struct ActiveSetSolver::Impl {
       retry.finish(p, s);
     }
     if (s.status != QpStatus::solved && equilibrated_solver != nullptr)
-      solve_equilibrated(p, s);
+      solve_again(p, s);
     if (!is_usable(s.status))
       refuse_outside_range(p, s);
     if (is_usable(s.status)) {
@@ -202,24 +218,40 @@ struct ActiveSetSolver::Impl {
     return s.status;
   }
 
-  // The retry of a QP not solved as given: the same QP in equilibrated units, solved cold. Its
-  // answer replaces the first one if it is better and, mapped back, meets the KKT conditions of
-  // the given QP; otherwise an `infeasible` verdict that the equilibrated QP does not repeat
-  // becomes numerical_error (the two solves disagree, so neither verdict stands).
-  void solve_equilibrated(const QpProblem& p, QpSolution& s) {
+  // The retries of a QP not solved as given, cold: without its fixed variables if it has any
+  // (that solve has the equilibrated retry of its own), then, if still not solved, the same QP
+  // in equilibrated units.
+  void solve_again(const QpProblem& p, QpSolution& s) {
+    if (unfixed_solver != nullptr && fixed.find(p) > 0) {
+      info.fixed_taken_out = true;
+      const QpStatus status = unfixed_solver->solve(fixed.reduced(), unfixed_solution, nullptr);
+      info.total_iterations += unfixed_solver->info.total_iterations;
+      if (is_usable(status))
+        fixed.expand(p, unfixed_solution, answer);
+      adopt(p, s, status);
+      if (s.status == QpStatus::solved)
+        return;
+    }
     if (!equilibration.scale(p, settings.equilibration_passes))
       return;
     info.equilibrated = true;
-    const QpStatus first = s.status;
-    const int first_iterations = s.iterations;
-    const QpStatus second =
+    const QpStatus status =
         equilibrated_solver->solve(equilibration.scaled(), equilibrated_solution, nullptr);
     info.total_iterations += equilibrated_solver->info.total_iterations;
+    if (is_usable(status))
+      equilibration.unscale(p, equilibrated_solution, answer);
+    adopt(p, s, status);
+  }
+
+  // A retry's answer (`answer`, of status `second`) replaces s if it is better and meets the KKT
+  // conditions of the given QP; otherwise an `infeasible` verdict that the retry does not repeat
+  // becomes numerical_error (the two solves disagree, so neither verdict stands).
+  void adopt(const QpProblem& p, QpSolution& s, QpStatus second) {
+    const QpStatus first = s.status;
     if (first == QpStatus::infeasible && second != QpStatus::infeasible)
       s.status = QpStatus::numerical_error;  // unless the answer below replaces it
     if (!is_usable(second) || (first == QpStatus::solved_inaccurate && second != QpStatus::solved))
       return;
-    equilibration.unscale(p, equilibrated_solution, answer);
     detail::SolutionJudgement::fail(p, answer, answer.status);  // onto [lb, ub] against rounding
     const KktResiduals r =
         kkt_residuals(p, answer.x(), answer.row_multipliers(), answer.bound_multipliers());
@@ -236,10 +268,10 @@ struct ActiveSetSolver::Impl {
     s.bound_multipliers() = answer.bound_multipliers();
     s.active.assign(answer.active);
     s.objective = answer.objective;
-    s.primal_residual = answer.primal_residual;
-    s.dual_residual = answer.dual_residual;
+    s.primal_residual = r.primal;
+    s.dual_residual = r.stationarity;
     s.status = status;
-    s.iterations = answer.iterations + first_iterations;
+    s.iterations += answer.iterations;
   }
 
   // A failed solve of a problem with an entry outside the supported range (qp_check.hpp) is

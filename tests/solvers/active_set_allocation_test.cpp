@@ -1,6 +1,6 @@
 // solve() after setup() never allocates: counted over many cold and warm solves of varied
 // sizes, including semi-definite and infeasible problems and QPs solved without their equality
-// slacks, and badly scaled QPs solved again equilibrated.
+// slacks, and badly scaled QPs solved again equilibrated or without their fixed variables.
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
@@ -41,6 +41,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   int proximal = 0;
   int eliminated = 0;
   int equilibrated = 0;
+  int fixed_taken_out = 0;
   {
     AllocationScope scope;
     for (int round = 0; solves < 10000; ++round) {
@@ -51,6 +52,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
         proximal += solver.last_solve().proximal ? 1 : 0;
         eliminated += solver.last_solve().eliminated_slacks > 0 ? 1 : 0;
         equilibrated += solver.last_solve().equilibrated ? 1 : 0;
+        fixed_taken_out += solver.last_solve().fixed_taken_out ? 1 : 0;
         ++solves;
       }
       for (int tick = 0; tick < 100; ++tick) {
@@ -67,6 +69,7 @@ TEST(ActiveSetAllocation, TenThousandSolvesAllocateNothing) {
   EXPECT_GT(proximal, 100);
   EXPECT_GT(eliminated, 100);  // the reduced QPs of equality slacks were solved too
   EXPECT_GT(equilibrated, 100);
+  EXPECT_GT(fixed_taken_out, 100);
 }
 
 }  // namespace

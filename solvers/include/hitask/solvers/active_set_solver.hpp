@@ -34,6 +34,9 @@ class ActiveSetSolver final : public QpBackend {
     /// The QP was not solved as given and was solved again equilibrated
     /// (ActiveSetSettings::equilibration_passes); the flags above describe the first solve.
     bool equilibrated = false;
+    /// The QP was not solved as given and was solved again without its fixed variables
+    /// (lb == ub), with the equilibrated retry of that solve's own.
+    bool fixed_taken_out = false;
   };
 
   /// Throws InvalidArgument naming the first setting out of range.
