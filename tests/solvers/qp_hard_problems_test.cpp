@@ -42,20 +42,11 @@ bool solved(const QpSolution& s) {
   return s.status == QpStatus::solved;
 }
 
-QpDims capacity_of(const std::vector<CatalogueProblem>& problems) {
-  QpDims cap;
-  for (const CatalogueProblem& c : problems) {
-    cap.variables = std::max(cap.variables, c.problem.variables());
-    cap.rows = std::max(cap.rows, c.problem.rows());
-  }
-  return cap;
-}
-
 class HardClasses : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(HardClasses, SolvesEveryProblemColdAndWarm) {
   const std::vector<CatalogueProblem> problems = hard_catalogue();
-  const QpDims cap = capacity_of(problems);
+  const QpDims cap = catalogue_capacity(problems);
   std::unique_ptr<QpBackend> backend = make_backend(GetParam());
   backend->setup(cap, QpOptions{});
   const Tolerance t = hard_tolerance(GetParam());
@@ -97,7 +88,7 @@ TEST(BadlyScaled, ActiveSetSolvesTheCopyAsTheWellScaledProblem) {
   std::vector<CatalogueProblem> all;
   for (const ScaledProblem& sp : problems)
     all.push_back(sp.scaled);
-  const QpDims cap = capacity_of(all);
+  const QpDims cap = catalogue_capacity(all);
   std::unique_ptr<QpBackend> backend = make_backend("active_set");
   backend->setup(cap, QpOptions{});
   QpSolution s(cap);
