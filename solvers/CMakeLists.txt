@@ -8,6 +8,7 @@ set(HITASK_SOLVER_SOURCES
   src/active_set_solver.cpp
   src/active_set_dual.cpp
   src/active_set_equilibration.cpp
+  src/active_set_farkas.cpp
   src/active_set_fixed_variables.cpp
   src/active_set_least_distance.cpp
   src/active_set_retry.cpp

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "active_set_farkas.hpp"
 #include "hitask/core/numeric.hpp"
 
 namespace hitask::detail {
@@ -62,6 +63,7 @@ void DualActiveSet::reserve(QpDims capacity) {
   y_.setZero(n);
   y_target_.setZero(n);
   cross_.setZero(n);
+  ray_.setZero(capacity.rows);
   offset_.setZero(n);
   u_.setZero(n);
   du_.setZero(n);
@@ -462,7 +464,22 @@ bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const
   // error can dwarf the "exact" violation.
   const double noise =
       tuning_.certificate_rounding * std::numeric_limits<double>::epsilon() * magnitude;
-  return certified > std::max(tuning_.unresolvable_factor * settings.primal_tolerance, noise);
+  if (!(certified > std::max(tuning_.unresolvable_factor * settings.primal_tolerance, noise)))
+    return false;
+  if (b.given == nullptr)
+    return true;
+  // The test above is a rounding estimate; this one is a proof (active_set_farkas.hpp). The ray
+  // reads s_add a_add = sum_p alpha_p s_p a_p, with a_k row k of C scaled by s_k (bounds need
+  // no weight).
+  ray_.head(m).setZero();
+  if (add.k < m)
+    ray_[add.k] = form.row_scale(add.k);
+  for (int p = 0; p < size; ++p) {
+    const int k = index_[p];
+    if (k < m)
+      ray_[k] = -cross_[p] * form.row_scale(k);
+  }
+  return check_farkas(*b.given, ray_.data()) != FarkasResult::not_proven;
 }
 
 inline bool DualActiveSet::step_to_working_set_optimum(const DualBounds& b,

@@ -36,6 +36,7 @@ struct DualBounds {
   const double* hi;
   const std::uint8_t* equality;
   const double* x_unc;
+  const QpProblem* given;  // the QP in its own units, for the proof of a verdict (may be null)
 };
 
 class DualActiveSet {
@@ -105,7 +106,8 @@ class DualActiveSet {
   /// For a dependent candidate: solves m_add = M_W' alpha (alpha left in cross_) and finds the
   /// member whose multiplier reaches zero first along y - t sigma alpha.
   Block block_on_dual_ray(const LeastDistanceForm& form, int add, double sigma);
-  /// True if the unblocked dependent candidate is violated beyond rounding at the exact vertex.
+  /// True if the unblocked dependent candidate is violated beyond rounding at the exact vertex
+  /// and, where the ray's variables are all bounded, the ray proves it in the given units.
   bool certifies_infeasibility(const LeastDistanceForm& form, const DualBounds& b,
                                const DualSettings& settings, Candidate add);
   /// Moves y to the working set's optimum, removing each member whose multiplier would change
@@ -146,6 +148,7 @@ class DualActiveSet {
   Eigen::VectorXd offset_;      // c_k x_unc of each working-set member
   bool offsets_fresh_ = false;  // load() just took offset_ from the x_unc run() is given
   Eigen::VectorXd cross_;       // Gram entries of a candidate with W
+  Eigen::VectorXd ray_;         // a certificate's weights of the general rows, given units
   Eigen::VectorXd u_;
   Eigen::VectorXd du_;  // a refinement step in u-space
   Eigen::VectorXd values_;

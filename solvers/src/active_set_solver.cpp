@@ -359,17 +359,17 @@ struct ActiveSetSolver::Impl {
       if (outer == 0) {
         if (warm == nullptr) {
           dual.clear();
-        } else if (info.reused_matrices && dual.matches(*warm, m, bounds())) {
+        } else if (info.reused_matrices && dual.matches(*warm, m, bounds(p))) {
           info.reused_working_set = true;  // keep the LDL' factor as it is
         } else {
-          dual.load(*warm, form, bounds());
+          dual.load(*warm, form, bounds(p));
         }
       }
       // Later outer iterations continue from the working set and factor of the last one.
-      outcome = dual.run(form, bounds(), dual_settings, iterations);
+      outcome = dual.run(form, bounds(p), dual_settings, iterations);
       info.outer_iterations = outer + 1;
       if (outcome != detail::DualOutcome::optimal)
-        dual.update_primal(form, bounds());
+        dual.update_primal(form, bounds(p));
       primal_from_dual(m, n);
       if (outcome != detail::DualOutcome::optimal || !semidefinite)
         break;
@@ -470,8 +470,8 @@ struct ActiveSetSolver::Impl {
     narrowed = any_narrowed;
   }
 
-  detail::DualBounds bounds() const {
-    return {lo.data(), hi.data(), equality.data(), x_unc.data()};
+  detail::DualBounds bounds(const QpProblem& p) const {
+    return {lo.data(), hi.data(), equality.data(), x_unc.data(), &p};
   }
 
   // The bounds' entries of the dual's values are x itself; a bound in the working set holds x

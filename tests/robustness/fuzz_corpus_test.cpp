@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -74,17 +73,6 @@ std::vector<std::uint8_t> pseudo_random_qp_input(int k) {
   return bytes;
 }
 
-// Property violations of the solver that are open findings (docs/robustness.md, 2-4): the sweep
-// counts them instead of failing; their inputs are kept under tests/robustness/data/open/. Any
-// other violation (non-finite x, undocumented status, a defect not rejected, KKT of a solved
-// problem, ...) fails the test.
-bool is_open_finding(const std::string& what) {
-  return what.rfind("a feasible problem was reported infeasible", 0) == 0 ||
-         (what.rfind("x outside [lb, ub]", 0) == 0 &&
-          what.find("status=solved_inaccurate") != std::string::npos) ||
-         what.rfind("primal residual too large", 0) == 0;
-}
-
 TEST_F(FuzzCorpus, QpSolverPseudoRandomInputs) {
   // A deterministic sweep so every CI build exercises the solver target beyond the seeds.
   std::vector<int> violations;
@@ -100,11 +88,10 @@ TEST_F(FuzzCorpus, QpSolverPseudoRandomInputs) {
         out.write(reinterpret_cast<const char*>(bytes.data()),
                   static_cast<std::streamsize>(bytes.size()));
       }
-      if (!is_open_finding(e.what()))
-        ADD_FAILURE() << "pseudo-random input " << k << ": " << e.what();
+      ADD_FAILURE() << "pseudo-random input " << k << ": " << e.what();
     }
   }
-  std::printf("sweep: %zu of 3000 inputs hit an open finding\n", violations.size());
+  EXPECT_TRUE(violations.empty()) << violations.size() << " of 3000 inputs violate a property";
 }
 
 TEST_F(FuzzCorpus, DISABLED_OpenFindings) {

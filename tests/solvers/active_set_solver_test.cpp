@@ -418,6 +418,73 @@ TEST(ActiveSetSolver, InfeasibleProblemsGiveAFiniteBoxedX) {
   }
 }
 
+// Thin problems at a corner of a wide box: rows of 1e9 to 1e12 whose bands (often equalities)
+// are built around the rounded values C x0 at a corner x0, so the problem is feasible exactly
+// or up to that rounding. `gap` > 0 moves one equality row's value away by gap times the row's
+// magnitude instead, which no point of the box can then meet.
+QpProblem box_corner_problem(std::mt19937& rng, double gap) {
+  std::uniform_int_distribution<int> size(3, 7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const int n = size(rng);
+  const int m = std::min(n - 1, size(rng));
+  QpProblem p({n, m});
+  Eigen::MatrixXd a = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return unit(rng); });
+  p.H() = a * a.transpose() + 1e-3 * Eigen::MatrixXd::Identity(n, n);
+  p.g() = Eigen::VectorXd::NullaryExpr(n, [&] { return unit(rng); });
+  Eigen::VectorXd x0(n);
+  for (int j = 0; j < n; ++j) {
+    const double width = std::pow(10.0, 4.5 * (unit(rng) + 1.0) - 3.0);
+    p.lb()(j) = -1e6;
+    p.ub()(j) = -1e6 + width;
+    x0(j) = unit(rng) < 0.0 ? p.lb()(j) : p.ub()(j);
+  }
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j)
+      p.C()(i, j) = std::pow(10.0, 3.0 + 3.0 * (unit(rng) + 1.0) / 2.0) * unit(rng);
+  const Eigen::VectorXd v = p.C() * x0;
+  for (int i = 0; i < m; ++i) {
+    const double band = unit(rng) < 0.0 ? 0.0 : 1e-6 * std::abs(v(i)) * (unit(rng) + 1.0);
+    p.lbC()(i) = v(i) - band;
+    p.ubC()(i) = v(i) + band;
+  }
+  if (gap > 0.0) {
+    // Beyond the largest value row 0 takes on the box.
+    double reach = 0.0;
+    for (int j = 0; j < n; ++j)
+      reach += std::max(p.C()(0, j) * p.lb()(j), p.C()(0, j) * p.ub()(j));
+    p.lbC()(0) = p.ubC()(0) = reach + gap * p.C().row(0).cwiseAbs().sum() * 1e6;
+  }
+  return p;
+}
+
+TEST(ActiveSetSolver, FeasibleUpToRoundingAtABoxCornerIsNeverReportedInfeasible) {
+  // The class in which a rounded certificate alone gave false verdicts: a verdict must now be
+  // proven in the problem's own units, and the proof must still take the certificates of the
+  // truly infeasible neighbours.
+  std::mt19937 rng(2024);
+  int usable = 0;
+  int infeasible_proven = 0;
+  const int count = 2000;
+  for (int k = 0; k < count; ++k) {
+    const QpProblem p = box_corner_problem(rng, 0.0);
+    ActiveSetSolver solver;
+    solver.setup(p.dims(), QpOptions{});
+    QpSolution s(p.dims());
+    const QpStatus status = solver.solve(p, s);
+    ASSERT_NE(status, QpStatus::infeasible) << "problem " << k;
+    ASSERT_TRUE(s.x().allFinite());
+    usable += is_usable(status) ? 1 : 0;
+    const QpProblem q = box_corner_problem(rng, 1e-6);
+    QpSolution t(q.dims());
+    solver.setup(q.dims(), QpOptions{});
+    infeasible_proven += solver.solve(q, t) == QpStatus::infeasible ? 1 : 0;
+  }
+  // Most are solved (many only to solved_inaccurate: C x is rounded at 1e12); the shifted ones
+  // are still proven infeasible, so the proof does not reject the certificates it should take.
+  EXPECT_GT(usable, count * 8 / 10);
+  EXPECT_GT(infeasible_proven, count * 9 / 10);
+}
+
 TEST(ActiveSetSolver, RowsBeyondTheSquareRootOfTheLargestDoubleStillBind) {
   // |C(i, :)|^2 overflows for entries above ~1e154; the row must keep its weight, not be
   // scaled to zero and dropped. Such entries are outside the supported range, so validation
