@@ -13,7 +13,8 @@
 // variant turns the resolver's clock reads off and times the cycle around resolve(): the
 // cycle a loop pays that does not read the per-level times, without the QP part. The
 // `diagnosis` variant adds the conflict attribution (ResolverOptions::diagnose_conflicts): its
-// cost is in the cycle and in `rest`, not in the QP part.
+// cost is in the cycle and in `rest`, not in the QP part. The `blocks` variant solves each
+// level of a cell of independent arms as its blocks (ResolverOptions::split_blocks).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include <vector>
 
 #include "../examples/dual_arm_carry/relative_position_task.hpp"
+#include "../examples/workcell/workcell_stack.hpp"
 #include "hitask/core/resolver.hpp"
 #include "hitask/robots/kdl_robot.hpp"
 #include "hitask/solvers/registry.hpp"
@@ -49,49 +51,12 @@ struct Setup {
   hitask::ResolverOptions options;
 };
 
-// The workcell stack of `arms` LBR IV (workcell_lbr4_N): Table II's stack on every arm, its
-// target moved with the arm's mount, the levels merged across the arms (level 1 holds every
-// arm's force task, level 2 every orientation task, ...). The arms share no joint and no row.
-std::string workcell_stack(int arms) {
-  std::string yaml = "robot: workcell_lbr4_" + std::to_string(arms) +
-                     "\ncontrol_rate: 500\nstiffness: 200\nrho: 0.01\n"
-                     "freezing: shifted_band\nbackend: active_set\nlimits:\n"
-                     "  position_deg: 120\n  velocity_deg: 20\n  acceleration_deg: 1000\n"
-                     "  torque: 15\ntasks:\n";
-  const auto id = [](int k) { return (k < 10 ? "arm0" : "arm") + std::to_string(k); };
-  const auto level = [&](const auto& task) {
-    yaml += "  - level:\n";
-    for (int k = 0; k < arms; ++k)
-      yaml += "      - {" + task(k) + "}\n";
-  };
-  level([&](int k) {
-    return "type: wrench, name: " + id(k) + "_force, frame: " + id(k) +
-           "_tool, axes: [x], min: 5, max: 10, gain: 100";
-  });
-  level([&](int k) {
-    return "type: cartesian_pose, name: " + id(k) + "_orientation, frame: " + id(k) +
-           "_tool, axes: [rx, ry, rz], reference_orientation: initial, target: 0, gain: 3";
-  });
-  level([&](int k) {
-    return "type: cartesian_pose, name: " + id(k) + "_position, frame: " + id(k) +
-           "_tool, axes: [x, y, z], target: [0.8, " + std::to_string(-1.0 * k) + ", 0.3], gain: 3";
-  });
-  level([&](int k) {
-    std::string joints;
-    for (const char* j : {"A1", "A2", "E1", "A3", "A4", "A5", "A6"})
-      joints += (joints.empty() ? "" : ", ") + id(k) + "_" + j;
-    return "type: joint_position, name: " + id(k) + "_centre, joints: [" + joints +
-           "], target: 0, gain: 0.3";
-  });
-  return yaml;
-}
-
 // A stack from a scenario file, or "workcell_N" for workcell_stack(N).
 Setup load(const std::string& file) {
   Setup setup;
   const bool workcell = file.rfind("workcell_", 0) == 0;
   const hitask::TaskStackFile parsed =
-      workcell ? hitask::parse_task_stack(workcell_stack(std::stoi(file.substr(9))), file)
+      workcell ? hitask::parse_task_stack(workcell::workcell_stack(std::stoi(file.substr(9))), file)
                : hitask::read_task_stack_file(std::string(HITASK_SCENARIO_DIR) + "/" + file);
   hitask::ChainOptions chain;
   chain.tip_link = parsed.robot_tip.value;
@@ -161,6 +126,7 @@ double percentile(std::vector<double>& values, double p) {
 struct Variant {
   bool untimed = false;
   bool diagnose = false;  // the conflict attribution of every unmet task (as `hitask run` has it)
+  bool blocks = false;    // each level solved as its independent blocks (split_blocks)
 };
 
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
@@ -168,6 +134,7 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   Setup setup = load(file);
   setup.options.measure_time = !variant.untimed;
   setup.options.diagnose_conflicts = variant.diagnose;
+  setup.options.split_blocks = variant.blocks;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
@@ -241,12 +208,17 @@ int main(int argc, char** argv) {
       // The other backends where a run of theirs fits in a benchmark's time.
       if (workcell && info.name != "active_set" && (info.name != "ipopt" ? arms > 2 : arms > 8))
         continue;
-      const std::pair<const char*, Variant> variants[] = {
-          {"", {}}, {"/untimed", {true, false}}, {"/diagnosis", {false, true}}};
+      const std::pair<const char*, Variant> variants[] = {{"", {}},
+                                                          {"/untimed", {true, false, false}},
+                                                          {"/diagnosis", {false, true, false}},
+                                                          {"/blocks", {false, false, true}}};
+      const bool decoupled = workcell || stacks[s].first == "dual_arm_decoupled";
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
-        if (!is_default && (info.name != "active_set" || workcell))
-          continue;  // the variants are compared on the default backend's own stacks only
+        // The variants are compared on the default backend only: the clock and the attribution
+        // on the paper's stacks, the blocks on the cells of independent arms.
+        if (!is_default && (info.name != "active_set" || (variant.blocks ? !decoupled : workcell)))
+          continue;
         const std::string name =
             "full_cycle/" + stacks[s].first + "/" + std::string(info.name) + suffix;
         const bool slow = info.name != "active_set";

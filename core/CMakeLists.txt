@@ -1,6 +1,7 @@
 hitask_add_module(NAME core
   SOURCES
     src/active_set.cpp
+    src/block_splitting.cpp
     src/conflict_diagnosis.cpp
     src/frame_kinematics.cpp
     src/impedance.cpp

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 
 namespace hitask {
 
@@ -47,9 +48,12 @@ void FrameKinematics::update(const RobotModel& model, const Eigen::Ref<const Eig
     return;
   model.frames_pose_and_jacobian(q_v, frames_, poses_v_, jacobians_v_);
   model.frames_pose_and_jacobian(q, frames_, poses_, jacobians_);
+  // One check of K for every frame: on a cell of many arms it is as large as the rest.
+  const bool diagonal = !wrenches_.empty() && is_diagonal(stiffness);
   for (std::size_t i = 0; i < frames_.size(); ++i) {
     if (wrench_slot_[i] >= 0)
-      wrenches_[static_cast<std::size_t>(wrench_slot_[i])].update(jacobians_[i], stiffness, q_v, q);
+      wrenches_[static_cast<std::size_t>(wrench_slot_[i])].update(jacobians_[i], stiffness,
+                                                                  diagonal, q_v, q);
   }
 }
 

@@ -150,6 +150,12 @@ void WrenchEstimator::ensure_singular_values() const {
 void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
                              const Eigen::Ref<const Eigen::VectorXd>& q_v,
                              const Eigen::Ref<const Eigen::VectorXd>& q) {
+  update(jacobian_at_q, K, is_diagonal(K), q_v, q);
+}
+
+void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
+                             bool diagonal_stiffness, const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                             const Eigen::Ref<const Eigen::VectorXd>& q) {
   eigen_assert(jacobian_at_q.cols() == dof_ && K.rows() == dof_ && K.cols() == dof_);
   eigen_assert(q_v.size() == dof_ && q.size() == dof_);
   // Column by column with fixed-size 6-vectors throughout: Eigen's lazy products with the
@@ -191,7 +197,7 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
     inverse_.noalias() = U.lazyProduct(gain.asDiagonal() * U.transpose());
   }
   deflection_ = q_v - q;
-  const bool diagonal_stiffness = is_diagonal(K);  // the usual case: scale columns, no product
+  // A diagonal K, the usual case: the columns are scaled, no product.
   if (diagonal_stiffness)
     torque_ = K.diagonal().cwiseProduct(deflection_);
   else

@@ -1,12 +1,15 @@
 #include "hitask/core/level_backends.hpp"
 
+#include <algorithm>
 #include <string>
 
+#include "hitask/core/block_splitting.hpp"
 #include "hitask/core/error.hpp"
 
 namespace hitask {
 
-LevelBackends::LevelBackends(QpBackend& first, std::size_t level_count) : first_(&first) {
+LevelBackends::LevelBackends(QpBackend& first, std::size_t level_count, bool split_blocks)
+    : first_(&first) {
   for (std::size_t i = 1; i < level_count; ++i) {
     std::unique_ptr<QpBackend> fresh = first.fresh_instance();
     if (!fresh) {
@@ -23,6 +26,14 @@ LevelBackends::LevelBackends(QpBackend& first, std::size_t level_count) : first_
     for (std::size_t i = 1; i < level_count; ++i)
       by_level_[i] = fresh_[i - 1].get();
   }
+  if (split_blocks) {
+    // One splitter per distinct backend: shared levels share their splitter too.
+    for (std::size_t i = 0; i < (per_level_ ? level_count : std::min<std::size_t>(level_count, 1));
+         ++i)
+      split_.push_back(std::make_unique<BlockSplittingBackend>(*by_level_[i]));
+    for (std::size_t i = 0; i < level_count; ++i)
+      by_level_[i] = split_[per_level_ ? i : 0].get();
+  }
 }
 
 void LevelBackends::setup(std::span<const QpDims> level_dims, QpDims shared_capacity,
@@ -32,7 +43,7 @@ void LevelBackends::setup(std::span<const QpDims> level_dims, QpDims shared_capa
                           " level dims for " + std::to_string(by_level_.size()) + " levels");
   }
   if (!per_level_) {
-    first_->setup(shared_capacity, options);
+    shared().setup(shared_capacity, options);
     return;
   }
   for (std::size_t i = 0; i < by_level_.size(); ++i)
@@ -41,7 +52,7 @@ void LevelBackends::setup(std::span<const QpDims> level_dims, QpDims shared_capa
 
 void LevelBackends::setup(QpDims capacity, const QpOptions& options) {
   if (!per_level_) {
-    first_->setup(capacity, options);
+    shared().setup(capacity, options);
     return;
   }
   for (QpBackend* backend : by_level_)

@@ -112,7 +112,7 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   }
 
   // Each level's own backend is sized for that level; a shared one for the largest.
-  level_backends_ = LevelBackends(*backend_, level_count);
+  level_backends_ = LevelBackends(*backend_, level_count, options_.split_blocks);
   level_backends_.setup(level_dims, capacity, options_.qp);
 
   problems_.clear();

@@ -157,6 +157,11 @@ void Task::set_gain(double lambda) {
   gain_.setConstant(lambda);
 }
 
+bool Task::evaluate_selected(const TaskContext&, const Eigen::VectorXi&,
+                             Eigen::Ref<Eigen::VectorXd>, Eigen::Ref<Eigen::MatrixXd>) {
+  return false;
+}
+
 void Task::fill_rows(const TaskContext& context, Eigen::Ref<Eigen::MatrixXd> A,
                      Eigen::Ref<Eigen::VectorXd> sd_min, Eigen::Ref<Eigen::VectorXd> sd_max,
                      Eigen::Ref<Eigen::VectorXd> sigma) {
@@ -165,16 +170,19 @@ void Task::fill_rows(const TaskContext& context, Eigen::Ref<Eigen::MatrixXd> A,
   assert(sd_min.size() == rows() && sd_max.size() == rows() && sigma.size() == rows());
   if (needs_reference())
     capture_reference(context);
-  evaluate(context, full_sigma_, full_jacobian_);
-  if (is_selection_) {
-    for (Eigen::Index i = 0; i < selected_.size(); ++i) {
-      A.row(i) = full_jacobian_.row(selected_(i));
-      sigma(i) = full_sigma_(selected_(i));
+  // A selection of a few rows of a large full task is evaluated row by row where the type can.
+  if (!is_selection_ || !evaluate_selected(context, selected_, sigma, A)) {
+    evaluate(context, full_sigma_, full_jacobian_);
+    if (is_selection_) {
+      for (Eigen::Index i = 0; i < selected_.size(); ++i) {
+        A.row(i) = full_jacobian_.row(selected_(i));
+        sigma(i) = full_sigma_(selected_(i));
+      }
+    } else {
+      // Coefficient-based: these products are far too small for the blocked GEMM kernel.
+      A.noalias() = subspace_.lazyProduct(full_jacobian_);
+      sigma.noalias() = subspace_.lazyProduct(full_sigma_);
     }
-  } else {
-    // Coefficient-based: these products are far too small for the blocked GEMM kernel.
-    A.noalias() = subspace_.lazyProduct(full_jacobian_);
-    sigma.noalias() = subspace_.lazyProduct(full_sigma_);
   }
   sd_min = gain_.cwiseProduct(sigma_min_ - sigma);
   sd_max = gain_.cwiseProduct(sigma_max_ - sigma);

@@ -177,3 +177,32 @@ def test_conflict_attribution_names_what_holds_a_task_back(lbr4):
     assert resolver.blocker_name(top) == "hold_height"
     assert top.share > 0.99
     assert not report.levels[0].conflicts[0].unmet
+
+
+def test_split_blocks_solves_independent_arms_as_the_whole_level():
+    # Two joint tasks at one level of dual_lbr4, one per arm: the level's QP is two blocks, and
+    # solved block by block it gives the command of the level solved whole.
+    dual = hitask.KdlRobot.builtin("dual_lbr4")
+    q = np.concatenate([np.radians([45, -50, 0, 60, 0, -70, 0])] * 2)
+
+    def stack():
+        left = hitask.JointPositionTask("left", 14)
+        left.set_subspace(np.eye(14)[:7])
+        left.set_target(np.zeros(7))
+        right = hitask.JointPositionTask("right", 14)
+        right.set_subspace(np.eye(14)[7:])
+        right.set_target(np.full(7, 0.2))
+        return [[left, right]]
+
+    options = hitask.ResolverOptions()
+    assert not options.split_blocks
+    commands = []
+    for split in (False, True):
+        options.split_blocks = split
+        tasks = stack()
+        resolver = hitask.Resolver(dual, 200.0 * np.eye(14), tasks, "active_set", options)
+        qd, report = resolver.resolve(q, q, np.zeros(14))
+        assert report.outcome == hitask.ResolveOutcome.ok
+        commands.append(qd)
+    assert np.max(np.abs(commands[0] - commands[1])) < 1e-10
+    assert np.max(np.abs(commands[0])) > 1e-3  # the tasks move the arms

@@ -84,6 +84,19 @@ void JointPositionTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::V
   jacobian.setIdentity();
 }
 
+bool JointPositionTask::evaluate_selected(const TaskContext& context, const Eigen::VectorXi& rows,
+                                          Eigen::Ref<Eigen::VectorXd> sigma,
+                                          Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  // Row i is the unit row of joint rows(i): an n x n identity for a few joints of a large cell
+  // is not formed.
+  jacobian.setZero();
+  for (Eigen::Index i = 0; i < rows.size(); ++i) {
+    sigma(i) = context.q_v(rows(i));
+    jacobian(i, rows(i)) = 1.0;
+  }
+  return true;
+}
+
 // --- wrench ---
 
 WrenchTask::WrenchTask(std::string name, std::string frame) : Task(std::move(name), 6) {

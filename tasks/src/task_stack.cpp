@@ -576,9 +576,9 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
            "a task-stack file must be a mapping with 'robot', 'stiffness', 'tasks', ...; got " +
                Reader::kind_of(root));
   }
-  static constexpr std::array<std::string_view, 9> kKnown{"robot",   "control_rate", "stiffness",
-                                                          "limits",  "rho",          "freezing",
-                                                          "backend", "tasks",        "simulation"};
+  static constexpr std::array<std::string_view, 10> kKnown{
+      "robot",    "control_rate", "stiffness", "limits", "rho",
+      "freezing", "split_blocks", "backend",   "tasks",  "simulation"};
   bool have_tasks = false;
   for_each_field(
       r, root, "the file",
@@ -611,6 +611,14 @@ TaskStackFile parse_document(const YAML::Node& root, const std::string& source) 
           const int mode =
               choice(r, value, key, key_at, "unknown freezing mode '", freezing_mode_names());
           file.freezing = {static_cast<FreezeMode>(mode), r.at(value)};
+        } else if (key == "split_blocks") {
+          bool on = false;
+          if (!value.IsScalar() || !YAML::convert<bool>::decode(value, on)) {
+            r.fail(r.at(value, key_at), key,
+                   "expected true or false (solve each level as its independent blocks), got " +
+                       Reader::kind_of(value));
+          }
+          file.split_blocks = {on, r.at(value, key_at)};
         } else if (key == "equality_slacks") {
           r.fail(key_at, key,
                  "this field was removed: the in-house solver eliminates the slacks of "
@@ -776,6 +784,7 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
   stack.period = 1.0 / file.control_rate.value;
   stack.rho = file.rho.value;
   stack.freeze_mode = file.freezing.value;
+  stack.split_blocks = file.split_blocks.value;
   stack.backend = file.backend.value;
   if (!known_backends.empty() && std::find(known_backends.begin(), known_backends.end(),
                                            stack.backend) == known_backends.end()) {
@@ -833,6 +842,7 @@ ResolverOptions resolver_options(const TaskStack& stack) {
   options.rho = stack.rho;
   options.acceleration_step_bound = stack.acceleration_step_bound;
   options.freeze_mode = stack.freeze_mode;
+  options.split_blocks = stack.split_blocks;
   return options;
 }
 

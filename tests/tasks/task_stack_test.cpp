@@ -204,6 +204,25 @@ TEST(TaskStackFile, ResolverOptionsFollowTheFile) {
   EXPECT_EQ(options.freeze_mode, FreezeMode::relax_violated_side);
 }
 
+TEST(TaskStackFile, SplitBlocksIsReadIntoTheResolverOptions) {
+  const test::DhRobot robot = test::lbr4_dh();
+  const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";
+  for (const bool on : {true, false}) {
+    const TaskStackFile file = parse_task_stack(
+        "robot: lbr4\nstiffness: 200\nsplit_blocks: " + std::string(on ? "true" : "false") +
+            "\ntasks:\n" + task,
+        "test.yaml");
+    EXPECT_EQ(file.split_blocks.location.line, 3);
+    const TaskStack stack = build_task_stack(file, robot.limits(), TaskRegistry::with_builtins());
+    EXPECT_EQ(resolver_options(stack).split_blocks, on);
+  }
+  const TaskStackFile absent =
+      parse_task_stack("robot: lbr4\nstiffness: 200\ntasks:\n" + task, "test.yaml");
+  EXPECT_FALSE(absent.split_blocks.value);
+  expect_error("robot: lbr4\nstiffness: 200\nsplit_blocks: maybe\ntasks:\n" + task, 3,
+               {"'split_blocks'", "true or false", "'maybe'"});
+}
+
 TEST(TaskStackFile, AccelerationStepBoundCanBeTurnedOff) {
   const test::DhRobot robot = test::lbr4_dh();
   const std::string task = "  - type: joint_position\n    target: 0\n    gain: 1\n";

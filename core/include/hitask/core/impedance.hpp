@@ -35,6 +35,11 @@ class WrenchEstimator {
   void update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K,
               const Eigen::Ref<const Eigen::VectorXd>& q_v,
               const Eigen::Ref<const Eigen::VectorXd>& q);
+  /// The same with K's shape given: `diagonal_stiffness` must equal is_diagonal(K) (numeric.hpp).
+  /// A caller that updates the estimators of many frames with one K checks it once.
+  void update(const Jacobian& jacobian_at_q, const Eigen::MatrixXd& K, bool diagonal_stiffness,
+              const Eigen::Ref<const Eigen::VectorXd>& q_v,
+              const Eigen::Ref<const Eigen::VectorXd>& q);
 
   /// (J^T)^+ K, 6 x n: the wrench Jacobian with respect to q_v (paper Table I).
   const Eigen::Matrix<double, 6, Eigen::Dynamic>& map() const { return map_; }

@@ -21,7 +21,7 @@ class LevelBackends {
  public:
   LevelBackends() = default;
   /// `first` is not owned and must outlive this object.
-  LevelBackends(QpBackend& first, std::size_t level_count);
+  LevelBackends(QpBackend& first, std::size_t level_count, bool split_blocks = false);
 
   /// True if every level has its own backend (always for a single level), false if the levels
   /// share `first` (also for no level at all).
@@ -40,8 +40,12 @@ class LevelBackends {
   void setup(QpDims capacity, const QpOptions& options);
 
  private:
+  /// The backend of every level when they share one (before construction: `first`).
+  QpBackend& shared() const { return by_level_.empty() ? *first_ : *by_level_[0]; }
+
   QpBackend* first_ = nullptr;
   std::vector<std::unique_ptr<QpBackend>> fresh_;  // levels 2.. when per_level_
+  std::vector<std::unique_ptr<QpBackend>> split_;  // the block splitters, with split_blocks
   std::vector<QpBackend*> by_level_;               // the backend of each level
   bool per_level_ = false;
 };

@@ -84,6 +84,11 @@ struct ResolverOptions {
   /// Damping lambda of the wrench estimator's pseudo-inverse, >= 0 (units of J's singular
   /// values). Default 1e-3.
   double wrench_damping = 1e-3;
+  /// Solve each level's QP as its independent blocks (block_splitting.hpp): the arms of a
+  /// workcell that share no task are solved one by one, at a cost that grows with their number
+  /// instead of with the cube of the level's size. The answer is the same up to the solvers'
+  /// tolerances. The first cycle allocates the blocks' solvers. Default off.
+  bool split_blocks = false;
   /// Options passed to the backend's setup().
   QpOptions qp;
 

@@ -129,6 +129,13 @@ class Task {
   /// (full_dimension() x n). Must not allocate.
   virtual void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
                         Eigen::Ref<Eigen::MatrixXd> jacobian) = 0;
+  /// Optional, for a task whose full dimension is large and whose subspace selects a few of its
+  /// rows (a joint task on one arm of a cell): only the full rows `rows(i)`, into sigma(i) and
+  /// row i of `jacobian` (rows.size() x n), the same values evaluate() gives them. Returns false
+  /// if the type does not provide it (the default); evaluate() is then used. Must not allocate.
+  virtual bool evaluate_selected(const TaskContext& context, const Eigen::VectorXi& rows,
+                                 Eigen::Ref<Eigen::VectorXd> sigma,
+                                 Eigen::Ref<Eigen::MatrixXd> jacobian);
 
  private:
   std::string name_;

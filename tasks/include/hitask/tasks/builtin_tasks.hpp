@@ -65,6 +65,9 @@ class JointPositionTask : public Task {
  protected:
   void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
                 Eigen::Ref<Eigen::MatrixXd> jacobian) override;
+  bool evaluate_selected(const TaskContext& context, const Eigen::VectorXi& rows,
+                         Eigen::Ref<Eigen::VectorXd> sigma,
+                         Eigen::Ref<Eigen::MatrixXd> jacobian) override;
 };
 
 /// Static wrench (force N, then torque Nm; base axes, at the frame's origin) that the robot

@@ -80,6 +80,9 @@ struct TaskStackFile {
   Located<double> rho{0.01, {}};  ///< regularization; default 0.01
   /// `freezing`: shifted_band | relax_violated (freezing_mode_names()).
   Located<FreezeMode> freezing{FreezeMode::shifted_band, {}};
+  /// `split_blocks`: solve each level as its independent blocks (ResolverOptions::split_blocks);
+  /// default false.
+  Located<bool> split_blocks{false, {}};
   Located<std::string> backend{"active_set", {}};  ///< QP backend name
   /// Priority levels, first = highest; each holds at least one task, in the order written (the
   /// order of the level's stacked rows). A plain `tasks:` entry is a level of one task.
@@ -110,6 +113,7 @@ struct TaskStack {
   bool acceleration_step_bound = true;
   double rho = 0.0;
   FreezeMode freeze_mode = FreezeMode::shifted_band;
+  bool split_blocks = false;  ///< ResolverOptions::split_blocks
   /// The QP backend's name (solvers/registry.hpp make_backend); the Resolver is given an instance.
   std::string backend;
   std::vector<std::unique_ptr<Task>> tasks;  ///< priority order, each prepare()d for n
@@ -137,8 +141,8 @@ TaskStack build_task_stack(const TaskStackFile& file, const JointLimits& robot_l
                            const RobotModel* robot, const TaskRegistry& registry,
                            std::span<const std::string_view> known_backends = {});
 
-/// The resolver options the stack's file sets: period, rho, freeze_mode and
-/// acceleration_step_bound; every other field keeps ResolverOptions' default.
+/// The resolver options the stack's file sets: period, rho, freeze_mode,
+/// acceleration_step_bound and split_blocks; every other field keeps ResolverOptions' default.
 ResolverOptions resolver_options(const TaskStack& stack);
 
 }  // namespace hitask
