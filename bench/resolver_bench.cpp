@@ -2,7 +2,7 @@
 // level's QP) for the paper's Table II and Table III stacks on the LBR IV, and both at once on
 // dual_lbr4 (scenarios/dual_arm_decoupled.yaml, 14 joints, 7 levels), and the two arms
 // carrying a bar (scenarios/dual_arm_carry.yaml, a user-defined coupling task), and the
-// workcells of N = 1 to 16 arms (workcell_stack()), per backend.
+// workcells of N = 1 to 16 arms (workcell_stack(), decoupled and coupled), per backend.
 //
 // The states replayed are a recorded closed-loop run: the stack's resolver drives q_v from the
 // scenario's start pose for 2000 cycles (4 s) while the physical arm follows with a first-order
@@ -51,12 +51,24 @@ struct Setup {
   hitask::ResolverOptions options;
 };
 
-// A stack from a scenario file, or "workcell_N" for workcell_stack(N).
+// "workcell_N" or "workcell_coupled_N": the number of arms N, and whether the cell is coupled.
+// 0 arms for any other name.
+int workcell_arms(const std::string& name, bool* coupled = nullptr) {
+  if (name.rfind("workcell_", 0) != 0)
+    return 0;
+  const bool is_coupled = name.rfind("workcell_coupled_", 0) == 0;
+  if (coupled != nullptr)
+    *coupled = is_coupled;
+  return std::stoi(name.substr(is_coupled ? 17 : 9));
+}
+
+// A stack from a scenario file, or a workcell's (workcell_arms()) from workcell_stack().
 Setup load(const std::string& file) {
   Setup setup;
-  const bool workcell = file.rfind("workcell_", 0) == 0;
+  bool coupled = false;
+  const int arms = workcell_arms(file, &coupled);
   const hitask::TaskStackFile parsed =
-      workcell ? hitask::parse_task_stack(workcell::workcell_stack(std::stoi(file.substr(9))), file)
+      arms > 0 ? hitask::parse_task_stack(workcell::workcell_stack(arms, coupled), file)
                : hitask::read_task_stack_file(std::string(HITASK_SCENARIO_DIR) + "/" + file);
   hitask::ChainOptions chain;
   chain.tip_link = parsed.robot_tip.value;
@@ -196,12 +208,17 @@ int main(int argc, char** argv) {
       {"workcell_2", "workcell_2"},
       {"workcell_4", "workcell_4"},
       {"workcell_8", "workcell_8"},
-      {"workcell_16", "workcell_16"}};
+      {"workcell_16", "workcell_16"},
+      {"workcell_coupled_2", "workcell_coupled_2"},
+      {"workcell_coupled_4", "workcell_coupled_4"},
+      {"workcell_coupled_8", "workcell_coupled_8"},
+      {"workcell_coupled_16", "workcell_coupled_16"}};
   // Recorded on first use, so that a filtered run records only the stacks it times.
   static std::vector<std::unique_ptr<Recorded>> recordings(stacks.size());
   for (std::size_t s = 0; s < stacks.size(); ++s) {
-    const bool workcell = stacks[s].first.rfind("workcell_", 0) == 0;
-    const int arms = workcell ? std::stoi(stacks[s].first.substr(9)) : 0;
+    bool coupled = false;
+    const int arms = workcell_arms(stacks[s].first, &coupled);
+    const bool workcell = arms > 0;
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
         continue;
@@ -212,7 +229,7 @@ int main(int argc, char** argv) {
                                                           {"/untimed", {true, false, false}},
                                                           {"/diagnosis", {false, true, false}},
                                                           {"/blocks", {false, false, true}}};
-      const bool decoupled = workcell || stacks[s].first == "dual_arm_decoupled";
+      const bool decoupled = (workcell && !coupled) || stacks[s].first == "dual_arm_decoupled";
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         // The variants are compared on the default backend only: the clock and the attribution
