@@ -4,9 +4,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "block_splitting_kernels.hpp"
 #include "hitask/core/qp_check.hpp"
 
 namespace hitask {
+
+using detail::any_nonzero;
+using detail::kZeroRun;
 
 namespace {
 
@@ -87,19 +91,30 @@ struct BlockSplittingBackend::Impl {
     const auto C = p.C();
     for (int j = 0; j < n; ++j) {
       const double* h = H.col(j).data();
-      for (int k = 0; k < n; ++k) {
-        if (h[k] != 0.0 && k != j)
-          join(k, j);
+      // Mostly the diagonal alone: the column is skipped in runs of zeros.
+      for (int k0 = 0; k0 < n; k0 += kZeroRun) {
+        const int k1 = std::min(n, k0 + kZeroRun);
+        if (!any_nonzero(h + k0, k1 - k0))
+          continue;
+        for (int k = k0; k < k1; ++k) {
+          if (h[k] != 0.0 && k != j)
+            join(k, j);
+        }
       }
       const double* c = C.col(j).data();
-      for (int i = 0; i < m; ++i) {
-        if (c[i] == 0.0)
+      for (int i0 = 0; i0 < m; i0 += kZeroRun) {
+        const int i1 = std::min(m, i0 + kZeroRun);
+        if (!any_nonzero(c + i0, i1 - i0))
           continue;
-        int& first = first_variable_of_row[static_cast<std::size_t>(i)];
-        if (first < 0)
-          first = j;
-        else
-          join(first, j);
+        for (int i = i0; i < i1; ++i) {
+          if (c[i] == 0.0)
+            continue;
+          int& first = first_variable_of_row[static_cast<std::size_t>(i)];
+          if (first < 0)
+            first = j;
+          else
+            join(first, j);
+        }
       }
     }
     int count = 0;
