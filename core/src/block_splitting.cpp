@@ -236,19 +236,6 @@ struct BlockSplittingBackend::Impl {
     }
   }
 
-  static void invalid(QpSolution& s, ProblemDefect defect) {
-    s.x().setZero();
-    s.row_multipliers().setZero();
-    s.bound_multipliers().setZero();
-    s.active.clear();
-    s.iterations = 0;
-    s.objective = 0.0;
-    s.primal_residual = 0.0;
-    s.dual_residual = 0.0;
-    s.defect = defect;
-    s.status = QpStatus::invalid_problem;
-  }
-
   QpStatus solve(const QpProblem& p, QpSolution& s, const ActiveSet* warm) noexcept {
     last_blocks = 1;
     if (p.variables() == 0 || !cap.holds(p.dims()) || !s.capacity().holds(p.dims()))
@@ -294,7 +281,7 @@ struct BlockSplittingBackend::Impl {
       if (!defect)
         defect = find_range_defect(p);
       if (defect)
-        invalid(s, defect);
+        s.reject(defect);
       else
         s.status = QpStatus::numerical_error;  // not expected: every entry is in some block
     }

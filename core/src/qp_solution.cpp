@@ -41,4 +41,10 @@ void QpSolution::reset() {
   defect = ProblemDefect{};
 }
 
+void QpSolution::reject(ProblemDefect problem_defect) {
+  reset();
+  defect = problem_defect;
+  status = QpStatus::invalid_problem;
+}
+
 }  // namespace hitask

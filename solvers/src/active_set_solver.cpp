@@ -156,7 +156,7 @@ struct ActiveSetSolver::Impl {
     s.resize(p.dims());
     s.defect = ProblemDefect{};
     if (!capacity.holds(p.dims())) {
-      invalid(s, ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1});
+      s.reject(ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1});
       return s.status;
     }
     // The elimination keeps its own copy of H (the whole QP's form is not factored while its
@@ -181,7 +181,7 @@ struct ActiveSetSolver::Impl {
             ? elimination.hessian_version()
             : -1;
     if (!factors.update(p, match, version, dual)) {
-      invalid(s, ProblemDefect{});  // zero x and multipliers: there is no iterate yet
+      s.reject(ProblemDefect{});  // zero x and multipliers: there is no iterate yet
       detail::SolutionJudgement::fail(p, s, QpStatus::numerical_error);
       if (equilibrated_solver != nullptr)
         solve_again(p, s);
@@ -281,7 +281,7 @@ struct ActiveSetSolver::Impl {
     if (!options.validate_problem)
       return;
     if (const ProblemDefect defect = find_range_defect(p))
-      invalid(s, defect);
+      s.reject(defect);
   }
 
   // Validation of the parts that may have changed: an H and C equal to validated copies need no
@@ -302,7 +302,7 @@ struct ActiveSetSolver::Impl {
         scope == DefectScope::all ? find_defect(p, capacity) : find_defect(p, scope);
     if (!defect)
       return true;
-    invalid(s, defect);
+    s.reject(defect);
     return false;
   }
 
@@ -485,19 +485,6 @@ struct ActiveSetSolver::Impl {
       if (k >= m)
         x[k - m] = dual.side(q) == detail::Side::upper ? hi[k] : lo[k];
     }
-  }
-
-  static void invalid(QpSolution& s, ProblemDefect defect) {
-    s.x().setZero();
-    s.row_multipliers().setZero();
-    s.bound_multipliers().setZero();
-    s.active.clear();
-    s.iterations = 0;
-    s.objective = 0.0;
-    s.primal_residual = 0.0;
-    s.dual_residual = 0.0;
-    s.defect = defect;
-    s.status = QpStatus::invalid_problem;
   }
 };
 

@@ -29,6 +29,9 @@ class QpSolution {
   void resize(QpDims dims);
   /// Resets to x = 0, multipliers 0, everything inactive, status not_run (no allocation).
   void reset();
+  /// Resets as reset() does, then status invalid_problem with `defect`: what a backend returns
+  /// for a problem it refuses (no allocation).
+  void reject(ProblemDefect problem_defect);
 
   QpDims dims() const { return dims_; }
   QpDims capacity() const { return capacity_; }
