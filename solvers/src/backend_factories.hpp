@@ -18,4 +18,7 @@ extern const bool kNloptAvailable;
 enum class NloptAlgorithm { slsqp, auglag_lbfgs };
 std::unique_ptr<QpBackend> make_nlopt_backend(NloptAlgorithm algorithm);
 
+extern const bool kSparseLdlIpAvailable;
+std::unique_ptr<QpBackend> make_sparse_ldl_ip_backend();
+
 }  // namespace hitask::detail

@@ -10,8 +10,8 @@ namespace hitask {
 
 namespace {
 
-const std::array<BackendInfo, 4>& table() {
-  static const std::array<BackendInfo, 4> entries{{
+const std::array<BackendInfo, 5>& table() {
+  static const std::array<BackendInfo, 5> entries{{
       {"active_set", "in-house dual active-set solver (default, real-time)", "", true},
       {"ipopt", "Ipopt interior point through its TNLP interface (MUMPS)", "HITASK_WITH_IPOPT",
        detail::kIpoptAvailable},
@@ -19,6 +19,8 @@ const std::array<BackendInfo, 4>& table() {
        detail::kNloptAvailable},
       {"nlopt_auglag", "NLopt AUGLAG augmented Lagrangian with LD_LBFGS inside",
        "HITASK_WITH_NLOPT", detail::kNloptAvailable},
+      {"sparse_ldl_ip", "interior point on the sparse KKT system, SuiteSparse LDL + AMD",
+       "HITASK_WITH_SUITESPARSE", detail::kSparseLdlIpAvailable},
   }};
   return entries;
 }
@@ -52,6 +54,8 @@ std::unique_ptr<QpBackend> make_backend(std::string_view name) {
       return detail::make_active_set_backend();
     if (name == "ipopt")
       return detail::make_ipopt_backend();
+    if (name == "sparse_ldl_ip")
+      return detail::make_sparse_ldl_ip_backend();
     if (name == "nlopt_slsqp")
       return detail::make_nlopt_backend(detail::NloptAlgorithm::slsqp);
     return detail::make_nlopt_backend(detail::NloptAlgorithm::auglag_lbfgs);

@@ -48,6 +48,7 @@ inline constexpr BackendTolerance kBackendTolerances[] = {
     // AUGLAG stops with a generic failure at a row-violating point on 2 problems with
     // cond(H) = 1e6 (docs/backends.md); it reports that failure honestly.
     {"nlopt_auglag", 1e-6, 1e-7, 1e-3, 1e5},  // measured max: kkt 1e-7, f 5e-9, x 9e-5
+    {"sparse_ldl_ip", 1e-8, 1e-8, 1e-3},
 };
 BackendTolerance loose_tolerance();
 BackendTolerance tolerance_for(std::string_view backend);
