@@ -1,6 +1,6 @@
 # The QP catalogue runs against every backend compiled into this build; the active_set tests
 # cover the in-house solver's own guarantees.
-add_library(hitask_qp_catalogue STATIC qp_catalogue.cpp qp_hard_problems.cpp)
+add_library(hitask_qp_catalogue STATIC qp_catalogue.cpp qp_hard_problems.cpp qp_workcell.cpp)
 target_include_directories(hitask_qp_catalogue PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hitask_qp_catalogue PUBLIC hitask::solvers PRIVATE hitask_build_flags)
 

@@ -1,7 +1,8 @@
-# Tests of the optional backends (Ipopt, NLopt) and of the registry; built in every
+# Tests of the optional backends (Ipopt, NLopt, SuiteSparse) and of the registry; built in every
 # configuration, the backend tests skip themselves when their backend is not compiled in.
 hitask_add_test(hitask_optional_backend_tests
   SOURCES ipopt_backend_test.cpp nlopt_backend_test.cpp registry_backends_test.cpp
+    sparse_ldl_ip_test.cpp
   LIBS hitask_qp_catalogue hitask::solvers hitask::core)
 if(TARGET hitask)
   target_compile_definitions(hitask_optional_backend_tests PRIVATE

@@ -1,0 +1,421 @@
+// The sparse_ldl_ip backend: multiplier signs, agreement with the known optimum and with
+// active_set, large sparse workcell levels (up to 2000 variables, singular H, rank-deficient
+// rows), infeasible problems, no allocation after the first solve of a sparsity pattern, a
+// change of pattern, invalid input, and the libraries it links. Skipped when the build has no
+// SuiteSparse (HITASK_WITH_SUITESPARSE=OFF).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include "allocation_counter.hpp"
+#include "hitask/core/error.hpp"
+#include "hitask/core/qp_check.hpp"
+#include "hitask/solvers/registry.hpp"
+#include "hitask/solvers/sparse_ldl_ip_solver.hpp"
+#include "qp_catalogue.hpp"
+#include "qp_workcell.hpp"
+
+namespace hitask::test {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+class SparseLdlIp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!SparseLdlIpSolver::available())
+      GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+    solver_ = std::make_unique<SparseLdlIpSolver>();
+    solver_->setup(capacity_, QpOptions{});
+  }
+  QpDims capacity_{40, 40};
+  std::unique_ptr<SparseLdlIpSolver> solver_;
+};
+
+double kkt(const QpProblem& p, const QpSolution& s) {
+  return kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers()).scaled();
+}
+
+bool in_box(const QpProblem& p, const QpSolution& s) {
+  return s.x().allFinite() && (s.x().array() >= p.lb().array()).all() &&
+         (s.x().array() <= p.ub().array()).all();
+}
+
+TEST_F(SparseLdlIp, IsRegisteredUnderItsName) {
+  const std::unique_ptr<QpBackend> backend = make_backend("sparse_ldl_ip");
+  EXPECT_EQ(backend->name(), "sparse_ldl_ip");
+  const std::unique_ptr<QpBackend> fresh = solver_->fresh_instance();
+  ASSERT_NE(fresh, nullptr);
+  EXPECT_EQ(fresh->name(), "sparse_ldl_ip");
+  EXPECT_EQ(fresh->capacity(), (QpDims{-1, -1}));  // not set up
+}
+
+TEST_F(SparseLdlIp, MultipliersFollowOurSignConvention) {
+  // min 1/2|x|^2 - x1 - 2 x2 - 3 x3, -1 <= x1+x2+x3 <= 1 (upper active), 0.5 <= x1-x2 <= 2
+  // (lower active), x2 >= -10: y0 > 0 at the upper side, y1 < 0 at the lower side.
+  QpProblem p(QpDims{3, 2});
+  p.H().setIdentity();
+  p.g() << -1, -2, -3;
+  p.C() << 1, 1, 1, 1, -1, 0;
+  p.lbC() << -1, 0.5;
+  p.ubC() << 1, 2;
+  p.lb().setConstant(-10);
+  p.ub().setConstant(10);
+  QpSolution s(capacity_);
+  ASSERT_EQ(solver_->solve(p, s), QpStatus::solved);
+  EXPECT_NEAR(s.x()(0), 1.0 / 12.0, 1e-8);
+  EXPECT_NEAR(s.x()(1), -5.0 / 12.0, 1e-8);
+  EXPECT_NEAR(s.x()(2), 4.0 / 3.0, 1e-8);
+  EXPECT_NEAR(s.row_multipliers()(0), 5.0 / 3.0, 1e-8);
+  EXPECT_NEAR(s.row_multipliers()(1), -0.75, 1e-8);
+  EXPECT_EQ(s.active.row(0), ActiveSide::upper);
+  EXPECT_EQ(s.active.row(1), ActiveSide::lower);
+  EXPECT_EQ(s.active.bound(1), ActiveSide::inactive);
+  const KktResiduals r = kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers());
+  EXPECT_LE(r.scaled(), 1e-9);
+  EXPECT_DOUBLE_EQ(s.primal_residual, r.primal);
+  EXPECT_DOUBLE_EQ(s.dual_residual, r.stationarity);
+  EXPECT_NEAR(s.objective, p.objective(s.x()), 1e-14);
+  EXPECT_GT(s.iterations, 0);
+}
+
+TEST_F(SparseLdlIp, AgreesWithKnownOptimumOnAnchorAndPaperShapes) {
+  for (const CatalogueProblem& c :
+       {anchor_problem(7), paper_level(7, 6, 3, 0.01, false, 11),
+        paper_level(7, 3, 6, 0.01, true, 12), paper_level(7, 4, 3, 0.0, true, 21),
+        joint_task_level(7, 4, 3, 0.0, 22)}) {
+    SCOPED_TRACE(c.name);
+    QpSolution s(capacity_);
+    ASSERT_EQ(solver_->solve(c.problem, s), QpStatus::solved);
+    EXPECT_NEAR(s.objective, c.objective, 1e-8 * (1.0 + std::abs(c.objective)));
+    EXPECT_LE(kkt(c.problem, s), 1e-9);
+    if (c.unique) {
+      EXPECT_LE((s.x() - c.x_star).lpNorm<Eigen::Infinity>(), 1e-5);
+    }
+  }
+}
+
+TEST_F(SparseLdlIp, InfeasibleProblemsAreReportedInfeasible) {
+  int infeasible = 0;
+  int cases = 0;
+  for (int kind = 0; kind < 4; ++kind) {
+    for (int n : {2, 7, 20}) {
+      const CatalogueProblem c = infeasible_problem(n, kind, 500 + 10 * kind + n);
+      SCOPED_TRACE(c.name);
+      QpSolution s(capacity_);
+      const QpStatus status = solver_->solve(c.problem, s);
+      // Never usable; at worst numerical_error; the point stays in the box.
+      EXPECT_TRUE(status == QpStatus::infeasible || status == QpStatus::numerical_error)
+          << to_string(status);
+      EXPECT_TRUE(in_box(c.problem, s));
+      infeasible += status == QpStatus::infeasible ? 1 : 0;
+      ++cases;
+    }
+  }
+  EXPECT_EQ(infeasible, cases);  // every one by a certificate, on these
+}
+
+TEST_F(SparseLdlIp, FeasibleProblemsAreNeverReportedInfeasible) {
+  // Thin feasible sets, redundant rows and fixed variables: solved, never "infeasible".
+  int solved = 0;
+  int total = 0;
+  for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+    RandomQpSpec spec;
+    spec.variables = 5 + static_cast<int>(seed % 20);
+    spec.rows = 3 + static_cast<int>((seed * 7) % 30);
+    spec.condition = seed % 3 == 0 ? 1e4 : 10.0;
+    spec.seed = 900 + seed;
+    const CatalogueProblem c = random_known_optimum(spec);
+    QpSolution s(capacity_);
+    const QpStatus status = solver_->solve(c.problem, s);
+    EXPECT_NE(status, QpStatus::infeasible) << c.name;
+    solved += status == QpStatus::solved ? 1 : 0;
+    ++total;
+    // A band of width 1e-7 around the optimum's active rows: still feasible.
+    QpProblem thin = c.problem;
+    const Eigen::VectorXd cx = c.problem.C() * c.x_star;
+    for (int i = 0; i < thin.rows(); ++i) {
+      if (std::isfinite(thin.lbC()(i)) && std::isfinite(thin.ubC()(i)) &&
+          thin.lbC()(i) == thin.ubC()(i))
+        continue;
+      thin.lbC()(i) = std::max(thin.lbC()(i), cx(i) - 1e-7);
+      thin.ubC()(i) = std::min(thin.ubC()(i), cx(i) + 1e-7);
+    }
+    EXPECT_NE(solver_->solve(thin, s), QpStatus::infeasible) << c.name << " (thin)";
+  }
+  EXPECT_EQ(solved, total);
+}
+
+TEST_F(SparseLdlIp, InvalidInputIsReportedNotThrown) {
+  QpProblem p(QpDims{2, 1});
+  p.H().setIdentity();
+  p.g()(0) = std::numeric_limits<double>::quiet_NaN();
+  QpSolution s(capacity_);
+  EXPECT_EQ(solver_->solve(p, s), QpStatus::invalid_problem);
+  EXPECT_EQ(s.defect.kind, DefectKind::nonfinite_g);
+  EXPECT_TRUE(s.x().allFinite());
+  QpProblem big(QpDims{41, 0});
+  EXPECT_EQ(solver_->solve(big, s), QpStatus::invalid_problem);
+  SparseLdlIpSolver not_set_up;
+  EXPECT_EQ(not_set_up.solve(p, s), QpStatus::numerical_error);
+}
+
+TEST_F(SparseLdlIp, AllVariablesFixedEmptyAndFreeRows) {
+  QpProblem p(QpDims{2, 1});
+  p.H().setIdentity();
+  p.g() << 1, 2;
+  p.lb() << 0.5, -0.5;
+  p.ub() << 0.5, -0.5;
+  p.C() << 1, 1;
+  p.lbC() << -1;
+  p.ubC() << 1;
+  QpSolution s(capacity_);
+  ASSERT_EQ(solver_->solve(p, s), QpStatus::solved);
+  EXPECT_LE(kkt(p, s), 1e-12);
+  QpProblem empty(QpDims{0, 0});
+  EXPECT_EQ(solver_->solve(empty, s), QpStatus::solved);
+  // One fixed variable among free ones, a row without bounds, an LP-like zero H.
+  QpProblem q(QpDims{3, 2});
+  q.H().setZero();
+  q.g() << 1, -1, 0.5;
+  q.C() << 1, 1, 1, 1, -1, 0;
+  q.lbC() << -kInf, -kInf;
+  q.ubC() << 2, kInf;
+  q.lb() << 0, 0, 0.25;
+  q.ub() << 1, 1, 0.25;
+  ASSERT_EQ(solver_->solve(q, s), QpStatus::solved);
+  EXPECT_LE(kkt(q, s), 1e-9);
+  EXPECT_NEAR(s.x()(0), 0.0, 1e-8);
+  EXPECT_NEAR(s.x()(1), 1.0, 1e-8);
+  EXPECT_DOUBLE_EQ(s.x()(2), 0.25);
+  EXPECT_EQ(s.row_multipliers()(1), 0.0);
+  EXPECT_NEAR(s.objective, -1.0 + 0.125, 1e-8);
+}
+
+TEST_F(SparseLdlIp, SettingsOutOfRangeNameTheField) {
+  SparseLdlIpSettings bad;
+  bad.step_to_boundary = 1.0;
+  try {
+    SparseLdlIpSolver solver(bad);
+    FAIL() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("step_to_boundary"), std::string::npos) << e.what();
+  }
+  SparseLdlIpSettings bad2;
+  bad2.refinement_steps = -1;
+  EXPECT_THROW(bad2.validate(), InvalidArgument);
+  EXPECT_NO_THROW(SparseLdlIpSettings{}.validate());
+}
+
+TEST_F(SparseLdlIp, IterationCapIsHonoured) {
+  const CatalogueProblem c = anchor_problem(3);
+  SparseLdlIpSolver solver;
+  QpOptions options;
+  options.max_iterations = 2;
+  solver.setup(c.problem.dims(), options);
+  QpSolution s(c.problem.dims());
+  EXPECT_EQ(solver.solve(c.problem, s), QpStatus::iteration_limit);
+  EXPECT_EQ(s.iterations, 2);
+  EXPECT_TRUE(in_box(c.problem, s));
+}
+
+// --- large sparse workcell levels ---------------------------------------------------------
+
+struct WorkcellCase {
+  WorkcellSpec spec;
+  bool compare_with_active_set;
+};
+
+TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  std::vector<WorkcellCase> cases;
+  // n = 13 per arm: 16 arms = 208 variables, up to 154 arms = 2002 variables.
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    WorkcellSpec spec;
+    spec.arms = 16;
+    spec.seed = seed;
+    spec.singular_arms = seed == 2;
+    spec.rho = seed == 3 ? 0.0 : 0.01;
+    cases.push_back({spec, true});
+  }
+  {
+    WorkcellSpec spec;
+    spec.arms = 23;  // 299 variables
+    spec.duplicates = 6;
+    spec.seed = 7;
+    cases.push_back({spec, true});
+  }
+  {
+    WorkcellSpec spec;
+    spec.arms = 60;  // 780 variables
+    spec.singular_arms = true;
+    spec.duplicates = 10;
+    spec.seed = 8;
+    cases.push_back({spec, false});
+  }
+  {
+    WorkcellSpec spec;
+    spec.arms = 154;  // 2002 variables, 1535 + 20 rows
+    spec.duplicates = 20;
+    spec.seed = 9;
+    cases.push_back({spec, false});
+  }
+  for (const WorkcellCase& wc : cases) {
+    const CatalogueProblem c = workcell_level(wc.spec);
+    SCOPED_TRACE(c.name);
+    SparseLdlIpSolver solver;
+    solver.setup(c.problem.dims(), QpOptions{});
+    QpSolution s(c.problem.dims());
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_EQ(solver.solve(c.problem, s), QpStatus::solved) << s.iterations;
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    std::printf("%s: %d iterations, %.1f ms, KKT nnz %d, L nnz %d\n", c.name.c_str(), s.iterations,
+                ms, solver.statistics().kkt_nonzeros, solver.statistics().factor_nonzeros);
+    EXPECT_LE(kkt(c.problem, s), 1e-9);
+    EXPECT_NEAR(s.objective, c.objective, 1e-8 * (1.0 + std::abs(c.objective)));
+    // x: the levels have degenerate rows and bounds (active, multiplier 0) and rho = 0.01 on
+    // the joints; an interior point approaches such a vertex as sqrt(mu) (measured: 1e-4).
+    if (c.unique) {
+      EXPECT_LE((s.x() - c.x_star).lpNorm<Eigen::Infinity>(),
+                1e-4 * (1.0 + c.x_star.lpNorm<Eigen::Infinity>()));
+    }
+    if (!wc.compare_with_active_set)
+      continue;
+    const std::unique_ptr<QpBackend> dense = make_backend("active_set");
+    dense->setup(c.problem.dims(), QpOptions{});
+    QpSolution d(c.problem.dims());
+    ASSERT_EQ(dense->solve(c.problem, d), QpStatus::solved);
+    EXPECT_NEAR(s.objective, d.objective, 1e-8 * (1.0 + std::abs(d.objective)));
+    if (c.unique) {
+      EXPECT_LE((s.x() - d.x()).lpNorm<Eigen::Infinity>(),
+                1e-4 * (1.0 + d.x().lpNorm<Eigen::Infinity>()));
+    }
+  }
+}
+
+// --- allocation and the sparsity pattern ---------------------------------------------------
+
+TEST(SparseLdlIpPattern, ThousandSolvesOfOnePatternAllocateNothingAndAChangeIsAnalysed) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  WorkcellSpec spec;
+  spec.arms = 3;  // 39 variables
+  spec.seed = 31;
+  const CatalogueProblem base = workcell_level(spec);
+  const QpDims dims = base.problem.dims();
+  const QpDims cap{dims.variables + 5, dims.rows + 5};
+  // Same pattern, drifting values: g, the bounds and the nonzeros of C move.
+  std::vector<QpProblem> ticks;
+  for (int t = 0; t < 10; ++t) {
+    QpProblem& p = ticks.emplace_back(cap);
+    p.resize(dims);
+    p.H() = base.problem.H();
+    p.g() = base.problem.g() * (1.0 + 0.01 * t);
+    p.C() = base.problem.C();
+    for (int j = 0; j < dims.variables; ++j) {
+      for (int i = 0; i < dims.rows; ++i) {
+        if (p.C()(i, j) != 0.0 && p.C()(i, j) != -1.0)
+          p.C()(i, j) *= 1.0 + 0.002 * std::sin(0.7 * t + i + 3 * j);
+      }
+    }
+    p.lbC() = base.problem.lbC();
+    p.ubC() = base.problem.ubC();
+    p.lb() = base.problem.lb();
+    p.ub() = base.problem.ub();
+  }
+  SparseLdlIpSolver solver;
+  solver.setup(cap, QpOptions{});
+  QpSolution s(cap);
+  ASSERT_EQ(solver.solve(ticks[0], s), QpStatus::solved);
+  EXPECT_EQ(solver.statistics().analyses, 1);
+  int solved = 0;
+  int solves = 0;
+  {
+    AllocationScope scope;
+    for (; solves < 1000; ++solves) {
+      const QpProblem& p = ticks[static_cast<std::size_t>(solves) % ticks.size()];
+      solved += solver.solve(p, s, solves % 2 == 0 ? &s.active : nullptr) == QpStatus::solved;
+    }
+    EXPECT_EQ(scope.count(), 0u) << "allocations in " << solves << " solves";
+  }
+  EXPECT_EQ(solved, solves);
+  EXPECT_EQ(solver.statistics().analyses, 1);  // one pattern, one analysis
+  EXPECT_LE(kkt(ticks[9], s), 1e-9);
+
+  // An entry of C becomes zero: the stored pattern still holds it, no new analysis.
+  QpProblem fewer = ticks[0];
+  for (int i = 0; i < dims.rows && fewer.C()(i, 0) == 0.0; ++i) {
+  }
+  for (int i = 0; i < dims.rows; ++i) {
+    if (fewer.C()(i, 1) != 0.0 && fewer.C()(i, 1) != -1.0) {
+      fewer.C()(i, 1) = 0.0;
+      break;
+    }
+  }
+  {
+    AllocationScope scope;
+    EXPECT_NE(solver.solve(fewer, s), QpStatus::infeasible);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_EQ(solver.statistics().analyses, 1);
+
+  // A new nonzero outside the pattern (a row coupling the first and the last arm) and other
+  // dims: analysed again, solved, and then allocation-free again.
+  spec.arms = 4;
+  spec.seed = 32;
+  const CatalogueProblem other = workcell_level(spec);
+  QpSolution t(other.problem.dims());
+  SparseLdlIpSolver second;
+  second.setup(other.problem.dims(), QpOptions{});
+  ASSERT_EQ(second.solve(other.problem, t), QpStatus::solved);
+  QpProblem coupled = other.problem;
+  coupled.C()(0, coupled.variables() - 1) = 0.5;  // row 0 of arm 0 now reaches the last arm
+  coupled.lbC()(0) = -kInf;
+  coupled.ubC()(0) = kInf;  // made free, so that the optimum is unchanged in value terms
+  const QpStatus first_status = second.solve(coupled, t);
+  EXPECT_EQ(first_status, QpStatus::solved);
+  EXPECT_EQ(second.statistics().analyses, 2);
+  EXPECT_LE(kkt(coupled, t), 1e-9);
+  {
+    AllocationScope scope;
+    for (int k = 0; k < 20; ++k)
+      EXPECT_EQ(second.solve(coupled, t), QpStatus::solved);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_EQ(second.statistics().analyses, 2);
+  // And back: the first pattern is a subset of the second, so no new analysis either.
+  EXPECT_EQ(second.solve(other.problem, t), QpStatus::solved);
+  EXPECT_EQ(second.statistics().analyses, 2);
+  EXPECT_NEAR(t.objective, other.objective, 1e-8 * (1.0 + std::abs(other.objective)));
+}
+
+// --- licence: only LDL, AMD and SuiteSparse_config -----------------------------------------
+
+TEST(SparseLdlIpLicence, NoCholmodUmfpackOrSpqrIsLoaded) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  // Every shared library this process maps, hitask_solvers' dependencies among them.
+  std::ifstream maps("/proc/self/maps");
+  ASSERT_TRUE(maps.good());
+  std::string line;
+  bool ldl = false;
+  bool amd = false;
+  while (std::getline(maps, line)) {
+    EXPECT_EQ(line.find("libcholmod"), std::string::npos) << line;
+    EXPECT_EQ(line.find("libumfpack"), std::string::npos) << line;
+    EXPECT_EQ(line.find("libspqr"), std::string::npos) << line;
+    ldl = ldl || line.find("/libldl.so") != std::string::npos;
+    amd = amd || line.find("/libamd.so") != std::string::npos;
+  }
+  EXPECT_TRUE(ldl);
+  EXPECT_TRUE(amd);
+}
+
+}  // namespace
+}  // namespace hitask::test
