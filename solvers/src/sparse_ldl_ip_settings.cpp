@@ -28,13 +28,14 @@ void SparseLdlIpSettings::validate() const {
   require(std::isfinite(centering_exponent) && centering_exponent >= 1.0, "centering_exponent",
           "a finite number >= 1", centering_exponent);
   require(max_centering > 0.0 && max_centering <= 1.0, "max_centering", "in (0, 1]", max_centering);
-  require(bound_push > 0.0 && bound_push <= 0.5, "bound_push", "in (0, 0.5]", bound_push);
+  require(positive(bound_push), "bound_push", "a finite number > 0", bound_push);
   require(positive(initial_multiplier), "initial_multiplier", "a finite number > 0",
           initial_multiplier);
   require(positive(primal_regularization), "primal_regularization", "a finite number > 0",
           primal_regularization);
   require(positive(dual_regularization), "dual_regularization", "a finite number > 0",
           dual_regularization);
+  require(regularization_retries >= 0, "regularization_retries", ">= 0", regularization_retries);
   require(refinement_steps >= 0, "refinement_steps", ">= 0", refinement_steps);
   require(open_fraction(refinement_tolerance), "refinement_tolerance", "in (0, 1)",
           refinement_tolerance);

@@ -86,6 +86,7 @@ struct SparseLdlIpSolver::Impl {
   void extract_pattern(const QpProblem& p);
   void analyse();
   void fill_values(const QpProblem& p);
+  void set_diagonal(double max_weight);
   bool factor();
   void kkt_times(const Eigen::VectorXd& in, Eigen::VectorXd& out, bool regularized) const;
   void solve_kkt();
@@ -312,6 +313,31 @@ void SparseLdlIpSolver::Impl::fill_values(const QpProblem& p) {
                          masked[static_cast<std::size_t>(col)] != 0))
         value = 0.0;
       kx[static_cast<std::size_t>(k)] = value;
+    }
+  }
+}
+
+// The diagonal of the KKT matrix from sigma (the barrier weights) and the regularization.
+void SparseLdlIpSolver::Impl::set_diagonal(double max_weight) {
+  const int n = pattern.n;
+  for (int j = 0; j < n; ++j) {
+    const auto at = static_cast<std::size_t>(kdiag[static_cast<std::size_t>(j)]);
+    kx[at] = fixed[static_cast<std::size_t>(j)] != 0
+                 ? 1.0
+                 : hv[static_cast<std::size_t>(ksrc[at])] + sigma(j) + delta_p;
+  }
+  for (int i = 0; i < pattern.m; ++i) {
+    const auto at = static_cast<std::size_t>(kdiag[static_cast<std::size_t>(n + i)]);
+    switch (row_kind[static_cast<std::size_t>(i)]) {
+      case RowKind::equality:
+        kx[at] = -delta_d;
+        break;
+      case RowKind::inequality:
+        kx[at] = -(std::min(1.0 / sigma(n + i), max_weight) + delta_d);
+        break;
+      case RowKind::free:
+        kx[at] = -1.0;
+        break;
     }
   }
 }
@@ -579,8 +605,8 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
   for (int i = 0; i < m; ++i)
     largest = std::max({largest, finite_abs(lo(n + i)), finite_abs(hi(n + i))});
   scale = 1.0 + largest;
-  delta_p = s.primal_regularization * scale;
-  delta_d = s.dual_regularization * scale;
+  const double base_delta_p = s.primal_regularization * scale;
+  const double base_delta_d = s.dual_regularization * scale;
   const double max_weight = s.max_row_weight * scale;
 
   // --- starting point ------------------------------------------------------------------------
@@ -616,9 +642,10 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
                    ? push_inside(n + i, cx(i))
                    : 0.0;
   }
+  // Centred: every complementarity product starts at initial_multiplier.
   for (int k = 0; k < big; ++k) {
-    a(k) = has_lo[static_cast<std::size_t>(k)] != 0 ? s.initial_multiplier : 0.0;
-    b(k) = has_hi[static_cast<std::size_t>(k)] != 0 ? s.initial_multiplier : 0.0;
+    a(k) = has_lo[static_cast<std::size_t>(k)] != 0 ? s.initial_multiplier / (v(k) - lo(k)) : 0.0;
+    b(k) = has_hi[static_cast<std::size_t>(k)] != 0 ? s.initial_multiplier / (hi(k) - v(k)) : 0.0;
   }
   y.head(m).setZero();
 
@@ -663,27 +690,21 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
         sk += b(k) / (hi(k) - v(k));
       sigma(k) = sk;
     }
-    for (int j = 0; j < n; ++j) {
-      const auto at = static_cast<std::size_t>(kdiag[static_cast<std::size_t>(j)]);
-      kx[at] = fixed[static_cast<std::size_t>(j)] != 0
-                   ? 1.0
-                   : hv[static_cast<std::size_t>(ksrc[at])] + sigma(j) + delta_p;
-    }
-    for (int i = 0; i < m; ++i) {
-      const auto at = static_cast<std::size_t>(kdiag[static_cast<std::size_t>(n + i)]);
-      switch (row_kind[static_cast<std::size_t>(i)]) {
-        case RowKind::equality:
-          kx[at] = -delta_d;
-          break;
-        case RowKind::inequality:
-          kx[at] = -(std::min(1.0 / sigma(n + i), max_weight) + delta_d);
-          break;
-        case RowKind::free:
-          kx[at] = -1.0;
-          break;
+    // Factor; a zero or non-finite pivot (cancellation between weights of very different
+    // size near the end) is retried with a hundredfold regularization, which refinement
+    // against the unregularized matrix takes out again.
+    delta_p = base_delta_p;
+    delta_d = base_delta_d;
+    bool factored = false;
+    for (int attempt = 0; attempt <= s.regularization_retries && !factored; ++attempt) {
+      if (attempt > 0) {
+        delta_p *= 100.0;
+        delta_d *= 100.0;
       }
+      set_diagonal(max_weight);
+      factored = factor();
     }
-    if (!factor()) {
+    if (!factored) {
       status = QpStatus::numerical_error;
       break;
     }

@@ -74,7 +74,7 @@ TEST_P(HardClasses, SolvesEveryProblemColdAndWarm) {
 std::vector<std::string> hard_backends() {
   std::vector<std::string> out;
   for (const std::string& name : available_backends()) {
-    if (name == "active_set" || name == "ipopt")
+    if (name == "active_set" || name == "ipopt" || name == "sparse_ldl_ip")
       out.push_back(name);
   }
   return out;

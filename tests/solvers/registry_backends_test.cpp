@@ -16,7 +16,7 @@ TEST(Registry, EveryBackendNameExistsInEveryBuild) {
   std::string names;
   for (const BackendInfo& info : backends())
     names += std::string(info.name) + " ";
-  for (const char* name : {"active_set", "ipopt", "nlopt_slsqp", "nlopt_auglag"}) {
+  for (const char* name : {"active_set", "ipopt", "nlopt_slsqp", "nlopt_auglag", "sparse_ldl_ip"}) {
     EXPECT_NE(names.find(name), std::string::npos) << name;
   }
   EXPECT_EQ(backends().front().name, default_backend_name());

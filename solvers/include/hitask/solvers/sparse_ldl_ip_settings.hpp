@@ -18,9 +18,11 @@ struct SparseLdlIpSettings {
   /// Largest centering parameter sigma. (0, 1].
   double max_centering = 1.0;
   /// Starting distance of an iterate from each of its finite bounds, relative to
-  /// max(1, |bound|) (and never more than half the interval). (0, 0.5].
-  double bound_push = 1e-2;
-  /// Starting value of every bound multiplier, relative to the problem's scale. > 0.
+  /// max(1, |bound|) (and never more than half the interval). A start well inside keeps the
+  /// first steps long on problems with many more rows than variables. > 0.
+  double bound_push = 0.5;
+  /// Starting complementarity: each bound's multiplier starts at this divided by the iterate's
+  /// distance to the bound (a centred start). > 0.
   double initial_multiplier = 1.0;
 
   // --- Linear algebra ------------------------------------------------------------------------
@@ -29,6 +31,9 @@ struct SparseLdlIpSettings {
   double primal_regularization = 1e-9;
   /// Static regularization subtracted from the (2,2) block, relative to the scale. > 0.
   double dual_regularization = 1e-9;
+  /// A factorization that meets a zero or non-finite pivot is tried again with the
+  /// regularization a hundred times larger, at most this many times per iteration. >= 0.
+  int regularization_retries = 3;
   /// Iterative refinement steps against the unregularized KKT matrix, at most, per solve of
   /// the linear system. >= 0.
   int refinement_steps = 6;
