@@ -15,6 +15,7 @@ packages=(
   liblapack-dev libblas-dev libgfortran-12-dev
   libnlopt-dev      # the NLopt CMake config (NLopt::nlopt)
   libnlopt-cxx-dev  # nlopt.hpp
+  libsuitesparse-dev  # LDL and AMD of the sparse_ldl_ip backend (never its CHOLMOD)
   liborocos-kdl-dev liburdfdom-dev
   libconsole-bridge-dev  # named in robots/' pkg_check_modules next to urdfdom
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev

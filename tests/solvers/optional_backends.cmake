@@ -9,3 +9,11 @@ if(TARGET hitask)
     HITASK_CLI_PATH="$<TARGET_FILE:hitask>")
   add_dependencies(hitask_optional_backend_tests hitask)
 endif()
+
+# The sparse backend's licence: libhitask_solvers links LDL and AMD, never CHOLMOD, UMFPACK or
+# SPQR (docs/backends.md, "sparse_ldl_ip").
+if(HITASK_WITH_SUITESPARSE_ENABLED)
+  add_test(NAME hitask_optional_suitesparse_licence
+    COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:hitask_solvers>
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/suitesparse_licence.cmake)
+endif()
