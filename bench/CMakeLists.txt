@@ -19,9 +19,11 @@ hitask_add_bench(hitask_bench_robot
   SOURCES robot_bench.cpp
   LIBS hitask::robots)
 
-# Every compiled-in backend (active_set, ipopt, nlopt_*) on the same drifting QP sequences.
+# Every compiled-in backend (active_set, ipopt, nlopt_*, sparse_ldl_ip) on the same drifting QP
+# sequences, and the large sparse workcell levels (sparse_ldl_ip, active_set).
 hitask_add_bench(hitask_bench_backends
   SOURCES backends_bench.cpp ${PROJECT_SOURCE_DIR}/tests/solvers/qp_catalogue.cpp
+    ${PROJECT_SOURCE_DIR}/tests/solvers/qp_workcell.cpp
   LIBS hitask::solvers)
 target_include_directories(hitask_bench_backends PRIVATE ${PROJECT_SOURCE_DIR}/tests/solvers)
 

@@ -20,16 +20,24 @@
 //   paper_3       the paper's level shape: w = [qd; s], 7 joints, 3 task rows + 3 frozen rows,
 //                 H = diag(rho I, I), rho = 0.01, bounds on qd only (s unbounded)
 //   paper_6       as paper_3 with 6 task rows + 6 frozen rows
+//
+// And the sparse levels of a robot workcell (tests/solvers/qp_workcell.hpp), for the backends
+// meant for them (sparse_ldl_ip, and active_set for comparison up to 60 arms):
+//   workcell/<backend>/arms:A   A arms of 7 joints and 6 task rows each, 3 hard rows per arm,
+//                               one coupling row per neighbouring pair: n = 13 A variables,
+//                               about 10 A rows; g and the bounds drift, the pattern stays
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <string>
 #include <vector>
 
 #include "hitask/solvers/registry.hpp"
 #include "qp_catalogue.hpp"
+#include "qp_workcell.hpp"
 
 namespace hitask::test {
 namespace {
@@ -120,6 +128,74 @@ benchmark::IterationCount solves_for(std::string_view backend) {
     return 500;
   return 2000;
 }
+
+// A drifting sequence of one workcell level: g and the bounds move, the sparsity pattern
+// (and so the sparse backend's symbolic analysis) stays.
+std::vector<QpProblem> workcell_sequence(int arms, int ticks) {
+  WorkcellSpec spec;
+  spec.arms = arms;
+  spec.seed = 41;
+  const CatalogueProblem base = workcell_level(spec);
+  std::vector<QpProblem> out;
+  out.reserve(static_cast<std::size_t>(ticks));
+  for (int t = 0; t < ticks; ++t) {
+    QpProblem& p = out.emplace_back(base.problem);
+    const double phase = 0.1 * t;
+    for (int j = 0; j < p.variables(); ++j)
+      p.g()(j) += 0.05 * std::sin(phase + j);
+    for (int i = 0; i < p.rows(); ++i) {
+      const double shift = 0.01 * std::cos(phase + 2 * i);
+      p.lbC()(i) += shift;
+      p.ubC()(i) += shift;
+    }
+  }
+  return out;
+}
+
+void BM_Workcell(benchmark::State& state, const std::string& backend_name) {
+  const int arms = static_cast<int>(state.range(0));
+  const std::vector<QpProblem> problems = workcell_sequence(arms, 20);
+  const QpDims dims = problems.front().dims();
+  const auto backend = make_backend(backend_name);
+  backend->setup(dims, QpOptions{});
+  QpSolution solution(dims);
+  backend->solve(problems.front(), solution);  // the first solve of the pattern analyses it
+  std::vector<double> cpu_us;
+  std::size_t tick = 0;
+  long iterations = 0;
+  long failures = 0;
+  for (auto _ : state) {
+    const double cpu_start = thread_cpu_us();
+    const QpStatus status = backend->solve(problems[tick], solution, &solution.active);
+    cpu_us.push_back(thread_cpu_us() - cpu_start);
+    benchmark::DoNotOptimize(solution.x().data());
+    iterations += solution.iterations;
+    failures += is_usable(status) ? 0 : 1;
+    tick = tick + 1 == problems.size() ? 0 : tick + 1;
+  }
+  state.counters["n"] = dims.variables;
+  state.counters["rows"] = dims.rows;
+  state.counters["iterations"] =
+      static_cast<double>(iterations) / static_cast<double>(cpu_us.size());
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["cpu_median_us"] = percentile(cpu_us, 0.5);
+  state.counters["cpu_p99_us"] = percentile(cpu_us, 0.99);
+}
+
+const bool kWorkcellRegistered = [] {
+  for (const BackendInfo& info : backends()) {
+    if (!info.available || (info.name != "sparse_ldl_ip" && info.name != "active_set"))
+      continue;
+    const std::string name(info.name);
+    auto* b = benchmark::RegisterBenchmark(("workcell/" + name).c_str(),
+                                           [name](benchmark::State& s) { BM_Workcell(s, name); });
+    b->ArgName("arms")->Arg(4)->Arg(16)->Arg(60);
+    if (name == "sparse_ldl_ip")
+      b->Arg(154);
+    b->Unit(benchmark::kMicrosecond);
+  }
+  return true;
+}();
 
 const bool kRegistered = [] {
   for (const BackendInfo& info : backends()) {
