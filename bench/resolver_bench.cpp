@@ -238,8 +238,10 @@ int main(int argc, char** argv) {
     for (const hitask::BackendInfo& info : hitask::backends()) {
       if (!info.available)
         continue;
-      // The other backends where a run of theirs fits in a benchmark's time.
-      if (workcell && info.name != "active_set" && (info.name != "ipopt" ? arms > 2 : arms > 8))
+      // The other backends where a run of theirs fits in a benchmark's time (sparse_ldl_ip,
+      // made for the large sparse levels, on every workcell).
+      if (workcell && info.name != "active_set" && info.name != "sparse_ldl_ip" &&
+          (info.name != "ipopt" ? arms > 2 : arms > 8))
         continue;
       const std::pair<const char*, Variant> variants[] = {
           {"", {}}, {"/untimed", {true, false}}, {"/diagnosis", {false, true}}};

@@ -54,7 +54,8 @@ struct SparseLdlIpSolver::Impl {
   SparseLdlIpSettings settings;
   SparseLdlIpStatistics statistics;
   QpOptions options;
-  QpDims capacity{-1, -1};
+  QpDims capacity;
+  bool configured = false;  // setup() was called
 
   // --- pattern and values -----------------------------------------------------------------
   SparsePattern pattern;
@@ -855,15 +856,17 @@ void SparseLdlIpSolver::setup(QpDims capacity, const QpOptions& options) {
     throw InvalidArgument("sparse_ldl_ip backend: capacity must be non-negative");
   impl_->options = options;
   impl_->capacity = capacity;
+  impl_->configured = false;
   impl_->allocate(capacity);
   impl_->statistics = SparseLdlIpStatistics{};
+  impl_->configured = true;
 }
 
 QpStatus SparseLdlIpSolver::solve(const QpProblem& problem, QpSolution& solution,
                                   const ActiveSet*) noexcept {
   Impl& im = *impl_;
   try {
-    if (im.capacity.variables < 0) {
+    if (!im.configured) {
       solution.status = QpStatus::numerical_error;  // setup() was not called
       return solution.status;
     }

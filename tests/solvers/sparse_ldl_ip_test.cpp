@@ -51,7 +51,7 @@ TEST_F(SparseLdlIp, IsRegisteredUnderItsName) {
   const std::unique_ptr<QpBackend> fresh = solver_->fresh_instance();
   ASSERT_NE(fresh, nullptr);
   EXPECT_EQ(fresh->name(), "sparse_ldl_ip");
-  EXPECT_EQ(fresh->capacity(), (QpDims{-1, -1}));  // not set up
+  EXPECT_EQ(fresh->capacity(), QpDims{});  // not set up
 }
 
 TEST_F(SparseLdlIp, MultipliersFollowOurSignConvention) {
