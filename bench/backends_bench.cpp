@@ -134,6 +134,7 @@ benchmark::IterationCount solves_for(std::string_view backend) {
 std::vector<QpProblem> workcell_sequence(int arms, int ticks) {
   WorkcellSpec spec;
   spec.arms = arms;
+  spec.duplicates = 0;  // a repeated row would drift apart from its copy: infeasible
   spec.seed = 41;
   const CatalogueProblem base = workcell_level(spec);
   std::vector<QpProblem> out;
@@ -164,6 +165,7 @@ void BM_Workcell(benchmark::State& state, const std::string& backend_name) {
   std::size_t tick = 0;
   long iterations = 0;
   long failures = 0;
+  long infeasible = 0;
   for (auto _ : state) {
     const double cpu_start = thread_cpu_us();
     const QpStatus status = backend->solve(problems[tick], solution, &solution.active);
@@ -171,10 +173,12 @@ void BM_Workcell(benchmark::State& state, const std::string& backend_name) {
     benchmark::DoNotOptimize(solution.x().data());
     iterations += solution.iterations;
     failures += is_usable(status) ? 0 : 1;
+    infeasible += status == QpStatus::infeasible ? 1 : 0;
     tick = tick + 1 == problems.size() ? 0 : tick + 1;
   }
   state.counters["n"] = dims.variables;
   state.counters["rows"] = dims.rows;
+  state.counters["infeasible"] = static_cast<double>(infeasible);
   state.counters["iterations"] =
       static_cast<double>(iterations) / static_cast<double>(cpu_us.size());
   state.counters["failures"] = static_cast<double>(failures);
