@@ -73,7 +73,7 @@ struct SparseLdlIpSolver::Impl {
   // --- iteration state (capacity sized, from setup) -----------------------------------------
   // v = [x; s] has N entries, s only used for inequality rows.
   Eigen::VectorXd v, a, b, lo, hi, dv, da, db, dv_aff, da_aff, db_aff;
-  Eigen::VectorXd y, dy, rd, rp, cx, hx, cty, sigma, rhs, sol, res, corr, backup;
+  Eigen::VectorXd y, dy, rd, rp, cx, hx, cty, sigma, rhs, sol, res, corr, backup, row_scale;
   std::vector<RowKind> row_kind;
   std::vector<std::uint8_t> fixed, has_lo, has_hi, masked;
   Eigen::VectorXd ccx;  // workspace of finish_solution
@@ -106,7 +106,7 @@ void SparseLdlIpSolver::Impl::allocate(QpDims cap) {
                                &sigma, &rhs, &sol, &res, &corr, &backup}) {
     vec->setZero(big);
   }
-  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx})
+  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale})
     vec->setZero(m);
   for (Eigen::VectorXd* vec : {&hx, &cty})
     vec->setZero(n);
@@ -442,7 +442,7 @@ void SparseLdlIpSolver::Impl::residuals(const QpProblem& p) {
   for (int i = 0; i < m; ++i) {
     switch (row_kind[static_cast<std::size_t>(i)]) {
       case RowKind::equality:
-        rp(i) = cx(i) - p.lbC()(i);
+        rp(i) = cx(i) - lo(n + i);
         rd(n + i) = 0.0;
         break;
       case RowKind::inequality:
@@ -540,7 +540,7 @@ bool SparseLdlIpSolver::Impl::certificate(const QpProblem& p) {
     }
     cty_j /= norm;
     if (fixed[static_cast<std::size_t>(j)] != 0) {
-      support += -cty_j * p.lb()(j);  // z_j = -(C'y)_j, either sign
+      support += side(-cty_j, p.lb()(j), p.ub()(j));  // z_j = -(C'y)_j
       continue;
     }
     const double zj = (db(j) - da(j)) / norm;
@@ -651,7 +651,15 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
   y.head(m).setZero();
 
   const int cap = options.iteration_cap(p.dims(), s.minimum_iterations);
-  const double primal_target = s.termination_margin * options.primal_tolerance * scale;
+  // Rows: each to its own norm (QpOptions: relative to max(1, |C_i|)), so that a row of large
+  // entries does not loosen the target of the unit rows beside it (a frozen band is two
+  // tolerances wide).
+  const double primal_target = s.termination_margin * options.primal_tolerance;
+  row_scale.head(m).setOnes();
+  for (std::size_t k = 0; k < pattern.ci.size(); ++k) {
+    const int i = pattern.ci[k];
+    row_scale(i) = std::max(row_scale(i), std::abs(cv[k]));
+  }
   const double dual_target = s.termination_margin * options.dual_tolerance * scale;
   const double mu_target = s.complementarity_factor * options.dual_tolerance * scale;
   QpStatus status = QpStatus::iteration_limit;
@@ -660,7 +668,7 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
 
   for (;; ++iteration) {
     residuals(p);
-    const double primal = rp.head(m).lpNorm<Eigen::Infinity>();
+    const double primal = rp.head(m).cwiseQuotient(row_scale.head(m)).lpNorm<Eigen::Infinity>();
     const double dual = rd.head(big).lpNorm<Eigen::Infinity>();
     const double mu = complementarity(0.0, false);
     if (!std::isfinite(primal) || !std::isfinite(dual) || !std::isfinite(mu)) {

@@ -27,10 +27,12 @@ struct SparseLdlIpSettings {
 
   // --- Linear algebra ------------------------------------------------------------------------
   /// Static regularization added to the (1,1) block of the KKT matrix, relative to the problem's
-  /// scale (1 + its largest entry). > 0.
-  double primal_regularization = 1e-9;
+  /// scale (1 + its largest entry). > 0. Small: where the barrier pins joints to their bounds,
+  /// the Schur complement of rows over those joints is tiny, and a regularization above it
+  /// leaves iterative refinement without convergence (the cascade's frozen rows stalled at 1e-9).
+  double primal_regularization = 1e-13;
   /// Static regularization subtracted from the (2,2) block, relative to the scale. > 0.
-  double dual_regularization = 1e-9;
+  double dual_regularization = 1e-13;
   /// A factorization that meets a zero or non-finite pivot is tried again with the
   /// regularization a hundred times larger, at most this many times per iteration. >= 0.
   int regularization_retries = 3;
