@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <string>
 
 #include "allocation_counter.hpp"
@@ -97,6 +98,185 @@ TEST_F(SparseLdlIp, AgreesWithKnownOptimumOnAnchorAndPaperShapes) {
       EXPECT_LE((s.x() - c.x_star).lpNorm<Eigen::Infinity>(), 1e-5);
     }
   }
+}
+
+TEST_F(SparseLdlIp, FrozenBandsOverJointsPinnedToTheirBoundsAreSolved) {
+  // A lower level of the cascade: w = [qd; s], H = diag(0.01 I, I), task rows qd_j - s_j = b_j,
+  // the levels above frozen as bands two tolerances wide over the joints, one wide row with
+  // entries of 1e2, and every joint at a velocity bound at the optimum. The barrier pins the
+  // joints, the bands' Schur complement becomes tiny: with too much regularization iterative
+  // refinement stalls and the rows stay violated by ~1e-7.
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    std::mt19937 rnd(seed);
+    std::normal_distribution<double> normal;
+    const int joints = 7;
+    const int bands = 6;
+    const int n = 2 * joints;
+    const int m = joints + bands + 1;
+    QpProblem p(QpDims{n, m});
+    p.H().setZero();
+    Eigen::VectorXd x(n);
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(m);
+    const double limit = 0.0349;
+    for (int j = 0; j < joints; ++j) {
+      p.H()(j, j) = 0.01;
+      p.H()(joints + j, joints + j) = 1.0;
+      const bool upper = normal(rnd) > 0.0;
+      x(j) = upper ? limit : -limit;
+      z(j) = (upper ? 1.0 : -1.0) * (0.1 + std::abs(normal(rnd)));
+      p.lb()(j) = -limit;
+      p.ub()(j) = limit;
+      p.lb()(joints + j) = -kInf;
+      p.ub()(joints + j) = kInf;
+      x(joints + j) = 0.1 * normal(rnd);
+      p.C()(j, j) = 1.0;
+      p.C()(j, joints + j) = -1.0;
+      y(j) = -x(joints + j);  // stationarity of the slack: s_j - y_j = 0
+    }
+    for (int i = joints; i < joints + bands; ++i) {
+      for (int j = 0; j < joints; ++j)
+        p.C()(i, j) = normal(rnd) * 0.5;
+    }
+    for (int j = 0; j < joints; ++j)
+      p.C()(m - 1, j) = 300.0 * normal(rnd);
+    const Eigen::VectorXd cx = p.C() * x;
+    for (int i = 0; i < joints; ++i) {
+      p.lbC()(i) = cx(i);
+      p.ubC()(i) = cx(i);
+    }
+    for (int i = joints; i < joints + bands; ++i) {
+      p.lbC()(i) = cx(i) - 1e-9;
+      p.ubC()(i) = cx(i) + 1e-9;
+    }
+    p.lbC()(m - 1) = cx(m - 1) - 100.0;
+    p.ubC()(m - 1) = cx(m - 1) + 400.0;
+    p.g() = -(p.H() * x + p.C().transpose() * y + z);
+    QpSolution s(capacity_);
+    ASSERT_EQ(solver_->solve(p, s), QpStatus::solved) << "seed " << seed;
+    EXPECT_LE(kkt(p, s), 1e-9) << "seed " << seed;
+    EXPECT_NEAR(s.objective, p.objective(x), 1e-8 * (1.0 + std::abs(p.objective(x))));
+    const std::unique_ptr<QpBackend> dense = make_backend("active_set");
+    dense->setup(capacity_, QpOptions{});
+    QpSolution d(capacity_);
+    ASSERT_EQ(dense->solve(p, d), QpStatus::solved);
+    EXPECT_NEAR(s.objective, d.objective, 1e-8 * (1.0 + std::abs(d.objective)));
+  }
+}
+
+TEST_F(SparseLdlIp, CascadeLevelWithFrozenBandsOverPinnedJointsIsSolved) {
+  // Level 4 of the Table II stack (scenarios/table2_point_to_point.yaml) at its first cycle, as
+  // recorded by `hitask run --record-qps`: w = [qd; s] (7 + 7), g = 0, the task rows
+  // qd_j - s_j = b_j, the levels above frozen as bands 2e-9 wide over the joints, one wide row
+  // with entries of 1e2 (scale 705), every joint at a velocity bound. With a regularization of
+  // 1e-9 (times the scale) iterative refinement stalled there and the rows stayed violated by
+  // 9e-8: numerical_error.
+  const int n = 14;
+  const int m = 14;
+  const double h[n] = {0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+  const double c[m][n] = {
+      {1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0},
+      {0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0},
+      {0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0},
+      {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0},
+      {-0.4758106676794639, -0.03233400470355636, -0.2810759171140966, -0.1494737863652611,
+       -0.05182811590231664, 0.05515432893255072, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.47581066767946395, -0.032334004703556414, 0.28107591711409663, -0.149473786365261,
+       0.05182811590231663, 0.05515432893255071, -0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {-1.0565119172400194e-16, 0.6728978993540955, 8.326672684688674e-17, -0.36648012210650427,
+       0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 0.7071067811865475, 0.5416752204197021, -0.7071067811865475, 0.6644630243886747,
+       0.7071067811865475, 8.326672684688674e-17, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {2.220446049250313e-16, -0.7071067811865476, 0.5416752204197017, 0.7071067811865476,
+       0.6644630243886748, -0.7071067811865476, 8.326672684688674e-17, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+       0.0},
+      {1.0, -6.503535905665379e-17, 0.6427876096865393, 6.503535905665379e-17, -0.3420201433256687,
+       -6.50353590566538e-17, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {-206.01979976460555, -383.61430388237164, -8.261828113694957, -704.355753415236,
+       6.734961846277598, -320.74071724118176, -213.6336794917258, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+       0.0},
+  };
+  const double lbc[m] = {-0.23561944901923448,
+                         0.2617993877991494,
+                         0.0,
+                         -0.31415926535897926,
+                         0.0,
+                         0.36651914291880916,
+                         0.0,
+                         0.029032229194341286,
+                         -0.020190151669121057,
+                         -0.010695999525785696,
+                         -0.020396671682720593,
+                         0.028968694296816817,
+                         -0.03437623078197392,
+                         64.34543629275058};
+  const double ubc[m] = {-0.23561944901923448,
+                         0.2617993877991494,
+                         0.0,
+                         -0.31415926535897926,
+                         0.0,
+                         0.36651914291880916,
+                         0.0,
+                         0.029032231194341285,
+                         -0.020190149669121058,
+                         -0.010695997525785697,
+                         -0.020396668692762715,
+                         0.028968697286780976,
+                         -0.034376227600667546,
+                         564.3454390330512};
+  const double lb[n] = {-0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf};
+  const double ub[n] = {0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf};
+  QpProblem p(QpDims{n, m});
+  p.H().setZero();
+  p.g().setZero();
+  for (int j = 0; j < n; ++j) {
+    p.H()(j, j) = h[j];
+    p.lb()(j) = lb[j];
+    p.ub()(j) = ub[j];
+  }
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < n; ++j)
+      p.C()(i, j) = c[i][j];
+    p.lbC()(i) = lbc[i];
+    p.ubC()(i) = ubc[i];
+  }
+  QpSolution s(capacity_);
+  ASSERT_EQ(solver_->solve(p, s), QpStatus::solved);
+  EXPECT_LE(kkt(p, s), 1e-9);
+  const std::unique_ptr<QpBackend> dense = make_backend("active_set");
+  dense->setup(capacity_, QpOptions{});
+  QpSolution d(capacity_);
+  ASSERT_EQ(dense->solve(p, d), QpStatus::solved);
+  EXPECT_NEAR(s.objective, d.objective, 1e-8 * (1.0 + std::abs(d.objective)));
 }
 
 TEST_F(SparseLdlIp, InfeasibleProblemsAreReportedInfeasible) {
