@@ -74,6 +74,7 @@ struct SparseLdlIpSolver::Impl {
   // v = [x; s] has N entries, s only used for inequality rows.
   Eigen::VectorXd v, a, b, lo, hi, dv, da, db, dv_aff, da_aff, db_aff;
   Eigen::VectorXd y, dy, rd, rp, cx, hx, cty, sigma, rhs, sol, res, corr, backup, row_scale;
+  Eigen::VectorXd v_last, a_last, b_last, y_last;  // the last iterate with finite residuals
   std::vector<RowKind> row_kind;
   std::vector<std::uint8_t> fixed, has_lo, has_hi, masked;
   Eigen::VectorXd ccx;  // workspace of finish_solution
@@ -102,11 +103,12 @@ void SparseLdlIpSolver::Impl::allocate(QpDims cap) {
   const int n = cap.variables;
   const int m = cap.rows;
   const int big = n + m;
-  for (Eigen::VectorXd* vec : {&v, &a, &b, &lo, &hi, &dv, &da, &db, &dv_aff, &da_aff, &db_aff, &rd,
-                               &sigma, &rhs, &sol, &res, &corr, &backup}) {
+  for (Eigen::VectorXd* vec :
+       {&v,  &a,     &b,   &lo,  &hi,  &dv,   &da,     &db,     &dv_aff, &da_aff, &db_aff,
+        &rd, &sigma, &rhs, &sol, &res, &corr, &backup, &v_last, &a_last, &b_last}) {
     vec->setZero(big);
   }
-  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale})
+  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale, &y_last})
     vec->setZero(m);
   for (Eigen::VectorXd* vec : {&hx, &cty})
     vec->setZero(n);
@@ -665,6 +667,8 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
   QpStatus status = QpStatus::iteration_limit;
   int iteration = 0;
   int stalled = 0;
+  int primal_stalled = 0;
+  double last_primal = kInf;
 
   for (;; ++iteration) {
     residuals(p);
@@ -672,11 +676,29 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
     const double dual = rd.head(big).lpNorm<Eigen::Infinity>();
     const double mu = complementarity(0.0, false);
     if (!std::isfinite(primal) || !std::isfinite(dual) || !std::isfinite(mu)) {
+      // A slack below the rounding of its bound (v - lo = 0) ends in a division by zero: back
+      // to the last finite iterate, which is judged below.
+      if (iteration > 0) {
+        v.head(big) = v_last.head(big);
+        a.head(big) = a_last.head(big);
+        b.head(big) = b_last.head(big);
+        y.head(m) = y_last.head(m);
+      }
       status = QpStatus::numerical_error;
       break;
     }
     if (primal <= primal_target && dual <= dual_target && mu <= mu_target) {
       status = QpStatus::solved;
+      break;
+    }
+    // Dual and complementarity at their targets while the rows no longer improve (rounding
+    // of narrow bands): stop and let the residuals judge the point.
+    primal_stalled = dual <= dual_target && mu <= mu_target && primal > 0.5 * last_primal
+                         ? primal_stalled + 1
+                         : 0;
+    last_primal = std::min(last_primal, primal);
+    if (primal_stalled >= s.stall_iterations) {
+      status = QpStatus::numerical_error;
       break;
     }
     if (iteration >= cap) {
@@ -789,6 +811,10 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
       status = QpStatus::numerical_error;
       break;
     }
+    v_last.head(big) = v.head(big);
+    a_last.head(big) = a.head(big);
+    b_last.head(big) = b.head(big);
+    y_last.head(m) = y.head(m);
     v.head(big) += step * dv.head(big);
     a.head(big) += step * da.head(big);
     b.head(big) += step * db.head(big);

@@ -279,6 +279,120 @@ TEST_F(SparseLdlIp, CascadeLevelWithFrozenBandsOverPinnedJointsIsSolved) {
   EXPECT_NEAR(s.objective, d.objective, 1e-8 * (1.0 + std::abs(d.objective)));
 }
 
+TEST_F(SparseLdlIp, CascadeLevelWithLargeMultipliersOnFrozenBandsIsUsable) {
+  // Level 3 of the Table III stack (scenarios/table3_cup_holding.yaml started from the Table II
+  // pose) at its first cycle, recorded by `hitask run --record-qps`: frozen bands 2e-9 wide
+  // carry multipliers of 5e3, the slacks run into the rounding of their bounds. It ended
+  // numerical_error (a division by a slack of zero); now the last finite iterate is judged:
+  // usable, with the objective of active_set.
+  const int n = 14;
+  const int m = 13;
+  const double h[n] = {0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+  const double g[n] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const double c[m][n] = {
+      {200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 0.0, 0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0},
+      {0.0, 0.0, 0.0, 0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0},
+      {0.0, 0.0, 0.0, 0.0, 0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0},
+      {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0},
+      {-0.4758106676794639, -0.03233400470355636, -0.2810759171140966, -0.1494737863652611,
+       -0.05182811590231664, 0.05515432893255072, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.47581066767946395, -0.032334004703556414, 0.28107591711409663, -0.149473786365261,
+       0.05182811590231663, 0.05515432893255071, -0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {-1.0565119172400194e-16, 0.6728978993540955, 8.326672684688674e-17, -0.36648012210650427,
+       0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {0.0, 0.7071067811865475, 0.5416752204197021, -0.7071067811865475, 0.6644630243886747,
+       0.7071067811865475, 8.326672684688674e-17, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {2.220446049250313e-16, -0.7071067811865476, 0.5416752204197017, 0.7071067811865476,
+       0.6644630243886748, -0.7071067811865476, 8.326672684688674e-17, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+       0.0},
+      {1.0, -6.503535905665379e-17, 0.6427876096865393, 6.503535905665379e-17, -0.3420201433256687,
+       -6.50353590566538e-17, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+  };
+  const double lbc[m] = {0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         -0.8274320030374844,
+                         -0.8274320030374843,
+                         0.02348856752095894,
+                         -1.4949659378047637e-09,
+                         -2.989814974025755e-09,
+                         -1.5906456832390574e-09};
+  const double ubc[m] = {0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.0,
+                         0.07256799696251554,
+                         0.0725679969625157,
+                         0.9234885685203704,
+                         2.989814974025755e-09,
+                         1.494965937804764e-09,
+                         1.5906456832390568e-09};
+  const double lb[n] = {-0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -0.03490658503988659,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf,
+                        -kInf};
+  const double ub[n] = {0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        0.03490658503988659,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf,
+                        kInf};
+  QpProblem p(QpDims{n, m});
+  p.H().setZero();
+  for (int j = 0; j < n; ++j) {
+    p.H()(j, j) = h[j];
+    p.g()(j) = g[j];
+    p.lb()(j) = lb[j];
+    p.ub()(j) = ub[j];
+  }
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < n; ++j)
+      p.C()(i, j) = c[i][j];
+    p.lbC()(i) = lbc[i];
+    p.ubC()(i) = ubc[i];
+  }
+  QpSolution s(capacity_);
+  ASSERT_TRUE(is_usable(solver_->solve(p, s))) << to_string(s.status);
+  const KktResiduals r = kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers());
+  EXPECT_LE(r.primal, 1e-9);
+  EXPECT_LE(r.stationarity, 1e-9);
+  EXPECT_LE(r.scaled(), 1e-6);  // complementarity: |y| 5e3 times the rounding of the bands
+  const std::unique_ptr<QpBackend> dense = make_backend("active_set");
+  dense->setup(capacity_, QpOptions{});
+  QpSolution d(capacity_);
+  ASSERT_EQ(dense->solve(p, d), QpStatus::solved);
+  // Within the bands' rounding the objective moves by |y| (5e3) times 1e-9.
+  EXPECT_NEAR(s.objective, d.objective, 1e-7 * (1.0 + std::abs(d.objective)));
+}
+
 TEST_F(SparseLdlIp, InfeasibleProblemsAreReportedInfeasible) {
   int infeasible = 0;
   int cases = 0;
@@ -530,8 +644,6 @@ TEST(SparseLdlIpPattern, ThousandSolvesOfOnePatternAllocateNothingAndAChangeIsAn
 
   // An entry of C becomes zero: the stored pattern still holds it, no new analysis.
   QpProblem fewer = ticks[0];
-  for (int i = 0; i < dims.rows && fewer.C()(i, 0) == 0.0; ++i) {
-  }
   for (int i = 0; i < dims.rows; ++i) {
     if (fewer.C()(i, 1) != 0.0 && fewer.C()(i, 1) != -1.0) {
       fewer.C()(i, 1) = 0.0;

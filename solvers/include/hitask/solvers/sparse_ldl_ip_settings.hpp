@@ -58,7 +58,8 @@ struct SparseLdlIpSettings {
   /// A step shorter than this, for stall_iterations in a row, ends the iteration (it is judged
   /// by its residuals: solved_inaccurate, or numerical_error). (0, 1).
   double stall_step = 1e-8;
-  /// See stall_step. >= 1.
+  /// See stall_step. Also: this many iterations in a row with the dual residual and mu at
+  /// their targets and the rows' residual not halved end the iteration (judged likewise). >= 1.
   int stall_iterations = 5;
   /// An iterate with |x| or a multiplier beyond this (absolute) has diverged: numerical_error
   /// unless it proves infeasibility. > 1.
