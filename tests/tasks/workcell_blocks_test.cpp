@@ -59,16 +59,15 @@ TEST(WorkcellBlocks, SplitLevelsGiveTheCommandsOfWholeLevels) {
   const int cycles = 400;
   for (int k = 0; k < cycles; ++k) {
     const ResolverReport& a = whole.resolver->resolve(q, q_v, prev, qd_whole);
-    std::size_t allocations = 0;
     const ResolverReport* report = nullptr;
-    {
-      // The first cycle sets up the blocks' solvers; none after it allocates.
+    if (k == 0) {
+      // The first cycle sets up the blocks' solvers (it allocates); none after it does.
+      report = &split.resolver->resolve(q, q_v, prev, qd_split);
+    } else {
       test::AllocationScope scope;
       report = &split.resolver->resolve(q, q_v, prev, qd_split);
-      allocations = scope.count();
+      late_allocations += scope.count();
     }
-    if (k > 0)
-      late_allocations += allocations;
     const ResolverReport& b = *report;
     ASSERT_EQ(a.outcome, ResolveOutcome::ok) << "cycle " << k;
     ASSERT_EQ(b.outcome, ResolveOutcome::ok) << "cycle " << k;
