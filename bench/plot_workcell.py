@@ -3,7 +3,7 @@
 """Log-log plot and table of the workcell cycle against the number of joints.
 
 Reads the JSON of hitask_bench_resolver (--benchmark_format=json, any number of repetitions)
-for the benchmarks full_cycle/workcell_N/<backend>[/<variant>], takes per benchmark the median
+for the benchmarks full_cycle/workcell[_coupled]_N/<backend>[/<variant>], takes per benchmark the median
 over the repetitions of the cycle's median and p99, fits the growth exponent (least-squares
 slope of log time against log joints) per backend and variant, writes the plot and prints a
 Markdown table.
@@ -23,15 +23,15 @@ def load(path):
     with open(path) as f:
         data = json.load(f)
     runs = defaultdict(lambda: {"median": [], "p99": []})
-    pattern = re.compile(r"^full_cycle/workcell_(\d+)/([a-z_]+)(/[a-z]+)?$")
+    pattern = re.compile(r"^full_cycle/workcell_(coupled_)?(\d+)/([a-z_]+)(/[a-z]+)?(?:/iterations:\d+)?$")
     for b in data.get("benchmarks", []):
         if b.get("run_type") == "aggregate":
             continue
         match = pattern.match(b.get("run_name", b["name"]))
         if not match or "cycle_median_ns" not in b:
             continue
-        arms = int(match.group(1))
-        series = match.group(2) + (match.group(3) or "")
+        arms = int(match.group(2))
+        series = ("coupled " if match.group(1) else "") + match.group(3) + (match.group(4) or "")
         runs[(series, arms)]["median"].append(b["cycle_median_ns"] / 1e3)
         runs[(series, arms)]["p99"].append(b["cycle_p99_ns"] / 1e3)
     table = defaultdict(dict)  # series -> arms -> (median, p99) in us
