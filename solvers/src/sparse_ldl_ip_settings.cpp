@@ -37,6 +37,7 @@ void SparseLdlIpSettings::validate() const {
           dual_regularization);
   require(regularization_retries >= 0, "regularization_retries", ">= 0", regularization_retries);
   require(refinement_steps >= 0, "refinement_steps", ">= 0", refinement_steps);
+  require(polish_passes >= 0, "polish_passes", ">= 0", polish_passes);
   require(open_fraction(refinement_tolerance), "refinement_tolerance", "in (0, 1)",
           refinement_tolerance);
   require(std::isfinite(max_row_weight) && max_row_weight > 1.0, "max_row_weight",

@@ -29,75 +29,15 @@ extern "C" {
 #include "backend_factories.hpp"
 #include "hitask/core/error.hpp"
 #include "ipopt_nlopt_common.hpp"
+#include "sparse_ldl_ip_impl.hpp"
 
 namespace hitask {
 
 namespace {
-
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-enum class RowKind : std::uint8_t { inequality, equality, free };
-
+using detail::RowKind;
+using detail::SparsePattern;
 }  // namespace
-
-/// The sparsity pattern of one problem: H (both triangles and the whole diagonal) and C in
-/// compressed columns. The only place that reads the dense storage's structure: a sparse view
-/// of QpProblem replaces extract_pattern and fill_values.
-struct SparsePattern {
-  int n = -1;
-  int m = -1;
-  std::vector<int> hp, hi;  // H: column pointers (n + 1), row indices (sorted, diagonal included)
-  std::vector<int> cp, ci;  // C: column pointers (n + 1), row indices (sorted)
-};
-
-struct SparseLdlIpSolver::Impl {
-  SparseLdlIpSettings settings;
-  SparseLdlIpStatistics statistics;
-  QpOptions options;
-  QpDims capacity;
-  bool configured = false;  // setup() was called
-
-  // --- pattern and values -----------------------------------------------------------------
-  SparsePattern pattern;
-  std::vector<double> hv, cv;  // values of H and C on the pattern
-  // KKT matrix, both triangles, N = n + m columns; each entry's source: >= 0 an index into hv,
-  // <= -2 the index -(k + 2) into cv, -1 a diagonal of the (2,2) block (or a diagonal of H
-  // when kdiag says so).
-  std::vector<int> kp, ki, ksrc;
-  std::vector<int> kdiag;  // position of each diagonal entry in ki/kx
-  std::vector<double> kx;
-  // LDL factor and workspaces.
-  std::vector<int> lp, parent, lnz, flag, pat, li, perm, pinv;
-  std::vector<double> lx, d, ywork;
-
-  // --- iteration state (capacity sized, from setup) -----------------------------------------
-  // v = [x; s] has N entries, s only used for inequality rows.
-  Eigen::VectorXd v, a, b, lo, hi, dv, da, db, dv_aff, da_aff, db_aff;
-  Eigen::VectorXd y, dy, rd, rp, cx, hx, cty, sigma, rhs, sol, res, corr, backup, row_scale;
-  Eigen::VectorXd v_last, a_last, b_last, y_last;  // the last iterate with finite residuals
-  std::vector<RowKind> row_kind;
-  std::vector<std::uint8_t> fixed, has_lo, has_hi, masked;
-  Eigen::VectorXd ccx;  // workspace of finish_solution
-
-  double scale = 1.0;
-  double delta_p = 0.0;
-  double delta_d = 0.0;
-
-  void allocate(QpDims cap);
-  bool pattern_holds(const QpProblem& p) const;
-  void extract_pattern(const QpProblem& p);
-  void analyse();
-  void fill_values(const QpProblem& p);
-  void set_diagonal(double max_weight);
-  bool factor();
-  void kkt_times(const Eigen::VectorXd& in, Eigen::VectorXd& out, bool regularized) const;
-  void solve_kkt();
-  void residuals(const QpProblem& p);
-  double complementarity(double step, bool with_direction) const;
-  double max_step() const;
-  bool certificate(const QpProblem& p);
-  QpStatus run(const QpProblem& p, QpSolution& solution);
-};
 
 void SparseLdlIpSolver::Impl::allocate(QpDims cap) {
   const int n = cap.variables;
@@ -108,15 +48,16 @@ void SparseLdlIpSolver::Impl::allocate(QpDims cap) {
         &rd, &sigma, &rhs, &sol, &res, &corr, &backup, &v_last, &a_last, &b_last}) {
     vec->setZero(big);
   }
-  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale, &y_last})
+  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale, &y_last, &y_kept})
     vec->setZero(m);
-  for (Eigen::VectorXd* vec : {&hx, &cty})
+  for (Eigen::VectorXd* vec : {&hx, &cty, &x_kept, &z_kept})
     vec->setZero(n);
   row_kind.assign(static_cast<std::size_t>(m), RowKind::free);
   fixed.assign(static_cast<std::size_t>(n), 0);
   has_lo.assign(static_cast<std::size_t>(big), 0);
   has_hi.assign(static_cast<std::size_t>(big), 0);
   masked.assign(static_cast<std::size_t>(big), 0);
+  held.assign(static_cast<std::size_t>(big), 0);
   for (std::vector<int>* vec : {&lp, &parent, &lnz, &flag, &pat, &perm, &pinv, &kdiag})
     vec->assign(static_cast<std::size_t>(big + 1), 0);
   d.assign(static_cast<std::size_t>(big + 1), 0.0);
@@ -849,13 +790,13 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
   // Judged on the problem as given, like the library backends: within the tolerances (times
   // the scale) solved, within 1e3 times them solved_inaccurate. An iteration that stopped
   // early (stalled, a failed factorization, the cap) is judged the same way: its point may
-  // already meet the tolerances; if not, its status stands.
+  // already meet the tolerances; if not, its status stands. The polish first replaces the
+  // point by the exact solution on its active set where that is better.
   if (finite && status != QpStatus::infeasible) {
-    const KktResiduals r = detail::finish_solution(p, options, solution, ccx);
-    const double primal = r.primal / (options.primal_tolerance * r.scale);
-    const double dual =
-        std::max({r.stationarity, r.dual, r.complementarity}) / (options.dual_tolerance * r.scale);
-    const double worst = std::max(primal, dual);
+    double worst =
+        detail::judged_worst(detail::finish_solution(p, options, solution, ccx), options);
+    if (s.polish_passes > 0)
+      worst = polish(p, solution, worst);
     if (worst <= 1.0) {
       status = QpStatus::solved;
     } else if (worst <= 1e3 && status != QpStatus::iteration_limit) {

@@ -7,49 +7,22 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <memory>
-#include <numbers>
-#include <string>
 
-#include "../../examples/workcell/workcell_stack.hpp"
 #include "allocation_counter.hpp"
 #include "hitask/core/block_splitting.hpp"
-#include "hitask/core/resolver.hpp"
-#include "hitask/robots/kdl_robot.hpp"
-#include "hitask/solvers/registry.hpp"
-#include "hitask/tasks/registry.hpp"
-#include "hitask/tasks/task_stack.hpp"
+#include "workcell_cell.hpp"
 
 namespace hitask {
 namespace {
 
-struct Cell {
-  KdlRobot robot;
-  TaskStack stack;
-  std::unique_ptr<Resolver> resolver;
-
-  Cell(int arms, bool split) : robot(KdlRobot::builtin("workcell_lbr4_" + std::to_string(arms))) {
-    const TaskStackFile parsed = parse_task_stack(workcell::workcell_stack(arms), "workcell");
-    stack = build_task_stack(parsed, robot, TaskRegistry::with_builtins());
-    robot.set_limits(stack.limits);
-    ResolverOptions options = resolver_options(stack);
-    options.split_blocks = split;
-    resolver = std::make_unique<Resolver>(robot, stack.stiffness, stack.levels,
-                                          make_backend("active_set"), options);
-  }
-};
+using test::Cell;
 
 TEST(WorkcellBlocks, SplitLevelsGiveTheCommandsOfWholeLevels) {
   const int arms = 4;
   Cell whole(arms, false);
   Cell split(arms, true);
   const int n = 7 * arms;
-  const double d = std::numbers::pi / 180.0;
-  Eigen::VectorXd q(n);
-  for (int j = 0; j < n; ++j) {
-    const double start[7] = {45 * d, -50 * d, 0, 60 * d, 0, -70 * d, 0};
-    q(j) = start[j % 7] + 0.05 * (j / 7);  // the arms start apart, so their levels differ
-  }
+  Eigen::VectorXd q = test::workcell_start(arms);
   Eigen::VectorXd q_v = q;
   Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd qd_whole(n);

@@ -65,6 +65,15 @@ struct SparseLdlIpSettings {
   /// unless it proves infeasibility. > 1.
   double divergence = 1e30;
 
+  // --- Polish --------------------------------------------------------------------------------
+  /// After the iteration, solve the equality-constrained QP on the active set it identified
+  /// (each bound or row whose multiplier exceeds its slack), correct the set (release a
+  /// constraint whose multiplier has the wrong sign, hold a violated one) and solve again, at
+  /// most polish_passes times; keep that point if its judged residuals are smaller than the
+  /// iteration's. The answer then lies on its active constraints, as an active-set method's
+  /// does. One factorization per pass. 0 turns the polish off. >= 0.
+  int polish_passes = 4;
+
   // --- Infeasibility -------------------------------------------------------------------------
   /// A primal infeasibility certificate is looked for, in the direction of the last step of
   /// the multipliers, once they exceed this multiple of the problem's scale (an infeasible
@@ -98,6 +107,8 @@ struct SparseLdlIpStatistics {
   int factor_nonzeros = 0;
   /// The last solve was ended by an infeasibility certificate.
   bool certificate = false;
+  /// The last solve's answer is the polished one (SparseLdlIpSettings::polish).
+  bool polished = false;
 };
 
 }  // namespace hitask

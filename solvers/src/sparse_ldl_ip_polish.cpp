@@ -1,0 +1,210 @@
+// The polish of the sparse interior-point backend's answer. The active set is read off the last
+// iterate (a bound or row whose multiplier exceeds its slack); the equality-constrained QP on
+// that set is solved exactly, with the KKT pattern and factorization code of the iteration;
+// then, like a primal-dual active-set method, a held constraint whose multiplier has the wrong
+// sign is released and a violated one is held, and the QP solved again, a few passes at most.
+// An interior point stops at a distance ~ mu from its active constraints; the polished point
+// lies on them, so it matches an active-set method's answer to rounding. A polish that ends
+// worse than the iteration's answer (judged by the residuals) is dropped.
+#include <Eigen/Core>
+#include <cmath>
+
+#include "ipopt_nlopt_common.hpp"
+#include "sparse_ldl_ip_impl.hpp"
+
+namespace hitask {
+
+using detail::RowKind;
+
+namespace {
+
+constexpr std::int8_t kFree = 0;
+constexpr std::int8_t kLower = -1;
+constexpr std::int8_t kUpper = 1;
+constexpr std::int8_t kEqual = 2;  // a fixed variable or an equality row
+
+// The side whose multiplier exceeds its slack (the larger multiplier when both do, in a narrow
+// band), or kFree.
+std::int8_t guessed_side(bool has_lo, bool has_hi, double v, double lo, double hi, double a,
+                         double b) {
+  const bool at_lo = has_lo && a > v - lo;
+  const bool at_hi = has_hi && b > hi - v;
+  if (at_lo && at_hi)
+    return a >= b ? kLower : kUpper;
+  return at_lo ? kLower : (at_hi ? kUpper : kFree);
+}
+
+// The next side of a bound or row with value `value` and multiplier `mult` (> 0 at the upper
+// side): a held side whose multiplier has the wrong sign is released, a free one beyond a bound
+// by more than `tol` is held there. Returns whether it changed.
+bool correct_side(std::int8_t& side, double value, double lo, double hi, double mult, double tol) {
+  if (side == kEqual)
+    return false;
+  const std::int8_t before = side;
+  if (side == kLower && mult > 0.0) {
+    side = kFree;
+  } else if (side == kUpper && mult < 0.0) {
+    side = kFree;
+  } else if (side == kFree && value < lo - tol) {
+    side = kLower;
+  } else if (side == kFree && value > hi + tol) {
+    side = kUpper;
+  }
+  return side != before;
+}
+
+}  // namespace
+
+void SparseLdlIpSolver::Impl::guess_active_set() {
+  const int n = pattern.n;
+  const auto at = [](int k) { return static_cast<std::size_t>(k); };
+  for (int j = 0; j < n; ++j) {
+    held[at(j)] = fixed[at(j)] != 0 ? kEqual
+                                    : guessed_side(has_lo[at(j)] != 0, has_hi[at(j)] != 0, v(j),
+                                                   lo(j), hi(j), a(j), b(j));
+  }
+  for (int i = 0; i < pattern.m; ++i) {
+    const int k = n + i;
+    switch (row_kind[at(i)]) {
+      case RowKind::equality:
+        held[at(k)] = kEqual;
+        break;
+      case RowKind::free:
+        held[at(k)] = kFree;
+        break;
+      case RowKind::inequality:
+        held[at(k)] =
+            guessed_side(has_lo[at(k)] != 0, has_hi[at(k)] != 0, v(k), lo(k), hi(k), a(k), b(k));
+        break;
+    }
+  }
+}
+
+// Solves the QP with the held bounds and rows as equalities into the solution's x and
+// multipliers:
+//   [H_ff C_af'; C_af 0] [x_f; y_a] = [-g_f - H_fh x_h; t_a - C_ah x_h]
+// (f: free variables, h: held ones at their bound t_h, a: held rows at their bound t_a), by
+// masking the other entries out of the KKT matrix. False if the factorization fails or the
+// answer is not finite.
+bool SparseLdlIpSolver::Impl::solve_on_active_set(const QpProblem& p, QpSolution& solution) {
+  const int n = pattern.n;
+  const int m = pattern.m;
+  const int big = n + m;
+  const auto at = [](int k) { return static_cast<std::size_t>(k); };
+  const auto held_value = [&](int k) { return held[at(k)] == kUpper ? hi(k) : lo(k); };
+  for (int j = 0; j < n; ++j)
+    masked[at(j)] = held[at(j)] != kFree ? 1 : 0;
+  for (int i = 0; i < m; ++i)
+    masked[at(n + i)] = held[at(n + i)] == kFree ? 1 : 0;
+
+  fill_values(p);
+  delta_p = settings.primal_regularization * scale;
+  delta_d = settings.dual_regularization * scale;
+  bool factored = false;
+  for (int attempt = 0; attempt <= settings.regularization_retries && !factored; ++attempt) {
+    if (attempt > 0) {
+      delta_p *= 100.0;
+      delta_d *= 100.0;
+    }
+    for (int j = 0; j < n; ++j) {
+      const std::size_t diag = at(kdiag[at(j)]);
+      kx[diag] = masked[at(j)] != 0 ? 1.0 : hv[at(ksrc[diag])] + delta_p;
+    }
+    for (int i = 0; i < m; ++i)
+      kx[at(kdiag[at(n + i)])] = masked[at(n + i)] != 0 ? -1.0 : -delta_d;
+    factored = factor();
+  }
+  if (!factored)
+    return false;
+
+  for (int j = 0; j < n; ++j)
+    rhs(j) = masked[at(j)] != 0 ? 0.0 : -p.g()(j);
+  for (int i = 0; i < m; ++i)
+    rhs(n + i) = masked[at(n + i)] != 0 ? 0.0 : held_value(n + i);
+  for (int j = 0; j < n; ++j) {
+    if (masked[at(j)] == 0 || held_value(j) == 0.0)
+      continue;
+    const double xj = held_value(j);
+    for (int k = pattern.hp[at(j)]; k < pattern.hp[at(j) + 1]; ++k) {
+      const int r = pattern.hi[at(k)];
+      if (masked[at(r)] == 0)
+        rhs(r) -= hv[at(k)] * xj;
+    }
+    for (int k = pattern.cp[at(j)]; k < pattern.cp[at(j) + 1]; ++k) {
+      const int r = n + pattern.ci[at(k)];
+      if (masked[at(r)] == 0)
+        rhs(r) -= cv[at(k)] * xj;
+    }
+  }
+  solve_kkt();
+  if (!sol.head(big).allFinite())
+    return false;
+
+  auto x = solution.x();
+  auto y = solution.row_multipliers();
+  for (int j = 0; j < n; ++j)
+    x(j) = masked[at(j)] != 0 ? held_value(j) : sol(j);
+  for (int i = 0; i < m; ++i)
+    y(i) = masked[at(n + i)] != 0 ? 0.0 : sol(n + i);
+  // Rows' values, and the bound multipliers z = -(Hx + g + C'y) of the held variables.
+  cx.head(m).setZero();
+  for (int j = 0; j < n; ++j) {
+    double gradient = p.g()(j);
+    for (int k = pattern.hp[at(j)]; k < pattern.hp[at(j) + 1]; ++k)
+      gradient += hv[at(k)] * x(pattern.hi[at(k)]);
+    for (int k = pattern.cp[at(j)]; k < pattern.cp[at(j) + 1]; ++k) {
+      gradient += cv[at(k)] * y(pattern.ci[at(k)]);
+      cx(pattern.ci[at(k)]) += cv[at(k)] * x(j);
+    }
+    solution.bound_multipliers()(j) = masked[at(j)] != 0 ? -gradient : 0.0;
+  }
+  return true;
+}
+
+// Returns the judged worst residual (detail::judged_worst) of the answer left in `solution`:
+// the polished one if it is better than `worst`, else the iteration's (restored). No
+// allocation.
+double SparseLdlIpSolver::Impl::polish(const QpProblem& p, QpSolution& solution, double worst) {
+  const int n = pattern.n;
+  const int m = pattern.m;
+  x_kept.head(n) = solution.x();
+  y_kept.head(m) = solution.row_multipliers();
+  z_kept.head(n) = solution.bound_multipliers();
+
+  guess_active_set();
+  const double tol = options.primal_tolerance * scale;
+  bool solved = false;
+  for (int pass = 0; pass < settings.polish_passes; ++pass) {
+    solved = solve_on_active_set(p, solution);
+    if (!solved)
+      break;
+    bool changed = false;
+    for (int j = 0; j < n; ++j) {
+      changed |= correct_side(held[static_cast<std::size_t>(j)], solution.x()(j), lo(j), hi(j),
+                              solution.bound_multipliers()(j), tol);
+    }
+    for (int i = 0; i < m; ++i) {
+      if (row_kind[static_cast<std::size_t>(i)] == RowKind::inequality) {
+        changed |= correct_side(held[static_cast<std::size_t>(n + i)], cx(i), lo(n + i), hi(n + i),
+                                solution.row_multipliers()(i), tol);
+      }
+    }
+    if (!changed)
+      break;
+  }
+  if (solved) {
+    const double polished =
+        detail::judged_worst(detail::finish_solution(p, options, solution, ccx), options);
+    if (polished < worst) {
+      statistics.polished = true;
+      return polished;
+    }
+  }
+  solution.x() = x_kept.head(n);
+  solution.row_multipliers() = y_kept.head(m);
+  solution.bound_multipliers() = z_kept.head(n);
+  detail::finish_solution(p, options, solution, ccx);
+  return worst;
+}
+
+}  // namespace hitask
