@@ -69,9 +69,10 @@ struct SparseLdlIpSolver::Impl {
   Eigen::VectorXd v_last, a_last, b_last, y_last;  // the last iterate with finite residuals
   std::vector<detail::RowKind> row_kind;
   std::vector<std::uint8_t> fixed, has_lo, has_hi, masked;
-  std::vector<std::int8_t> held;           // polish: the side each bound and row is held at
-  Eigen::VectorXd ccx;                     // workspace of finish_solution
-  Eigen::VectorXd x_kept, y_kept, z_kept;  // the iteration's answer while a polish is tried
+  std::vector<std::int8_t> held;  // polish: the side each bound and row is held at
+  Eigen::VectorXd ccx;            // workspace of finish_solution
+  // The polished answer (x, row and bound multipliers), exchanged with the solution's.
+  Eigen::VectorXd polished_x, polished_y, polished_z;
 
   double scale = 1.0;
   double delta_p = 0.0;
@@ -92,8 +93,9 @@ struct SparseLdlIpSolver::Impl {
   bool certificate(const QpProblem& p);
   QpStatus run(const QpProblem& p, QpSolution& solution);
   void guess_active_set();
-  bool solve_on_active_set(const QpProblem& p, QpSolution& solution);
-  double polish(const QpProblem& p, QpSolution& solution, double worst);
+  bool solve_on_active_set(const QpProblem& p);
+  bool polish(const QpProblem& p);
+  void swap_answer(QpSolution& solution);
 };
 
 }  // namespace hitask

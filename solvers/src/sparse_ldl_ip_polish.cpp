@@ -4,8 +4,8 @@
 // then, like a primal-dual active-set method, a held constraint whose multiplier has the wrong
 // sign is released and a violated one is held, and the QP solved again, a few passes at most.
 // An interior point stops at a distance ~ mu from its active constraints; the polished point
-// lies on them, so it matches an active-set method's answer to rounding. A polish that ends
-// worse than the iteration's answer (judged by the residuals) is dropped.
+// lies on them, so it matches an active-set method's answer to rounding. A polish that does
+// not settle, or ends worse than the iteration's answer (judged by the residuals), is dropped.
 #include <Eigen/Core>
 #include <cmath>
 
@@ -35,19 +35,22 @@ std::int8_t guessed_side(bool has_lo, bool has_hi, double v, double lo, double h
 }
 
 // The next side of a bound or row with value `value` and multiplier `mult` (> 0 at the upper
-// side): a held side whose multiplier has the wrong sign is released, a free one beyond a bound
-// by more than `tol` is held there. Returns whether it changed.
-bool correct_side(std::int8_t& side, double value, double lo, double hi, double mult, double tol) {
+// side): a held side whose multiplier has the wrong sign by more than `dual_tol` is released, a
+// free one beyond a bound by more than `primal_tol` is held there (the margins of the KKT
+// judgement, so that rounding does not flip a degenerate constraint back and forth). Returns
+// whether it changed.
+bool correct_side(std::int8_t& side, double value, double lo, double hi, double mult,
+                  double primal_tol, double dual_tol) {
   if (side == kEqual)
     return false;
   const std::int8_t before = side;
-  if (side == kLower && mult > 0.0) {
+  if (side == kLower && mult > dual_tol) {
     side = kFree;
-  } else if (side == kUpper && mult < 0.0) {
+  } else if (side == kUpper && mult < -dual_tol) {
     side = kFree;
-  } else if (side == kFree && value < lo - tol) {
+  } else if (side == kFree && value < lo - primal_tol) {
     side = kLower;
-  } else if (side == kFree && value > hi + tol) {
+  } else if (side == kFree && value > hi + primal_tol) {
     side = kUpper;
   }
   return side != before;
@@ -84,9 +87,9 @@ void SparseLdlIpSolver::Impl::guess_active_set() {
 // multipliers:
 //   [H_ff C_af'; C_af 0] [x_f; y_a] = [-g_f - H_fh x_h; t_a - C_ah x_h]
 // (f: free variables, h: held ones at their bound t_h, a: held rows at their bound t_a), by
-// masking the other entries out of the KKT matrix. False if the factorization fails or the
-// answer is not finite.
-bool SparseLdlIpSolver::Impl::solve_on_active_set(const QpProblem& p, QpSolution& solution) {
+// masking the other entries out of the KKT matrix, into polished_x, _y, _z; cx holds C x. False
+// if the factorization fails or the answer is not finite.
+bool SparseLdlIpSolver::Impl::solve_on_active_set(const QpProblem& p) {
   const int n = pattern.n;
   const int m = pattern.m;
   const int big = n + m;
@@ -140,8 +143,8 @@ bool SparseLdlIpSolver::Impl::solve_on_active_set(const QpProblem& p, QpSolution
   if (!sol.head(big).allFinite())
     return false;
 
-  auto x = solution.x();
-  auto y = solution.row_multipliers();
+  auto x = polished_x.head(n);
+  auto y = polished_y.head(m);
   for (int j = 0; j < n; ++j)
     x(j) = masked[at(j)] != 0 ? held_value(j) : sol(j);
   for (int i = 0; i < m; ++i)
@@ -156,55 +159,44 @@ bool SparseLdlIpSolver::Impl::solve_on_active_set(const QpProblem& p, QpSolution
       gradient += cv[at(k)] * y(pattern.ci[at(k)]);
       cx(pattern.ci[at(k)]) += cv[at(k)] * x(j);
     }
-    solution.bound_multipliers()(j) = masked[at(j)] != 0 ? -gradient : 0.0;
+    polished_z(j) = masked[at(j)] != 0 ? -gradient : 0.0;
   }
   return true;
 }
 
-// Returns the judged worst residual (detail::judged_worst) of the answer left in `solution`:
-// the polished one if it is better than `worst`, else the iteration's (restored). No
-// allocation.
-double SparseLdlIpSolver::Impl::polish(const QpProblem& p, QpSolution& solution, double worst) {
+// True if the corrections settled within polish_passes: the polished answer is then a KKT
+// point of the QP up to the rounding of its linear solve (each held constraint met, each
+// released one satisfied, every multiplier of the right sign). No allocation.
+bool SparseLdlIpSolver::Impl::polish(const QpProblem& p) {
   const int n = pattern.n;
   const int m = pattern.m;
-  x_kept.head(n) = solution.x();
-  y_kept.head(m) = solution.row_multipliers();
-  z_kept.head(n) = solution.bound_multipliers();
-
   guess_active_set();
-  const double tol = options.primal_tolerance * scale;
-  bool solved = false;
+  const double primal_tol = options.primal_tolerance * scale;
+  const double dual_tol = options.dual_tolerance * scale;
   for (int pass = 0; pass < settings.polish_passes; ++pass) {
-    solved = solve_on_active_set(p, solution);
-    if (!solved)
-      break;
+    if (!solve_on_active_set(p))
+      return false;
     bool changed = false;
     for (int j = 0; j < n; ++j) {
-      changed |= correct_side(held[static_cast<std::size_t>(j)], solution.x()(j), lo(j), hi(j),
-                              solution.bound_multipliers()(j), tol);
+      changed |= correct_side(held[static_cast<std::size_t>(j)], polished_x(j), lo(j), hi(j),
+                              polished_z(j), primal_tol, dual_tol);
     }
     for (int i = 0; i < m; ++i) {
       if (row_kind[static_cast<std::size_t>(i)] == RowKind::inequality) {
         changed |= correct_side(held[static_cast<std::size_t>(n + i)], cx(i), lo(n + i), hi(n + i),
-                                solution.row_multipliers()(i), tol);
+                                polished_y(i), primal_tol, dual_tol);
       }
     }
     if (!changed)
-      break;
+      return true;
   }
-  if (solved) {
-    const double polished =
-        detail::judged_worst(detail::finish_solution(p, options, solution, ccx), options);
-    if (polished < worst) {
-      statistics.polished = true;
-      return polished;
-    }
-  }
-  solution.x() = x_kept.head(n);
-  solution.row_multipliers() = y_kept.head(m);
-  solution.bound_multipliers() = z_kept.head(n);
-  detail::finish_solution(p, options, solution, ccx);
-  return worst;
+  return false;
+}
+
+void SparseLdlIpSolver::Impl::swap_answer(QpSolution& solution) {
+  solution.x().swap(polished_x.head(pattern.n));
+  solution.row_multipliers().swap(polished_y.head(pattern.m));
+  solution.bound_multipliers().swap(polished_z.head(pattern.n));
 }
 
 }  // namespace hitask

@@ -48,9 +48,9 @@ void SparseLdlIpSolver::Impl::allocate(QpDims cap) {
         &rd, &sigma, &rhs, &sol, &res, &corr, &backup, &v_last, &a_last, &b_last}) {
     vec->setZero(big);
   }
-  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale, &y_last, &y_kept})
+  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale, &y_last, &polished_y})
     vec->setZero(m);
-  for (Eigen::VectorXd* vec : {&hx, &cty, &x_kept, &z_kept})
+  for (Eigen::VectorXd* vec : {&hx, &cty, &polished_x, &polished_z})
     vec->setZero(n);
   row_kind.assign(static_cast<std::size_t>(m), RowKind::free);
   fixed.assign(static_cast<std::size_t>(n), 0);
@@ -790,13 +790,27 @@ QpStatus SparseLdlIpSolver::Impl::run(const QpProblem& p, QpSolution& solution) 
   // Judged on the problem as given, like the library backends: within the tolerances (times
   // the scale) solved, within 1e3 times them solved_inaccurate. An iteration that stopped
   // early (stalled, a failed factorization, the cap) is judged the same way: its point may
-  // already meet the tolerances; if not, its status stands. The polish first replaces the
-  // point by the exact solution on its active set where that is better.
+  // already meet the tolerances; if not, its status stands. A polished point (the exact
+  // solution on the active set) is judged first and kept unless the iteration's is better.
   if (finite && status != QpStatus::infeasible) {
+    bool polished = s.polish_passes > 0 && polish(p);
+    if (polished)
+      swap_answer(solution);
     double worst =
         detail::judged_worst(detail::finish_solution(p, options, solution, ccx), options);
-    if (s.polish_passes > 0)
-      worst = polish(p, solution, worst);
+    if (polished && worst > 1.0) {
+      swap_answer(solution);  // the iteration's answer, judged
+      const double iterate =
+          detail::judged_worst(detail::finish_solution(p, options, solution, ccx), options);
+      if (iterate < worst) {
+        worst = iterate;
+        polished = false;
+      } else {
+        swap_answer(solution);
+        detail::finish_solution(p, options, solution, ccx);
+      }
+    }
+    statistics.polished = polished;
     if (worst <= 1.0) {
       status = QpStatus::solved;
     } else if (worst <= 1e3 && status != QpStatus::iteration_limit) {
