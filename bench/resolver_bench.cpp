@@ -231,12 +231,13 @@ int main(int argc, char** argv) {
                                                           {"/untimed", {true, false, false}},
                                                           {"/diagnosis", {false, true, false}},
                                                           {"/blocks", {false, false, true}}};
-      const bool decoupled = (workcell && !coupled) || stacks[s].first == "dual_arm_decoupled";
+      // Blocks on the cells: the coupled one splits only its levels above the coupling.
+      const bool splits = workcell || stacks[s].first == "dual_arm_decoupled";
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         // The variants are compared on the default backend only: the clock and the attribution
-        // on the paper's stacks, the blocks on the cells of independent arms.
-        if (!is_default && (info.name != "active_set" || (variant.blocks ? !decoupled : workcell)))
+        // on the paper's stacks, the blocks on the cells of arms.
+        if (!is_default && (info.name != "active_set" || (variant.blocks ? !splits : workcell)))
           continue;
         const std::string name =
             "full_cycle/" + stacks[s].first + "/" + std::string(info.name) + suffix;

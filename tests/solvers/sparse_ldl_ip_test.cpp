@@ -1,8 +1,8 @@
 // The sparse_ldl_ip backend: multiplier signs, agreement with the known optimum and with
 // active_set, large sparse workcell levels (up to 2000 variables, singular H, rank-deficient
-// rows), infeasible problems, no allocation after the first solve of a sparsity pattern, a
-// change of pattern, invalid input, and the libraries it links. Skipped when the build has no
-// SuiteSparse (HITASK_WITH_SUITESPARSE=OFF).
+// rows), the polish, infeasible problems, no allocation after the first solve of a sparsity
+// pattern, a change of pattern, invalid input, and the libraries it links. Skipped when the build
+// has no SuiteSparse (HITASK_WITH_SUITESPARSE=OFF).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -94,8 +94,10 @@ TEST_F(SparseLdlIp, AgreesWithKnownOptimumOnAnchorAndPaperShapes) {
     ASSERT_EQ(solver_->solve(c.problem, s), QpStatus::solved);
     EXPECT_NEAR(s.objective, c.objective, 1e-8 * (1.0 + std::abs(c.objective)));
     EXPECT_LE(kkt(c.problem, s), 1e-9);
+    // The polished answer lies on its active constraints: x to rounding where it is unique.
+    EXPECT_TRUE(solver_->statistics().polished);
     if (c.unique) {
-      EXPECT_LE((s.x() - c.x_star).lpNorm<Eigen::Infinity>(), 1e-5);
+      EXPECT_LE((s.x() - c.x_star).lpNorm<Eigen::Infinity>(), 1e-10);
     }
   }
 }
@@ -502,7 +504,39 @@ TEST_F(SparseLdlIp, SettingsOutOfRangeNameTheField) {
   SparseLdlIpSettings bad2;
   bad2.refinement_steps = -1;
   EXPECT_THROW(bad2.validate(), InvalidArgument);
+  SparseLdlIpSettings bad3;
+  bad3.polish_passes = -1;
+  try {
+    bad3.validate();
+    FAIL() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("polish_passes"), std::string::npos) << e.what();
+  }
   EXPECT_NO_THROW(SparseLdlIpSettings{}.validate());
+}
+
+// Without the polish the answer is the interior point's, a distance of about sqrt(mu) from
+// the vertex; with it, the vertex to rounding.
+TEST_F(SparseLdlIp, PolishPutsTheAnswerOnItsActiveConstraints) {
+  const CatalogueProblem c = paper_level(7, 6, 3, 0.01, false, 11);
+  ASSERT_TRUE(c.unique);
+  SparseLdlIpSettings off;
+  off.polish_passes = 0;
+  SparseLdlIpSolver plain(off);
+  plain.setup(capacity_, QpOptions{});
+  QpSolution a(capacity_);
+  QpSolution b(capacity_);
+  ASSERT_EQ(plain.solve(c.problem, a), QpStatus::solved);
+  ASSERT_EQ(solver_->solve(c.problem, b), QpStatus::solved);
+  EXPECT_FALSE(plain.statistics().polished);
+  EXPECT_TRUE(solver_->statistics().polished);
+  EXPECT_EQ(plain.statistics().factorizations + 1, solver_->statistics().factorizations)
+      << "the right guess settles in one pass";
+  const double before = (a.x() - c.x_star).lpNorm<Eigen::Infinity>();
+  const double after = (b.x() - c.x_star).lpNorm<Eigen::Infinity>();
+  EXPECT_LE(after, 1e-13);
+  EXPECT_LT(after, 1e-3 * before);
+  EXPECT_LE(kkt(c.problem, b), kkt(c.problem, a));
 }
 
 TEST_F(SparseLdlIp, IterationCapIsHonoured) {
@@ -574,10 +608,12 @@ TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
     EXPECT_LE(kkt(c.problem, s), 1e-9);
     EXPECT_NEAR(s.objective, c.objective, 1e-8 * (1.0 + std::abs(c.objective)));
     // x: the levels have degenerate rows and bounds (active, multiplier 0) and rho = 0.01 on
-    // the joints; an interior point approaches such a vertex as sqrt(mu) (measured: 1e-4).
+    // the joints; the interior point approaches such a vertex only as sqrt(mu), and the polish
+    // puts the answer on it.
+    EXPECT_TRUE(solver.statistics().polished);
     if (c.unique) {
       EXPECT_LE((s.x() - c.x_star).lpNorm<Eigen::Infinity>(),
-                1e-4 * (1.0 + c.x_star.lpNorm<Eigen::Infinity>()));
+                1e-10 * (1.0 + c.x_star.lpNorm<Eigen::Infinity>()));
     }
     if (!wc.compare_with_active_set)
       continue;
@@ -588,7 +624,7 @@ TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
     EXPECT_NEAR(s.objective, d.objective, 1e-8 * (1.0 + std::abs(d.objective)));
     if (c.unique) {
       EXPECT_LE((s.x() - d.x()).lpNorm<Eigen::Infinity>(),
-                1e-4 * (1.0 + d.x().lpNorm<Eigen::Infinity>()));
+                1e-8 * (1.0 + d.x().lpNorm<Eigen::Infinity>()));
     }
   }
 }
