@@ -1,6 +1,7 @@
 // The state of the sparse interior-point backend (private to hitask::solvers): its pattern,
 // KKT matrix, LDL factor and iteration vectors, shared by the iteration
-// (sparse_ldl_ip_solver.cpp) and the polish of its answer (sparse_ldl_ip_polish.cpp).
+// (sparse_ldl_ip_solver.cpp), the KKT matrix and its factorization (sparse_ldl_ip_kkt.cpp) and
+// the polish of its answer (sparse_ldl_ip_polish.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -75,16 +76,22 @@ struct SparseLdlIpSolver::Impl {
   Eigen::VectorXd polished_x, polished_y, polished_z;
 
   double scale = 1.0;
-  double delta_p = 0.0;
+  double base_delta_p = 0.0;  // the static regularization (times the scale)
+  double base_delta_d = 0.0;
+  double delta_p = 0.0;  // the regularization of the current factor
   double delta_d = 0.0;
+  double max_weight = 0.0;  // cap on an inequality row's 1 / Sigma_s (times the scale)
+  int iteration = 0;
 
   void allocate(QpDims cap);
   bool pattern_holds(const QpProblem& p) const;
   void extract_pattern(const QpProblem& p);
   void analyse();
   void fill_values(const QpProblem& p);
-  void set_diagonal(double max_weight);
+  enum class Diagonal : std::uint8_t { iteration, polish };
+  void set_diagonal(Diagonal form);
   bool factor();
+  bool factor_regularized(Diagonal form);
   void kkt_times(const Eigen::VectorXd& in, Eigen::VectorXd& out, bool regularized) const;
   void solve_kkt();
   void residuals(const QpProblem& p);
@@ -92,6 +99,12 @@ struct SparseLdlIpSolver::Impl {
   double max_step() const;
   bool certificate(const QpProblem& p);
   QpStatus run(const QpProblem& p, QpSolution& solution);
+  void classify(const QpProblem& p);
+  void measure_scale(const QpProblem& p);
+  void start();
+  void newton(double target, bool corrected);
+  QpStatus iterate(const QpProblem& p);
+  QpStatus answer(const QpProblem& p, QpSolution& solution, QpStatus status);
   void guess_active_set();
   bool solve_on_active_set(const QpProblem& p);
   bool polish(const QpProblem& p);

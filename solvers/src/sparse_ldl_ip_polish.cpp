@@ -101,23 +101,7 @@ bool SparseLdlIpSolver::Impl::solve_on_active_set(const QpProblem& p) {
     masked[at(n + i)] = held[at(n + i)] == kFree ? 1 : 0;
 
   fill_values(p);
-  delta_p = settings.primal_regularization * scale;
-  delta_d = settings.dual_regularization * scale;
-  bool factored = false;
-  for (int attempt = 0; attempt <= settings.regularization_retries && !factored; ++attempt) {
-    if (attempt > 0) {
-      delta_p *= 100.0;
-      delta_d *= 100.0;
-    }
-    for (int j = 0; j < n; ++j) {
-      const std::size_t diag = at(kdiag[at(j)]);
-      kx[diag] = masked[at(j)] != 0 ? 1.0 : hv[at(ksrc[diag])] + delta_p;
-    }
-    for (int i = 0; i < m; ++i)
-      kx[at(kdiag[at(n + i)])] = masked[at(n + i)] != 0 ? -1.0 : -delta_d;
-    factored = factor();
-  }
-  if (!factored)
+  if (!factor_regularized(Diagonal::polish))
     return false;
 
   for (int j = 0; j < n; ++j)
