@@ -111,17 +111,12 @@ TwinRecord twin_run(int arms, bool coupled, int cycles) {
             std::make_unique<TwinBackend>(make_backend("active_set"), make_backend("sparse_ldl_ip"),
                                           &record),
             coupled);
-  const int n = 7 * arms;
-  Eigen::VectorXd q = test::workcell_start(arms);
-  Eigen::VectorXd q_v = q;
-  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd qd(n);
+  test::ClosedLoop loop(arms, cell.resolver->options().period);
+  Eigen::VectorXd qd(7 * arms);
   for (int k = 0; k < cycles; ++k) {
-    EXPECT_EQ(cell.resolver->resolve(q, q_v, prev, qd).outcome, ResolveOutcome::ok)
+    EXPECT_EQ(cell.resolver->resolve(loop.q, loop.q_v, loop.prev, qd).outcome, ResolveOutcome::ok)
         << "cycle " << k;
-    q_v += cell.resolver->options().period * qd;
-    q += 0.3 * (q_v - q);
-    prev = qd;
+    loop.step(qd);
   }
   return record;
 }
@@ -162,23 +157,19 @@ TEST(WorkcellBackends, DenseAndSparseGiveADecoupledCellTheSameCommands) {
   Cell dense(arms, false, "active_set");
   Cell sparse(arms, false, "sparse_ldl_ip");
   const int n = 7 * arms;
-  Eigen::VectorXd q = test::workcell_start(arms);
-  Eigen::VectorXd q_v = q;
-  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);
+  test::ClosedLoop loop(arms, dense.resolver->options().period);
   Eigen::VectorXd qd_dense(n);
   Eigen::VectorXd qd_sparse(n);
   std::vector<double> diff;
   for (int k = 0; k < 400; ++k) {
-    const ResolverReport& a = dense.resolver->resolve(q, q_v, prev, qd_dense);
-    const ResolverReport& b = sparse.resolver->resolve(q, q_v, prev, qd_sparse);
+    const ResolverReport& a = dense.resolver->resolve(loop.q, loop.q_v, loop.prev, qd_dense);
+    const ResolverReport& b = sparse.resolver->resolve(loop.q, loop.q_v, loop.prev, qd_sparse);
     ASSERT_EQ(a.outcome, ResolveOutcome::ok) << "cycle " << k;
     ASSERT_EQ(b.outcome, ResolveOutcome::ok) << "cycle " << k;
     for (std::size_t level = 0; level < b.levels.size(); ++level)
       EXPECT_EQ(b.levels[level].status, QpStatus::solved) << "cycle " << k << " level " << level;
     diff.push_back((qd_dense - qd_sparse).lpNorm<Eigen::Infinity>());
-    q_v += dense.resolver->options().period * qd_dense;
-    q += 0.3 * (q_v - q);
-    prev = qd_dense;
+    loop.step(qd_dense);
   }
   EXPECT_LE(quantile(diff, 0.5), 1e-8);
   EXPECT_LE(quantile(diff, 1.0), 1e-7);

@@ -22,23 +22,21 @@ TEST(WorkcellBlocks, SplitLevelsGiveTheCommandsOfWholeLevels) {
   Cell whole(arms, false);
   Cell split(arms, true);
   const int n = 7 * arms;
-  Eigen::VectorXd q = test::workcell_start(arms);
-  Eigen::VectorXd q_v = q;
-  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);
+  test::ClosedLoop loop(arms, whole.resolver->options().period);
   Eigen::VectorXd qd_whole(n);
   Eigen::VectorXd qd_split(n);
   double worst = 0.0;
   std::size_t late_allocations = 0;
   const int cycles = 400;
   for (int k = 0; k < cycles; ++k) {
-    const ResolverReport& a = whole.resolver->resolve(q, q_v, prev, qd_whole);
+    const ResolverReport& a = whole.resolver->resolve(loop.q, loop.q_v, loop.prev, qd_whole);
     const ResolverReport* report = nullptr;
     if (k == 0) {
       // The first cycle sets up the blocks' solvers (it allocates); none after it does.
-      report = &split.resolver->resolve(q, q_v, prev, qd_split);
+      report = &split.resolver->resolve(loop.q, loop.q_v, loop.prev, qd_split);
     } else {
       test::AllocationScope scope;
-      report = &split.resolver->resolve(q, q_v, prev, qd_split);
+      report = &split.resolver->resolve(loop.q, loop.q_v, loop.prev, qd_split);
       late_allocations += scope.count();
     }
     const ResolverReport& b = *report;
@@ -50,9 +48,7 @@ TEST(WorkcellBlocks, SplitLevelsGiveTheCommandsOfWholeLevels) {
       ASSERT_EQ(backend.last_block_count(), arms) << "cycle " << k << " level " << level;
     }
     worst = std::max(worst, (qd_whole - qd_split).lpNorm<Eigen::Infinity>());
-    q_v += whole.resolver->options().period * qd_whole;
-    q += 0.3 * (q_v - q);
-    prev = qd_whole;
+    loop.step(qd_whole);
   }
   EXPECT_LE(worst, 1e-8);
   EXPECT_EQ(late_allocations, 0u);

@@ -52,4 +52,21 @@ inline Eigen::VectorXd workcell_start(int arms) {
   return q;
 }
 
+/// The closed loop the workcell tests drive their resolvers with: the command integrated into
+/// q_v over one period, the robot following its set point as a first-order lag.
+struct ClosedLoop {
+  Eigen::VectorXd q;
+  Eigen::VectorXd q_v;
+  Eigen::VectorXd prev;  // the last command
+  double period;
+
+  ClosedLoop(int arms, double period_s)
+      : q(workcell_start(arms)), q_v(q), prev(Eigen::VectorXd::Zero(7 * arms)), period(period_s) {}
+  void step(const Eigen::VectorXd& qd) {
+    q_v += period * qd;
+    q += 0.3 * (q_v - q);
+    prev = qd;
+  }
+};
+
 }  // namespace hitask::test
