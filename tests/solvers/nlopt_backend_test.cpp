@@ -37,32 +37,6 @@ class NloptBackend : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<QpBackend> backend_;
 };
 
-TEST_P(NloptBackend, MultipliersFollowOurSignConvention) {
-  // min 1/2|x|^2 - x1 - 2 x2 - 3 x3, -1 <= x1+x2+x3 <= 1 (upper active), 0.5 <= x1-x2 <= 2
-  // (lower active), x2 >= -10: y0 > 0 at the upper side, y1 < 0 at the lower side.
-  QpProblem p(QpDims{3, 2});
-  p.H().setIdentity();
-  p.g() << -1, -2, -3;
-  p.C() << 1, 1, 1, 1, -1, 0;
-  p.lbC() << -1, 0.5;
-  p.ubC() << 1, 2;
-  p.lb().setConstant(-10);
-  p.ub().setConstant(10);
-  QpSolution s(capacity_);
-  ASSERT_EQ(backend_->solve(p, s), QpStatus::solved);
-  EXPECT_NEAR(s.x()(0), 1.0 / 12.0, 1e-7);
-  EXPECT_NEAR(s.x()(1), -5.0 / 12.0, 1e-7);
-  EXPECT_NEAR(s.x()(2), 4.0 / 3.0, 1e-7);
-  EXPECT_NEAR(s.row_multipliers()(0), 5.0 / 3.0, 1e-6);
-  EXPECT_NEAR(s.row_multipliers()(1), -0.75, 1e-6);
-  EXPECT_EQ(s.active.row(0), ActiveSide::upper);
-  EXPECT_EQ(s.active.row(1), ActiveSide::lower);
-  const KktResiduals r = kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers());
-  EXPECT_LE(r.scaled(), kKkt);
-  EXPECT_DOUBLE_EQ(s.primal_residual, r.primal);
-  EXPECT_DOUBLE_EQ(s.dual_residual, r.stationarity);
-}
-
 TEST_P(NloptBackend, AgreesWithKnownOptimumOnAnchorAndPaperShapes) {
   for (const CatalogueProblem& c : {anchor_problem(7), paper_level(7, 6, 3, 0.01, false, 11),
                                     paper_level(7, 3, 6, 0.01, true, 12)}) {

@@ -68,6 +68,36 @@ TEST_P(Catalogue, SolvesEveryProblemColdToKktTolerance) {
   }
 }
 
+// The multiplier convention of QpSolution, shared by every backend: a row's multiplier is
+// positive at its upper side, negative at its lower side.
+TEST_P(Catalogue, MultipliersFollowOurSignConvention) {
+  // min 1/2|x|^2 - x1 - 2 x2 - 3 x3, -1 <= x1+x2+x3 <= 1 (upper active), 0.5 <= x1-x2 <= 2
+  // (lower active), x2 >= -10: y0 > 0 at the upper side, y1 < 0 at the lower side.
+  QpProblem p(QpDims{3, 2});
+  p.H().setIdentity();
+  p.g() << -1, -2, -3;
+  p.C() << 1, 1, 1, 1, -1, 0;
+  p.lbC() << -1, 0.5;
+  p.ubC() << 1, 2;
+  p.lb().setConstant(-10);
+  p.ub().setConstant(10);
+  QpSolution s(capacity_);
+  ASSERT_EQ(backend_->solve(p, s), QpStatus::solved);
+  EXPECT_NEAR(s.x()(0), 1.0 / 12.0, 1e-7);
+  EXPECT_NEAR(s.x()(1), -5.0 / 12.0, 1e-7);
+  EXPECT_NEAR(s.x()(2), 4.0 / 3.0, 1e-7);
+  EXPECT_NEAR(s.row_multipliers()(0), 5.0 / 3.0, 1e-6);
+  EXPECT_NEAR(s.row_multipliers()(1), -0.75, 1e-6);
+  EXPECT_EQ(s.active.row(0), ActiveSide::upper);
+  EXPECT_EQ(s.active.row(1), ActiveSide::lower);
+  EXPECT_EQ(s.active.bound(1), ActiveSide::inactive);
+  const KktResiduals r = kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers());
+  EXPECT_LE(r.scaled(), tolerance_.kkt);
+  EXPECT_DOUBLE_EQ(s.primal_residual, r.primal);
+  EXPECT_DOUBLE_EQ(s.dual_residual, r.stationarity);
+  EXPECT_NEAR(s.objective, p.objective(s.x()), 1e-12);
+}
+
 TEST_P(Catalogue, WarmStartFromItsOwnSolutionSolvesAgain) {
   QpSolution s(capacity_);
   for (const CatalogueProblem& c : catalogue_) {

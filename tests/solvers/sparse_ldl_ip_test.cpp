@@ -1,8 +1,8 @@
-// The sparse_ldl_ip backend: multiplier signs, agreement with the known optimum and with
-// active_set, large sparse workcell levels (up to 2000 variables, singular H, rank-deficient
-// rows), the polish, infeasible problems, no allocation after the first solve of a sparsity
-// pattern, a change of pattern, invalid input, and the libraries it links. Skipped when the build
-// has no SuiteSparse (HITASK_WITH_SUITESPARSE=OFF).
+// The sparse_ldl_ip backend (multiplier signs: qp_catalogue_test.cpp): agreement with the known
+// optimum and with active_set, large sparse workcell levels (up to 2000 variables, singular H,
+// rank-deficient rows), the polish, infeasible problems, no allocation after the first solve of
+// a sparsity pattern, a change of pattern, invalid input, and the libraries it links. Skipped
+// when the build has no SuiteSparse (HITASK_WITH_SUITESPARSE=OFF).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -53,35 +53,6 @@ TEST_F(SparseLdlIp, IsRegisteredUnderItsName) {
   ASSERT_NE(fresh, nullptr);
   EXPECT_EQ(fresh->name(), "sparse_ldl_ip");
   EXPECT_EQ(fresh->capacity(), QpDims{});  // not set up
-}
-
-TEST_F(SparseLdlIp, MultipliersFollowOurSignConvention) {
-  // min 1/2|x|^2 - x1 - 2 x2 - 3 x3, -1 <= x1+x2+x3 <= 1 (upper active), 0.5 <= x1-x2 <= 2
-  // (lower active), x2 >= -10: y0 > 0 at the upper side, y1 < 0 at the lower side.
-  QpProblem p(QpDims{3, 2});
-  p.H().setIdentity();
-  p.g() << -1, -2, -3;
-  p.C() << 1, 1, 1, 1, -1, 0;
-  p.lbC() << -1, 0.5;
-  p.ubC() << 1, 2;
-  p.lb().setConstant(-10);
-  p.ub().setConstant(10);
-  QpSolution s(capacity_);
-  ASSERT_EQ(solver_->solve(p, s), QpStatus::solved);
-  EXPECT_NEAR(s.x()(0), 1.0 / 12.0, 1e-8);
-  EXPECT_NEAR(s.x()(1), -5.0 / 12.0, 1e-8);
-  EXPECT_NEAR(s.x()(2), 4.0 / 3.0, 1e-8);
-  EXPECT_NEAR(s.row_multipliers()(0), 5.0 / 3.0, 1e-8);
-  EXPECT_NEAR(s.row_multipliers()(1), -0.75, 1e-8);
-  EXPECT_EQ(s.active.row(0), ActiveSide::upper);
-  EXPECT_EQ(s.active.row(1), ActiveSide::lower);
-  EXPECT_EQ(s.active.bound(1), ActiveSide::inactive);
-  const KktResiduals r = kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers());
-  EXPECT_LE(r.scaled(), 1e-9);
-  EXPECT_DOUBLE_EQ(s.primal_residual, r.primal);
-  EXPECT_DOUBLE_EQ(s.dual_residual, r.stationarity);
-  EXPECT_NEAR(s.objective, p.objective(s.x()), 1e-14);
-  EXPECT_GT(s.iterations, 0);
 }
 
 TEST_F(SparseLdlIp, AgreesWithKnownOptimumOnAnchorAndPaperShapes) {
