@@ -1,7 +1,6 @@
 // The ipopt backend: agreement with the known optimum and with active_set, multipliers by KKT
 // residuals (their signs: qp_catalogue_test.cpp), infeasible and semi-definite problems, invalid
-// input. Skipped when the build
-// has no Ipopt (HITASK_WITH_IPOPT=OFF).
+// input. Skipped when the build has no Ipopt (HITASK_WITH_IPOPT=OFF).
 #include <gtest/gtest.h>
 
 #include <cmath>
