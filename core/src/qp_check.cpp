@@ -75,7 +75,30 @@ bool valid_bounds(const Lower& lo, const Upper& hi) {
   return even && odd;
 }
 
+// The first entry of a sparse matrix's values that is non-finite, then above the range, as
+// (row, col) of the matrix; `upper`: H's triangle (the defect names the stored entry).
+ProblemDefect sparse_values_defect(const QpProblem::ConstSparseView& M, DefectKind nonfinite,
+                                   DefectKind out_of_range) {
+  const double* v = M.valuePtr();
+  if (all_within(v, M.nonZeros(), kMaxSupportedMagnitude))
+    return {};
+  for (const bool finite_pass : {true, false}) {
+    for (int j = 0; j < M.cols(); ++j) {
+      for (int k = M.outerIndexPtr()[j]; k < M.outerIndexPtr()[j + 1]; ++k) {
+        const bool bad =
+            finite_pass ? !std::isfinite(v[k]) : std::abs(v[k]) > kMaxSupportedMagnitude;
+        if (bad)
+          return {finite_pass ? nonfinite : out_of_range, M.innerIndexPtr()[k], j};
+      }
+    }
+  }
+  return {};
+}
+
 ProblemDefect hessian_defect(const QpProblem& p) {
+  // The sparse form stores one triangle: it is symmetric by construction.
+  if (p.is_sparse())
+    return sparse_values_defect(p.sparse_H(), DefectKind::nonfinite_H, DefectKind::out_of_range_H);
   const int n = p.variables();
   const auto H = p.H();
   bool finite = true;
@@ -137,6 +160,8 @@ ProblemDefect g_defect(const QpProblem& p) {
 }
 
 ProblemDefect c_defect(const QpProblem& p) {
+  if (p.is_sparse())
+    return sparse_values_defect(p.sparse_C(), DefectKind::nonfinite_C, DefectKind::out_of_range_C);
   const int n = p.variables();
   const int m = p.rows();
   const auto C = p.C();
@@ -222,23 +247,44 @@ ProblemDefect find_defect(const QpProblem& p, DefectScope scope) {
   return bounds_defect(p);
 }
 
+// The first stored entry of a sparse matrix outside the supported range.
+ProblemDefect sparse_range_defect(const QpProblem::ConstSparseView& M, DefectKind kind) {
+  for (int j = 0; j < M.cols(); ++j) {
+    for (int k = M.outerIndexPtr()[j]; k < M.outerIndexPtr()[j + 1]; ++k) {
+      if (outside_range(M.valuePtr()[k]))
+        return {kind, M.innerIndexPtr()[k], j};
+    }
+  }
+  return {};
+}
+
 ProblemDefect find_range_defect(const QpProblem& p) {
   const int n = p.variables();
   const int m = p.rows();
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      if (outside_range(p.H()(i, j)))
-        return {DefectKind::out_of_range_H, i, j};
+  if (p.is_sparse()) {
+    if (const ProblemDefect d = sparse_range_defect(p.sparse_H(), DefectKind::out_of_range_H))
+      return d;
+  } else {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        if (outside_range(p.H()(i, j)))
+          return {DefectKind::out_of_range_H, i, j};
+      }
     }
   }
   for (int j = 0; j < n; ++j) {
     if (outside_range(p.g()(j)))
       return {DefectKind::out_of_range_g, j, -1};
   }
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < m; ++i) {
-      if (outside_range(p.C()(i, j)))
-        return {DefectKind::out_of_range_C, i, j};
+  if (p.is_sparse()) {
+    if (const ProblemDefect d = sparse_range_defect(p.sparse_C(), DefectKind::out_of_range_C))
+      return d;
+  } else {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < m; ++i) {
+        if (outside_range(p.C()(i, j)))
+          return {DefectKind::out_of_range_C, i, j};
+      }
     }
   }
   for (int i = 0; i < m; ++i) {
@@ -261,22 +307,27 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
   switch (kind) {
     case DefectKind::none:
       return "no defect";
+    case DefectKind::form_not_taken:
+      out << "the problem is in the sparse form and this backend takes the dense form: convert it "
+             "with QpProblem::to_dense() or use a backend that takes sparse problems (hitask "
+             "solvers)";
+      break;
     case DefectKind::dims_exceed_capacity:
       out << "problem of " << p.variables() << " variables x " << p.rows()
           << " rows exceeds the capacity the backend was set up for";
       break;
     case DefectKind::nonfinite_H:
-      out << "H(" << row << "," << col << ") = " << p.H()(row, col) << " is not finite";
+      out << "H(" << row << "," << col << ") = " << p.H_entry(row, col) << " is not finite";
       break;
     case DefectKind::asymmetric_H:
-      out << "H is not symmetric: H(" << row << "," << col << ") = " << p.H()(row, col) << " but H("
-          << col << "," << row << ") = " << p.H()(col, row);
+      out << "H is not symmetric: H(" << row << "," << col << ") = " << p.H_entry(row, col)
+          << " but H(" << col << "," << row << ") = " << p.H_entry(col, row);
       break;
     case DefectKind::nonfinite_g:
       out << at("g", row) << " = " << p.g()(row) << " is not finite";
       break;
     case DefectKind::nonfinite_C:
-      out << "C(" << row << "," << col << ") = " << p.C()(row, col) << " is not finite";
+      out << "C(" << row << "," << col << ") = " << p.C_entry(row, col) << " is not finite";
       break;
     case DefectKind::invalid_row_bound:
       out << at("lbC", row) << " = " << p.lbC()(row) << ", " << at("ubC", row) << " = "
@@ -295,13 +346,13 @@ std::string ProblemDefect::describe(const QpProblem& p) const {
           << p.ub()(row);
       break;
     case DefectKind::out_of_range_H:
-      out << "H(" << row << "," << col << ") = " << p.H()(row, col) << kOutOfRange;
+      out << "H(" << row << "," << col << ") = " << p.H_entry(row, col) << kOutOfRange;
       break;
     case DefectKind::out_of_range_g:
       out << at("g", row) << " = " << p.g()(row) << kOutOfRange;
       break;
     case DefectKind::out_of_range_C:
-      out << "C(" << row << "," << col << ") = " << p.C()(row, col) << kOutOfRange;
+      out << "C(" << row << "," << col << ") = " << p.C_entry(row, col) << kOutOfRange;
       break;
     case DefectKind::out_of_range_row_bound:
       out << at("lbC", row) << " = " << p.lbC()(row) << ", " << at("ubC", row) << " = "
@@ -328,12 +379,43 @@ double KktResiduals::worst() const {
 KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& y,
                            const Eigen::Ref<const Eigen::VectorXd>& z) {
+  // A dense problem uses no workspace (an empty vector does not allocate).
+  Eigen::VectorXd work(p.is_sparse() ? p.variables() + p.rows() : 0);
+  return kkt_residuals(p, x, y, z, work);
+}
+
+KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& y,
+                           const Eigen::Ref<const Eigen::VectorXd>& z,
+                           Eigen::Ref<Eigen::VectorXd> work) {
   KktResiduals r;
   const int n = p.variables();
   const int m = p.rows();
+  double scale = 0.0;
+  if (p.is_sparse()) {
+    auto hx = work.head(n);
+    auto cx = work.segment(n, m);
+    p.multiply_H(x, hx);
+    p.multiply_C(x, cx);
+    const auto C = p.sparse_C();
+    for (int j = 0; j < n; ++j) {
+      double cty = 0.0;
+      for (int k = C.outerIndexPtr()[j]; k < C.outerIndexPtr()[j + 1]; ++k)
+        cty += C.valuePtr()[k] * y(C.innerIndexPtr()[k]);
+      const double grad = hx(j) + p.g()(j) + cty + z(j);
+      r.stationarity = std::max(r.stationarity, std::abs(grad));
+      scale = std::max({scale, std::abs(p.g()(j)), finite_abs(p.lb()(j)), finite_abs(p.ub()(j))});
+      add_constraint_residuals(x(j), p.lb()(j), p.ub()(j), z(j), r);
+    }
+    for (int i = 0; i < m; ++i) {
+      add_constraint_residuals(cx(i), p.lbC()(i), p.ubC()(i), y(i), r);
+      scale = std::max({scale, finite_abs(p.lbC()(i)), finite_abs(p.ubC()(i))});
+    }
+    r.scale = 1.0 + std::max({scale, p.H_max_abs(), p.C_max_abs()});
+    return r;
+  }
   const auto H = p.H();
   const auto C = p.C();
-  double scale = 0.0;
   for (int j = 0; j < n; ++j) {
     const double grad = H.col(j).dot(x) + p.g()(j) + C.col(j).dot(y) + z(j);
     r.stationarity = std::max(r.stationarity, std::abs(grad));

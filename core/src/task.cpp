@@ -99,6 +99,7 @@ void Task::set_subspace(const Eigen::MatrixXd& S) {
   }
   const bool resized = S.rows() != subspace_.rows();
   subspace_ = S;
+  ++structure_revision_;
   update_selection();
   if (resized) {
     sigma_min_ = Eigen::VectorXd::Zero(S.rows());
@@ -186,6 +187,22 @@ void Task::fill_rows(const TaskContext& context, Eigen::Ref<Eigen::MatrixXd> A,
   }
   sd_min = gain_.cwiseProduct(sigma_min_ - sigma);
   sd_max = gain_.cwiseProduct(sigma_max_ - sigma);
+}
+
+void Task::jacobian_pattern(const TaskStructureContext& context,
+                            Eigen::Ref<JacobianPattern> pattern) const {
+  (void)context;
+  (void)pattern;
+}
+
+void Task::row_pattern(const JacobianPattern& full, Eigen::Ref<JacobianPattern> rows) const {
+  rows.setConstant(false);
+  for (Eigen::Index k = 0; k < subspace_.cols(); ++k) {
+    for (Eigen::Index i = 0; i < subspace_.rows(); ++i) {
+      if (subspace_(i, k) != 0.0)
+        rows.row(i) = rows.row(i).array() || full.row(k).array();
+    }
+  }
 }
 
 }  // namespace hitask

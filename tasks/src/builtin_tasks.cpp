@@ -21,6 +21,13 @@ void check_dof(const Task& task, int expected, int dof) {
   }
 }
 
+// Every row on the joints of `joints` only.
+void on_joints(const std::vector<int>& joints, Eigen::Ref<JacobianPattern> pattern) {
+  pattern.setConstant(false);
+  for (int j : joints)
+    pattern.col(j).setConstant(true);
+}
+
 }  // namespace
 
 // --- Cartesian pose ---
@@ -97,6 +104,17 @@ bool JointPositionTask::evaluate_selected(const TaskContext& context, const Eige
   return true;
 }
 
+void CartesianPoseTask::jacobian_pattern(const TaskStructureContext& context,
+                                         Eigen::Ref<JacobianPattern> pattern) const {
+  on_joints(context.frame_joints(frame_indices()[0]), pattern);
+}
+
+void JointPositionTask::jacobian_pattern(const TaskStructureContext&,
+                                         Eigen::Ref<JacobianPattern> pattern) const {
+  pattern.setConstant(false);
+  pattern.diagonal().setConstant(true);
+}
+
 // --- wrench ---
 
 WrenchTask::WrenchTask(std::string name, std::string frame) : Task(std::move(name), 6) {
@@ -109,6 +127,18 @@ void WrenchTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd
   assert(wrench.map().cols() == jacobian.cols());
   sigma = wrench.wrench();
   jacobian = wrench.map();
+}
+
+void WrenchTask::jacobian_pattern(const TaskStructureContext& context,
+                                  Eigen::Ref<JacobianPattern> pattern) const {
+  pattern.setConstant(false);
+  const Eigen::MatrixXd& K = context.stiffness;
+  for (int p : context.frame_joints(frame_indices()[0])) {
+    for (Eigen::Index c = 0; c < K.cols(); ++c) {
+      if (K(p, c) != 0.0)
+        pattern.col(c).setConstant(true);
+    }
+  }
 }
 
 // --- joint torque ---
@@ -126,6 +156,11 @@ void JointTorqueTask::evaluate(const TaskContext& context, Eigen::Ref<Eigen::Vec
   sigma.noalias() = context.stiffness * context.q_v;
   sigma.noalias() -= context.stiffness * context.q;
   jacobian = context.stiffness;
+}
+
+void JointTorqueTask::jacobian_pattern(const TaskStructureContext& context,
+                                       Eigen::Ref<JacobianPattern> pattern) const {
+  pattern = (context.stiffness.array() != 0.0);
 }
 
 }  // namespace hitask

@@ -31,6 +31,12 @@ class QpBackend {
   virtual QpStatus solve(const QpProblem& problem, QpSolution& solution,
                          const ActiveSet* warm_start = nullptr) noexcept = 0;
 
+  /// True if solve() takes problems in the sparse form (QpForm::sparse) as well as the dense
+  /// one; false (the default) if it takes the dense form only and answers a sparse problem with
+  /// invalid_problem (DefectKind::form_not_taken). The resolver builds each level's QP in the
+  /// sparse form for a backend that takes it.
+  virtual bool takes_sparse() const noexcept { return false; }
+
   /// The capacity given to setup().
   virtual QpDims capacity() const noexcept = 0;
 

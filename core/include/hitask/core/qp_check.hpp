@@ -28,6 +28,7 @@ enum class DefectKind : std::uint8_t {
   out_of_range_C,          ///< C(row, col) ...
   out_of_range_row_bound,  ///< lbC(row) or ubC(row) is finite but outside it
   out_of_range_bound,      ///< lb(row) or ub(row) ...
+  form_not_taken,          ///< the problem's form is one the backend does not take
 };
 
 /// The supported range of magnitudes: every entry of H, g and C and every finite bound is 0 or
@@ -85,10 +86,23 @@ struct KktResiduals {
   double scaled() const { return worst() / scale; }
 };
 
-/// No allocation.
+/// No allocation for a dense problem; a sparse one allocates its products (use the overload
+/// below in a loop).
 KktResiduals kkt_residuals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& y,
                            const Eigen::Ref<const Eigen::VectorXd>& z);
+/// The same with `work` for the products of a sparse problem (variables() + rows() entries; a
+/// dense problem does not use it). No allocation.
+KktResiduals kkt_residuals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& y,
+                           const Eigen::Ref<const Eigen::VectorXd>& z,
+                           Eigen::Ref<Eigen::VectorXd> work);
+
+/// The defect of handing `problem` to a backend that takes only the dense form: kind
+/// form_not_taken for a sparse problem, none for a dense one. No allocation.
+inline ProblemDefect dense_form_defect(const QpProblem& problem) {
+  return problem.is_sparse() ? ProblemDefect{DefectKind::form_not_taken, -1, -1} : ProblemDefect{};
+}
 
 /// Projects x onto [lb, ub] of the problem and replaces non-finite entries by the nearest
 /// finite point of the box (0 if inside). Used for the safe x of a failed solve. No allocation.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,6 +41,21 @@ struct TaskContext {
   }
   const WrenchEstimator& wrench_of(int frame) const {
     return frame < 0 ? wrench : frames->wrench(frame);
+  }
+};
+
+/// Which joint columns a task's Jacobian can have nonzero, per row of the full task variable.
+using JacobianPattern = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// What a task's structure may depend on: the robot and the stiffness K (a wrench or torque
+/// task's Jacobian carries K's pattern). Setup only.
+struct TaskStructureContext {
+  const RobotModel& model;
+  const Eigen::MatrixXd& stiffness;  ///< K, n x n
+
+  /// The joints on the path to a frame of Task::frame_indices() (-1, the tool frame, included).
+  std::vector<int> frame_joints(int frame) const {
+    return model.frame_joints(frame < 0 ? 0 : frame);
   }
 };
 
@@ -112,6 +128,21 @@ class Task {
   void set_gain(double lambda);
 
   const Eigen::MatrixXd& subspace() const { return subspace_; }
+  /// Changes whenever set_subspace() is called: the rows' pattern (row_pattern()) may have
+  /// changed with it.
+  std::uint64_t structure_revision() const { return structure_revision_; }
+
+  /// The structure of the full Jacobian (full_dimension() x n): false marks an entry that is
+  /// exactly zero at every state, e.g. the columns of joints off a frame's path. The resolver
+  /// gives backends that take sparse problems only the entries marked true, and refuses a cycle
+  /// whose rows have a nonzero where this says false (docs/resolver.md, "Sparse levels"). Setup
+  /// only, called after the frames are bound; `pattern` comes sized and all true. Default: keeps
+  /// it all true (a dense Jacobian), right for any task.
+  virtual void jacobian_pattern(const TaskStructureContext& context,
+                                Eigen::Ref<JacobianPattern> pattern) const;
+  /// The structure of the m rows from the full one and S: row i can be nonzero in column c if
+  /// some S(i, k) != 0 has `full`(k, c). `rows` is m x n. Does not allocate.
+  void row_pattern(const JacobianPattern& full, Eigen::Ref<JacobianPattern> rows) const;
   const Eigen::VectorXd& sigma_min() const { return sigma_min_; }
   const Eigen::VectorXd& sigma_max() const { return sigma_max_; }
   const Eigen::VectorXd& gain() const { return gain_; }
@@ -144,6 +175,7 @@ class Task {
   std::vector<int> frame_indices_;
   int dof_ = 0;
   Eigen::MatrixXd subspace_;
+  std::uint64_t structure_revision_ = 0;
   Eigen::VectorXd sigma_min_;
   Eigen::VectorXd sigma_max_;
   Eigen::VectorXd gain_;

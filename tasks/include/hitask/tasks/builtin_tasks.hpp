@@ -41,6 +41,9 @@ class CartesianPoseTask : public Task {
   /// R_ref <- R(q_v) of the context (only when the reference is "initial"; a fixed reference is
   /// kept).
   void capture_reference(const TaskContext& context) override;
+  /// Every row on the joints of the frame's path.
+  void jacobian_pattern(const TaskStructureContext& context,
+                        Eigen::Ref<JacobianPattern> pattern) const override;
 
  protected:
   void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
@@ -61,6 +64,9 @@ class JointPositionTask : public Task {
   std::string_view type() const override { return kType; }
   /// Throws InvalidArgument unless dof equals the constructor's.
   void prepare(int dof) override;
+  /// Row j on joint j alone (A = I).
+  void jacobian_pattern(const TaskStructureContext& context,
+                        Eigen::Ref<JacobianPattern> pattern) const override;
 
  protected:
   void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
@@ -84,6 +90,9 @@ class WrenchTask : public Task {
   explicit WrenchTask(std::string name, std::string frame = "");
   std::string_view type() const override { return kType; }
   bool reads_wrench() const override { return true; }
+  /// The joints coupled by K to those on the frame's path (A = (J_f^T)^+ K).
+  void jacobian_pattern(const TaskStructureContext& context,
+                        Eigen::Ref<JacobianPattern> pattern) const override;
 
  protected:
   void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
@@ -100,6 +109,9 @@ class JointTorqueTask : public Task {
   std::string_view type() const override { return kType; }
   /// Throws InvalidArgument unless dof equals the constructor's.
   void prepare(int dof) override;
+  /// K's pattern (A = K).
+  void jacobian_pattern(const TaskStructureContext& context,
+                        Eigen::Ref<JacobianPattern> pattern) const override;
 
  protected:
   void evaluate(const TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,
