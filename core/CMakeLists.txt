@@ -18,6 +18,7 @@ hitask_add_module(NAME core
     src/resolver_options.cpp
     src/resolver_report.cpp
     src/robot_model.cpp
+    src/sparse_levels.cpp
     src/task.cpp
     src/warm_start.cpp
   PUBLIC_DEPS Eigen3::Eigen)

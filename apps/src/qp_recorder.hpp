@@ -39,6 +39,7 @@ class RecordingBackend final : public QpBackend {
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
   QpDims capacity() const noexcept override { return inner_->capacity(); }
+  bool takes_sparse() const noexcept override { return inner_->takes_sparse(); }
 
  private:
   void emit(const RecordedQp& record) noexcept;

@@ -123,6 +123,8 @@ std::string_view defect_fields(DefectKind kind) {
     case DefectKind::crossed_bounds:
     case DefectKind::out_of_range_bound:
       return "lb/ub";
+    case DefectKind::form_not_taken:
+      return "H/C";
     default:
       return "?";
   }
@@ -375,7 +377,11 @@ QpJsonlWriter::QpJsonlWriter(const std::string& path) : path_(path), out_(path) 
 }
 
 void QpJsonlWriter::write(const RecordedQp& r, const LevelOrigins* origins) {
-  const QpProblem& p = *r.problem;
+  // The recording's format is dense: a sparse level's QP is written as its dense copy.
+  QpProblem dense;
+  if (r.problem->is_sparse())
+    dense = r.problem->to_dense();
+  const QpProblem& p = r.problem->is_sparse() ? dense : *r.problem;
   nlohmann::json line;
   line["cycle"] = r.cycle;
   line["level"] = r.level;

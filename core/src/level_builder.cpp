@@ -4,6 +4,7 @@
 
 #include "hitask/core/numeric.hpp"
 #include "hitask/core/resolver.hpp"
+#include "sparse_levels.hpp"
 
 namespace hitask {
 
@@ -19,7 +20,43 @@ void copy_rows(const Eigen::MatrixXd& A, int first, int count, QpProblem::Matrix
 
 }  // namespace
 
-void Resolver::build_level(int level) noexcept {
+bool Resolver::build_level(int level) noexcept {
+  const auto i = static_cast<std::size_t>(level);
+  const int m = level_rows_[i];
+  const int offset = level_offset_[i];
+  const int used = levels_.empty() ? 0 : level_offset_[0] + level_rows_[0];
+  const int frozen = used - offset - m;
+  const int torque_rows = shaper_.torque_row_count();
+  QpProblem& problem = problems_[i];
+  if (problem.is_sparse()) {
+    if (!sparse_->write(level, {m, offset, frozen}, A_, problem))
+      return false;
+  } else {
+    write_dense_matrices(level);
+  }
+
+  auto lb = problem.lb();
+  auto ub = problem.ub();
+  auto lbC = problem.lbC();
+  auto ubC = problem.ubC();
+  lbC.head(m) = sd_min_.segment(offset, m);
+  ubC.head(m) = sd_max_.segment(offset, m);
+  if (frozen > 0) {
+    lbC.segment(m, frozen) = frozen_min_.segment(offset + m, frozen);
+    ubC.segment(m, frozen) = frozen_max_.segment(offset + m, frozen);
+  }
+  if (torque_rows > 0) {
+    lbC.tail(torque_rows) = torque_min_;
+    ubC.tail(torque_rows) = torque_max_;
+  }
+  lb.head(n_) = shaper_.lower();
+  ub.head(n_) = shaper_.upper();
+  lb.tail(m).setConstant(-kInfinity);  // the slacks are free
+  ub.tail(m).setConstant(kInfinity);
+  return true;
+}
+
+void Resolver::write_dense_matrices(int level) noexcept {
   const auto i = static_cast<std::size_t>(level);
   const int m = level_rows_[i];
   const int offset = level_offset_[i];
@@ -31,8 +68,8 @@ void Resolver::build_level(int level) noexcept {
 
   if (structure_rows_[i] != m || problem.dims() != dims) {
     // The parts that depend only on the row counts: H = diag(rho I, I), g = 0, the slacks'
-    // -I, the zero slack columns of the frozen and torque rows, the torque matrix, unbounded
-    // slacks. Written once, kept while the level's row counts stay the same.
+    // -I, the zero slack columns of the frozen and torque rows, the torque matrix. Written
+    // once, kept while the level's row counts stay the same.
     problem.resize(dims);
     auto H = problem.H();
     H.setZero();
@@ -44,31 +81,14 @@ void Resolver::build_level(int level) noexcept {
     C.block(0, n_, m, m).diagonal().setConstant(-1.0);
     if (torque_rows > 0)
       C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
-    problem.lb().tail(m).setConstant(-kInfinity);
-    problem.ub().tail(m).setConstant(kInfinity);
     structure_rows_[i] = m;
   }
 
-  // Views taken after any resize (an Eigen block cannot be re-pointed by assignment).
+  // A view taken after any resize (an Eigen block cannot be re-pointed by assignment).
   auto C = problem.C();
-  auto lb = problem.lb();
-  auto ub = problem.ub();
-  auto lbC = problem.lbC();
-  auto ubC = problem.ubC();
   copy_rows(A_, offset, m, C, 0);
-  lbC.head(m) = sd_min_.segment(offset, m);
-  ubC.head(m) = sd_max_.segment(offset, m);
-  if (frozen > 0) {
+  if (frozen > 0)
     copy_rows(A_, offset + m, frozen, C, m);
-    lbC.segment(m, frozen) = frozen_min_.segment(offset + m, frozen);
-    ubC.segment(m, frozen) = frozen_max_.segment(offset + m, frozen);
-  }
-  if (torque_rows > 0) {
-    lbC.tail(torque_rows) = torque_min_;
-    ubC.tail(torque_rows) = torque_max_;
-  }
-  lb.head(n_) = shaper_.lower();
-  ub.head(n_) = shaper_.upper();
 }
 
 void Resolver::store_slack(int level) noexcept {

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "hitask/core/error.hpp"
+#include "sparse_levels.hpp"
 
 namespace hitask {
 
@@ -66,6 +67,8 @@ Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
   owned_backend_ = std::move(backend);
 }
 
+Resolver::~Resolver() = default;
+
 void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   options_.validate();
   if (n_ < 1)
@@ -115,13 +118,29 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   level_backends_ = LevelBackends(*backend_, level_count, options_.split_blocks);
   level_backends_.setup(level_dims, capacity, options_.qp);
 
+  // A level whose backend takes the sparse form gets its QP in it.
+  std::vector<std::uint8_t> sparse_level(level_count, 0);
+  for (std::size_t i = 0; i < level_count; ++i)
+    sparse_level[i] = options_.sparse_levels && level_backends_.backend(i).takes_sparse() ? 1 : 0;
+  sparse_.reset();
+  if (std::find(sparse_level.begin(), sparse_level.end(), 1) != sparse_level.end()) {
+    sparse_ = std::make_unique<detail::SparseLevels>();
+    const Eigen::MatrixXd no_torque_rows;
+    sparse_->setup(levels_, TaskStructureContext{model_, stiffness_}, n_, level_capacity_,
+                   shaper_.has_torque_rows() ? shaper_.torque_matrix() : no_torque_rows,
+                   options_.rho);
+  }
+
   problems_.clear();
   problems_.resize(level_count);
   structure_rows_.assign(level_count, -1);
   solutions_.clear();
   solutions_.resize(level_count);
   for (std::size_t i = 0; i < level_count; ++i) {
-    problems_[i].reserve(level_dims[i]);
+    if (sparse_level[i] != 0)
+      problems_[i].reserve_sparse(level_dims[i], sparse_->capacity(static_cast<int>(i)));
+    else
+      problems_[i].reserve(level_dims[i]);
     solutions_[i].reserve(level_dims[i]);
   }
   has_previous_.assign(level_count, 0);
@@ -216,6 +235,8 @@ bool Resolver::fill_tasks() noexcept {
     level_offset_[k] = offset;
     offset += level_rows_[k];
   }
+  if (sparse_)
+    sparse_->refresh(levels_, level_offset_);
 
   const TaskContext context{q_,        q_v_,       tool_v_, jacobian_v_,     tool_,
                             jacobian_, stiffness_, wrench_, options_.period, &frames_};
@@ -235,6 +256,17 @@ bool Resolver::fill_tasks() noexcept {
     squares += A_.col(c).head(offset).cwiseAbs2();
   for (int r = 0; r < offset; ++r)
     frozen_margin_(r) = scaled_margin(frozen_margin_(r));
+  // A row with a nonzero its task declared structurally zero would lose it in a sparse level.
+  if (sparse_) {
+    const int row = sparse_->first_row_off_pattern(A_, offset);
+    if (row >= 0) {
+      for (std::size_t i = 0; i < levels_.size(); ++i) {
+        if (row >= level_offset_[i] && row < level_offset_[i] + level_rows_[i])
+          report_.failed_level = static_cast<int>(i);
+      }
+      return false;
+    }
+  }
   return true;
 }
 
@@ -343,7 +375,11 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
   // The cascade: each level's QP under the frozen rows of the levels above.
   int last_good = -1;
   for (int level = 0; level < level_count(); ++level) {
-    build_level(level);
+    if (!build_level(level)) {
+      report_.levels[static_cast<std::size_t>(level)].status = QpStatus::invalid_problem;
+      report_.failed_level = level;
+      break;
+    }
     prepare_warm_start(level);
     if (!solve_level(level, timed)) {
       report_.failed_level = level;

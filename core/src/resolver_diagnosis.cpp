@@ -64,7 +64,6 @@ void Resolver::diagnose_level(int level) noexcept {
   const auto i = static_cast<std::size_t>(level);
   const TaskLevel& current = levels_[i];
   const QpSolution& solution = solutions_[i];
-  const QpProblem& problem = problems_[i];
   const auto slack = report_.levels[i].slack_storage.head(level_rows_[i]);
   analyzer_.begin_level(level, static_cast<int>(current.tasks.size()));
 
@@ -96,7 +95,7 @@ void Resolver::diagnose_level(int level) noexcept {
     const ActiveSide side = solution.active.row(q);
     if (side == ActiveSide::inactive)
       continue;
-    normal_ = problem.C().row(q).head(n_).transpose();
+    normal_ = shaper_.torque_matrix().row(j).transpose();
     analyzer_.add_hard_row({BlockerKind::joint_torque, -1, j}, normal_, side, y(q));
   }
 

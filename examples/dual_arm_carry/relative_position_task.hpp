@@ -19,11 +19,19 @@ class RelativePositionTask final : public hitask::Task {
  public:
   static constexpr std::string_view kType = "relative_position";
 
-  RelativePositionTask(std::string name, std::string a, std::string b)
-      : Task(std::move(name), 3) {
+  RelativePositionTask(std::string name, std::string a, std::string b) : Task(std::move(name), 3) {
     set_frames({std::move(a), std::move(b)});
   }
   std::string_view type() const override { return kType; }
+  // Only the joints on the two frames' paths move them: a sparse level keeps the rest out.
+  void jacobian_pattern(const hitask::TaskStructureContext& context,
+                        Eigen::Ref<hitask::JacobianPattern> pattern) const override {
+    pattern.setConstant(false);
+    for (const int frame : frame_indices()) {
+      for (const int joint : context.frame_joints(frame))
+        pattern.col(joint).setConstant(true);
+    }
+  }
 
  protected:
   void evaluate(const hitask::TaskContext& context, Eigen::Ref<Eigen::VectorXd> sigma,

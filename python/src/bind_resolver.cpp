@@ -61,6 +61,7 @@ void bind_options(py::module_& m) {
       .def_readwrite("warm_start", &ResolverOptions::warm_start)
       .def_readwrite("measure_time", &ResolverOptions::measure_time)
       .def_readwrite("split_blocks", &ResolverOptions::split_blocks)
+      .def_readwrite("sparse_levels", &ResolverOptions::sparse_levels)
       .def_readwrite("diagnose_conflicts", &ResolverOptions::diagnose_conflicts)
       .def_readwrite("conflict", &ResolverOptions::conflict)
       .def_readwrite("wrench_damping", &ResolverOptions::wrench_damping)

@@ -9,7 +9,7 @@ target_compile_definitions(hitask_tasks_tests PRIVATE HITASK_SOURCE_DIR="${PROJE
 # tasks module itself depends only on core).
 hitask_add_test(hitask_task_stack_resolver_tests
   SOURCES task_stack_resolver_test.cpp frame_tasks_test.cpp dual_arm_separation_test.cpp
-    workcell_blocks_test.cpp workcell_backends_test.cpp
+    workcell_blocks_test.cpp workcell_backends_test.cpp workcell_sparse_levels_test.cpp
   LIBS hitask::tasks hitask::solvers hitask::robots)
 target_compile_definitions(hitask_task_stack_resolver_tests PRIVATE
   HITASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

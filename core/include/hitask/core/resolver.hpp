@@ -89,6 +89,11 @@ struct ResolverOptions {
   /// instead of with the cube of the level's size. The answer is the same up to the solvers'
   /// tolerances. The first cycle allocates the blocks' solvers. Default off.
   bool split_blocks = false;
+  /// Build a level's QP in the sparse form when its backend takes it (QpBackend::takes_sparse):
+  /// its pattern comes from the tasks' declared structure (Task::jacobian_pattern) and is kept
+  /// while their rows keep their count and subspace (docs/resolver.md, "Sparse levels"). Off:
+  /// every level's QP is dense. Default on.
+  bool sparse_levels = true;
   /// Options passed to the backend's setup().
   QpOptions qp;
 
@@ -122,6 +127,10 @@ struct TaskHierarchy {
 /// Setup (constructor; allocates, throws InvalidArgument on misuse), then resolve() every cycle
 /// (no allocation, no exception, no I/O). Not thread-safe; the robot model, tasks and backend
 /// are used by this resolver only while it runs.
+namespace detail {
+class SparseLevels;
+}
+
 class Resolver {
  public:
   /// `model`, the tasks and `backend` are not owned and must outlive the resolver. `stiffness`
@@ -133,6 +142,7 @@ class Resolver {
   Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness, TaskHierarchy hierarchy,
            std::unique_ptr<QpBackend> backend, const ResolverOptions& options = {});
 
+  ~Resolver();
   Resolver(const Resolver&) = delete;
   Resolver& operator=(const Resolver&) = delete;
 
@@ -199,7 +209,9 @@ class Resolver {
   bool solve_level(int level, bool timed) noexcept;
   void write_safe_command(Eigen::Ref<Eigen::VectorXd> qd_v) noexcept;
   // level_builder.cpp: a level's QP in place, then its slack and frozen rows once solved.
-  void build_level(int level) noexcept;
+  // False if a sparse level's pattern does not fit its QP (a bug: setup sized it).
+  bool build_level(int level) noexcept;
+  void write_dense_matrices(int level) noexcept;
   void store_slack(int level) noexcept;
   void freeze_level(int level) noexcept;
   // warm_start.cpp.
@@ -256,6 +268,8 @@ class Resolver {
   LevelBackends level_backends_;
   std::vector<QpProblem> problems_;
   std::vector<int> structure_rows_;  // the row count each level's structure was written for
+  // The sparse form's patterns, when a level's backend takes it (null otherwise).
+  std::unique_ptr<detail::SparseLevels> sparse_;
   std::vector<QpSolution> solutions_;
   ActiveSet warm_;
   std::vector<std::uint8_t> has_previous_;
