@@ -14,7 +14,9 @@
 // cycle a loop pays that does not read the per-level times, without the QP part. The
 // `diagnosis` variant adds the conflict attribution (ResolverOptions::diagnose_conflicts): its
 // cost is in the cycle and in `rest`, not in the QP part. The `blocks` variant solves each
-// level of a cell of independent arms as its blocks (ResolverOptions::split_blocks).
+// level of a cell of independent arms as its blocks (ResolverOptions::split_blocks). The
+// `dense_form` variant gives the sparse backend dense level QPs (ResolverOptions::sparse_levels
+// off) instead of the sparse ones it takes by default.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -137,8 +139,9 @@ double percentile(std::vector<double>& values, double p) {
 // part; and the cycle with the conflict attribution.
 struct Variant {
   bool untimed = false;
-  bool diagnose = false;  // the conflict attribution of every unmet task (as `hitask run` has it)
-  bool blocks = false;    // each level solved as its independent blocks (split_blocks)
+  bool diagnose = false;    // the conflict attribution of every unmet task (as `hitask run` has it)
+  bool blocks = false;      // each level solved as its independent blocks (split_blocks)
+  bool dense_form = false;  // dense level QPs for a backend that takes sparse ones
 };
 
 void full_cycle(benchmark::State& state, const std::string& file, const std::string& backend_name,
@@ -147,6 +150,7 @@ void full_cycle(benchmark::State& state, const std::string& file, const std::str
   setup.options.measure_time = !variant.untimed;
   setup.options.diagnose_conflicts = variant.diagnose;
   setup.options.split_blocks = variant.blocks;
+  setup.options.sparse_levels = !variant.dense_form;
   std::unique_ptr<hitask::QpBackend> backend = hitask::make_backend(backend_name);
   hitask::Resolver resolver(*setup.robot, setup.stack.stiffness, setup.stack.levels, *backend,
                             setup.options);
@@ -227,18 +231,26 @@ int main(int argc, char** argv) {
       if (workcell && info.name != "active_set" && info.name != "sparse_ldl_ip" &&
           (info.name != "ipopt" ? arms > 2 : arms > 8))
         continue;
-      const std::pair<const char*, Variant> variants[] = {{"", {}},
-                                                          {"/untimed", {true, false, false}},
-                                                          {"/diagnosis", {false, true, false}},
-                                                          {"/blocks", {false, false, true}}};
+      const std::pair<const char*, Variant> variants[] = {
+          {"", {}},
+          {"/untimed", {true, false, false}},
+          {"/diagnosis", {false, true, false}},
+          {"/blocks", {false, false, true}},
+          {"/dense_form", {false, false, false, true}}};
       // Blocks on the cells: the coupled one splits only its levels above the coupling.
       const bool splits = workcell || stacks[s].first == "dual_arm_decoupled";
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         // The variants are compared on the default backend only: the clock and the attribution
         // on the paper's stacks, the blocks on the cells of arms.
-        if (!is_default && (info.name != "active_set" || (variant.blocks ? !splits : workcell)))
+        // The dense form against the sparse one: the sparse backend on the cells.
+        if (variant.dense_form) {
+          if (info.name != "sparse_ldl_ip" || !workcell)
+            continue;
+        } else if (!is_default &&
+                   (info.name != "active_set" || (variant.blocks ? !splits : workcell))) {
           continue;
+        }
         const std::string name =
             "full_cycle/" + stacks[s].first + "/" + std::string(info.name) + suffix;
         const bool slow = info.name != "active_set";
