@@ -195,6 +195,7 @@ TEST(SparseLevels, RefuseACycleWhoseRowsLeaveTheirDeclaredPattern) {
     centre.set_target(Eigen::VectorXd::Zero(7));
     Task* tasks[] = {&task, &centre};
     Resolver resolver(robot, K, TaskHierarchy(tasks), std::make_unique<SparseLdlIpSolver>());
+    ASSERT_TRUE(resolver.level_backend(0).takes_sparse());
     const Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.3);
     Eigen::VectorXd qd = Eigen::VectorXd::Constant(7, 7.0);
     const ResolverReport& report = resolver.resolve(q, q, Eigen::VectorXd::Zero(7), qd);
@@ -229,6 +230,7 @@ TEST(SparseLevels, SparseAndDenseFormsGiveTheSparseBackendTheSameCommands) {
     dense.resolver =
         std::make_unique<Resolver>(dense.robot, dense.stack.stiffness, dense.stack.levels,
                                    std::make_unique<SparseLdlIpSolver>(), options);
+    ASSERT_TRUE(sparse.resolver->level_backend(0).takes_sparse());
     test::ClosedLoop loop(arms, sparse.resolver->options().period);
     Eigen::VectorXd a(7 * arms), b(7 * arms);
     double largest = 0.0;
