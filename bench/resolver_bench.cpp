@@ -15,8 +15,8 @@
 // `diagnosis` variant adds the conflict attribution (ResolverOptions::diagnose_conflicts): its
 // cost is in the cycle and in `rest`, not in the QP part. The `blocks` variant solves each
 // level of a cell of independent arms as its blocks (ResolverOptions::split_blocks). The
-// `dense_form` variant gives the sparse backend dense level QPs (ResolverOptions::sparse_levels
-// off) instead of the sparse ones it takes by default.
+// `dense_form` variants give the sparse backend, and the block splitter, dense level QPs
+// (ResolverOptions::sparse_levels off) instead of the sparse ones they take by default.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -236,16 +236,18 @@ int main(int argc, char** argv) {
           {"/untimed", {true, false, false}},
           {"/diagnosis", {false, true, false}},
           {"/blocks", {false, false, true}},
-          {"/dense_form", {false, false, false, true}}};
+          {"/dense_form", {false, false, false, true}},
+          {"/blocks/dense_form", {false, false, true, true}}};
       // Blocks on the cells: the coupled one splits only its levels above the coupling.
       const bool splits = workcell || stacks[s].first == "dual_arm_decoupled";
       for (const auto& [suffix, variant] : variants) {
         const bool is_default = suffix[0] == '\0';
         // The variants are compared on the default backend only: the clock and the attribution
         // on the paper's stacks, the blocks on the cells of arms.
-        // The dense form against the sparse one: the sparse backend on the cells.
+        // The dense form against the sparse one on the cells: the sparse backend, and the
+        // block splitter (which takes the sparse form) around the default one.
         if (variant.dense_form) {
-          if (info.name != "sparse_ldl_ip" || !workcell)
+          if (!workcell || info.name != (variant.blocks ? "active_set" : "sparse_ldl_ip"))
             continue;
         } else if (!is_default &&
                    (info.name != "active_set" || (variant.blocks ? !splits : workcell))) {

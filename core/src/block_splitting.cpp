@@ -62,6 +62,8 @@ struct BlockSplittingBackend::Impl {
   std::vector<int> variable_starts;
   std::vector<int> rows;
   std::vector<int> row_starts;
+  std::vector<int> local_variable;  // each variable's and row's position in its block
+  std::vector<int> local_row;
   std::vector<Block> blocks;
 
   int root(int j) {
@@ -80,13 +82,33 @@ struct BlockSplittingBackend::Impl {
       parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
   }
 
-  // Finds the blocks of p; returns their number.
-  int find_blocks(const QpProblem& p) {
+  // Row i of C has an entry in column j: joins j to the row's first variable.
+  void join_row(int i, int j) {
+    int& first = first_variable_of_row[static_cast<std::size_t>(i)];
+    if (first < 0)
+      first = j;
+    else
+      join(first, j);
+  }
+
+  // The sparse form's pattern links the variables: one pass over its entries.
+  void join_sparse(const QpProblem& p) {
+    const auto H = p.sparse_H();
+    const auto C = p.sparse_C();
+    for (int j = 0; j < p.variables(); ++j) {
+      for (int k = H.outerIndexPtr()[j]; k < H.outerIndexPtr()[j + 1]; ++k) {
+        if (H.innerIndexPtr()[k] != j)
+          join(H.innerIndexPtr()[k], j);
+      }
+      for (int k = C.outerIndexPtr()[j]; k < C.outerIndexPtr()[j + 1]; ++k)
+        join_row(C.innerIndexPtr()[k], j);
+    }
+  }
+
+  // The dense form's nonzeros link the variables: a pass over all of H and C.
+  void join_dense(const QpProblem& p) {
     const int n = p.variables();
     const int m = p.rows();
-    for (int j = 0; j < n; ++j)
-      parent[static_cast<std::size_t>(j)] = j;
-    std::fill_n(first_variable_of_row.begin(), m, -1);
     const auto H = p.H();
     const auto C = p.C();
     for (int j = 0; j < n; ++j) {
@@ -107,16 +129,24 @@ struct BlockSplittingBackend::Impl {
         if (!any_nonzero(c + i0, i1 - i0))
           continue;
         for (int i = i0; i < i1; ++i) {
-          if (c[i] == 0.0)
-            continue;
-          int& first = first_variable_of_row[static_cast<std::size_t>(i)];
-          if (first < 0)
-            first = j;
-          else
-            join(first, j);
+          if (c[i] != 0.0)
+            join_row(i, j);
         }
       }
     }
+  }
+
+  // Finds the blocks of p; returns their number.
+  int find_blocks(const QpProblem& p) {
+    const int n = p.variables();
+    const int m = p.rows();
+    for (int j = 0; j < n; ++j)
+      parent[static_cast<std::size_t>(j)] = j;
+    std::fill_n(first_variable_of_row.begin(), m, -1);
+    if (p.is_sparse())
+      join_sparse(p);
+    else
+      join_dense(p);
     int count = 0;
     for (int j = 0; j < n; ++j) {
       const int r = root(j);
@@ -129,14 +159,16 @@ struct BlockSplittingBackend::Impl {
       block_of_row[static_cast<std::size_t>(i)] =
           first < 0 ? 0 : block_of_variable[static_cast<std::size_t>(first)];
     }
-    list_members(block_of_variable, n, count, variable_starts, variables);
-    list_members(block_of_row, m, count, row_starts, rows);
+    list_members(block_of_variable, n, count, variable_starts, variables, local_variable);
+    list_members(block_of_row, m, count, row_starts, rows, local_row);
     return count;
   }
 
-  // A counting sort of the members by block, keeping their order.
+  // A counting sort of the members by block, keeping their order; `local`: each member's
+  // position in its block.
   static void list_members(const std::vector<int>& block_of, int size, int count,
-                           std::vector<int>& starts, std::vector<int>& members) {
+                           std::vector<int>& starts, std::vector<int>& members,
+                           std::vector<int>& local) {
     std::fill_n(starts.begin(), count + 1, 0);
     for (int k = 0; k < size; ++k)
       ++starts[static_cast<std::size_t>(block_of[static_cast<std::size_t>(k)]) + 1];
@@ -151,6 +183,11 @@ struct BlockSplittingBackend::Impl {
     for (int b = count; b > 0; --b)
       starts[static_cast<std::size_t>(b)] = starts[static_cast<std::size_t>(b) - 1];
     starts[0] = 0;
+    for (int b = 0; b < count; ++b) {
+      const auto i = static_cast<std::size_t>(b);
+      for (int at = starts[i]; at < starts[i + 1]; ++at)
+        local[static_cast<std::size_t>(members[static_cast<std::size_t>(at)])] = at - starts[i];
+    }
   }
 
   QpDims block_dims(int b) const {
@@ -185,6 +222,41 @@ struct BlockSplittingBackend::Impl {
     }
   }
 
+  static void gather_dense_matrices(const QpProblem& p, const int* vars, const int* rws,
+                                    QpProblem& q) {
+    auto H = q.H();
+    auto C = q.C();
+    const auto pH = p.H();
+    const auto pC = p.C();
+    for (int c = 0; c < q.variables(); ++c) {
+      const int j = vars[c];
+      for (int r = 0; r < q.variables(); ++r)
+        H(r, c) = pH(vars[r], j);
+      for (int r = 0; r < q.rows(); ++r)
+        C(r, c) = pC(rws[r], j);
+    }
+  }
+
+  // Every entry of a block's columns lies in the block: each is placed at its local position.
+  void gather_sparse_matrices(const QpProblem& p, const int* vars, QpProblem& q) const {
+    auto H = q.H();
+    auto C = q.C();
+    H.setZero();
+    C.setZero();
+    const auto pH = p.sparse_H();
+    const auto pC = p.sparse_C();
+    for (int c = 0; c < q.variables(); ++c) {
+      const int j = vars[c];
+      for (int k = pH.outerIndexPtr()[j]; k < pH.outerIndexPtr()[j + 1]; ++k) {
+        const int r = local_variable[static_cast<std::size_t>(pH.innerIndexPtr()[k])];
+        H(r, c) = pH.valuePtr()[k];
+        H(c, r) = pH.valuePtr()[k];
+      }
+      for (int k = pC.outerIndexPtr()[j]; k < pC.outerIndexPtr()[j + 1]; ++k)
+        C(local_row[static_cast<std::size_t>(pC.innerIndexPtr()[k])], c) = pC.valuePtr()[k];
+    }
+  }
+
   void gather(const QpProblem& p, const ActiveSet* warm, int b) {
     Block& block = blocks[static_cast<std::size_t>(b)];
     const QpDims dims = block_dims(b);
@@ -192,16 +264,12 @@ struct BlockSplittingBackend::Impl {
     const int* rws = rows.data() + row_starts[static_cast<std::size_t>(b)];
     QpProblem& q = block.problem;
     q.resize(dims);
-    auto H = q.H();
-    auto C = q.C();
-    const auto pH = p.H();
-    const auto pC = p.C();
+    if (p.is_sparse())
+      gather_sparse_matrices(p, vars, q);
+    else
+      gather_dense_matrices(p, vars, rws, q);
     for (int c = 0; c < dims.variables; ++c) {
       const int j = vars[c];
-      for (int r = 0; r < dims.variables; ++r)
-        H(r, c) = pH(vars[r], j);
-      for (int r = 0; r < dims.rows; ++r)
-        C(r, c) = pC(rws[r], j);
       q.g()(c) = p.g()(j);
       q.lb()(c) = p.lb()(j);
       q.ub()(c) = p.ub()(j);
@@ -241,7 +309,9 @@ struct BlockSplittingBackend::Impl {
     if (p.variables() == 0 || !cap.holds(p.dims()) || !s.capacity().holds(p.dims()))
       return whole->solve(p, s, warm);
     const int count = find_blocks(p);
-    if (count <= 1)
+    // A sparse QP of one block still goes through a block's dense copy when `whole` takes only
+    // the dense form.
+    if (count <= 1 && (!p.is_sparse() || whole->takes_sparse()))
       return whole->solve(p, s, warm);
     for (int b = 0; b < count; ++b) {
       if (!ready(b))
@@ -314,6 +384,8 @@ void BlockSplittingBackend::setup(QpDims capacity, const QpOptions& options) {
   d.variable_starts.assign(n + 1, 0);
   d.rows.assign(m, 0);
   d.row_starts.assign(n + 1, 0);
+  d.local_variable.assign(n, 0);
+  d.local_row.assign(m, 0);
   d.blocks.clear();
   // Positions for as many blocks as there can be, so that solve() never grows the vector.
   d.blocks.reserve(n);
@@ -323,6 +395,10 @@ void BlockSplittingBackend::setup(QpDims capacity, const QpOptions& options) {
 QpStatus BlockSplittingBackend::solve(const QpProblem& problem, QpSolution& solution,
                                       const ActiveSet* warm_start) noexcept {
   return impl_->solve(problem, solution, warm_start);
+}
+
+bool BlockSplittingBackend::takes_sparse() const noexcept {
+  return true;
 }
 
 QpDims BlockSplittingBackend::capacity() const noexcept {

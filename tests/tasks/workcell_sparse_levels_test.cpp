@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "hitask/core/block_splitting.hpp"
 #include "hitask/core/qp_problem.hpp"
 #include "hitask/solvers/active_set_solver.hpp"
 #include "hitask/solvers/sparse_ldl_ip_solver.hpp"
@@ -246,6 +247,38 @@ TEST(SparseLevels, SparseAndDenseFormsGiveTheSparseBackendTheSameCommands) {
     // form's pattern is its nonzeros): another ordering, the same answer to rounding.
     EXPECT_LE(largest, 1e-9);
   }
+}
+
+TEST(SparseLevels, SplitIntoTheArmsFromThePattern) {
+  // With split_blocks the block splitter takes the sparse form: it finds the arms from the
+  // pattern (no pass over a dense m x n) and solves each arm's dense copy, as from dense levels.
+  const int arms = 4;
+  Cell sparse(arms, true);
+  Cell dense(arms, true);
+  ResolverOptions options = dense.resolver->options();
+  options.sparse_levels = false;
+  dense.resolver = std::make_unique<Resolver>(
+      dense.robot, dense.stack.stiffness, dense.stack.levels, make_backend("active_set"), options);
+  ASSERT_TRUE(sparse.resolver->level_backend(0).takes_sparse());
+  test::ClosedLoop loop(arms, sparse.resolver->options().period);
+  Eigen::VectorXd a(7 * arms), b(7 * arms);
+  for (int cycle = 0; cycle < 200; ++cycle) {
+    ASSERT_EQ(sparse.resolver->resolve(loop.q, loop.q_v, loop.prev, a).outcome, ResolveOutcome::ok);
+    ASSERT_EQ(dense.resolver->resolve(loop.q, loop.q_v, loop.prev, b).outcome, ResolveOutcome::ok);
+    for (int level = 0; level < sparse.resolver->level_count(); ++level) {
+      const auto& split =
+          dynamic_cast<BlockSplittingBackend&>(sparse.resolver->level_backend(level));
+      EXPECT_EQ(split.last_block_count(), arms) << "cycle " << cycle << " level " << level + 1;
+    }
+    ASSERT_EQ(a, b) << "cycle " << cycle;  // the same blocks, the same dense copies
+    loop.step(a);
+  }
+  test::AllocationScope scope;
+  for (int cycle = 0; cycle < 500; ++cycle) {
+    sparse.resolver->resolve(loop.q, loop.q_v, loop.prev, a);
+    loop.step(a);
+  }
+  EXPECT_EQ(scope.count(), 0u);
 }
 
 TEST(SparseLevels, RunTheSparseBackendsCascadeWithoutAllocating) {

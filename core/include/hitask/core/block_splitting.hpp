@@ -43,6 +43,11 @@ class BlockSplittingBackend final : public QpBackend {
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
   QpDims capacity() const noexcept override;
+  /// True: a sparse QP's blocks come from its pattern in one pass over its entries, and each
+  /// block is handed to its solver as a dense copy (or whole, in the sparse form, if `whole`
+  /// takes it and there is one block). A QP of one block whose `whole` has no fresh instances
+  /// is solved by `whole` as it is, so in the sparse form only if `whole` takes it.
+  bool takes_sparse() const noexcept override;
 
   /// The number of blocks of the last solve (1 when it was solved whole, 0 before any).
   int last_block_count() const noexcept;
