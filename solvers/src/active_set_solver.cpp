@@ -155,6 +155,11 @@ struct ActiveSetSolver::Impl {
     // No s.reset(): the warm start is often s.active itself and is read below.
     s.resize(p.dims());
     s.defect = ProblemDefect{};
+    // The dense form only: a sparse problem is refused before anything reads H or C.
+    if (const ProblemDefect form = dense_form_defect(p)) {
+      s.reject(form);
+      return s.status;
+    }
     if (!capacity.holds(p.dims())) {
       s.reject(ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1});
       return s.status;

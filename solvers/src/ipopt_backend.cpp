@@ -63,7 +63,7 @@ void IpoptBackend::setup(QpDims capacity, const QpOptions& options) {
   }
   capacity_ = capacity;
   options_ = options;
-  Cx_.setZero(capacity.rows);
+  Cx_.setZero(capacity.variables + capacity.rows);
   grad_.setZero(capacity.variables);
   last_dims_ = QpDims{-1, -1};
 
@@ -118,7 +118,7 @@ QpStatus IpoptBackend::solve_unguarded(const QpProblem& problem, QpSolution& sol
     solution.status = QpStatus::numerical_error;  // setup() was not called
     return solution.status;
   }
-  if (!accept_problem(problem, capacity_, options_, solution))
+  if (!accept_problem(problem, capacity_, options_, solution, takes_sparse()))
     return solution.status;
   if (all_variables_fixed(problem))
     return solve_all_fixed(problem, options_, solution, Cx_);

@@ -41,7 +41,7 @@ class IpoptBackend final : public QpBackend {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   QpTnlp* tnlp_ = nullptr;  // owned by tnlp_ref_
   Ipopt::SmartPtr<Ipopt::TNLP> tnlp_ref_;
-  Eigen::VectorXd Cx_;        // rows() workspace
+  Eigen::VectorXd Cx_;        // variables() + rows() workspace of finish_solution
   Eigen::VectorXd grad_;      // variables() workspace
   QpDims last_dims_{-1, -1};  // dims of the last solve that produced a point
 };

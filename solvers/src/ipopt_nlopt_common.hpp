@@ -40,17 +40,18 @@ inline ActiveSide classify_side(double v, double lo, double hi, double mult, dou
 }
 
 /// Fills solution.active from x and the multipliers already stored in `solution`, and the
-/// objective and residual fields. `Cx` is workspace of at least problem.rows() entries.
-/// Returns the residuals. No allocation.
+/// objective and residual fields, in either form. `work` is workspace of at least
+/// problem.variables() + problem.rows() entries. Returns the residuals. No allocation.
 inline KktResiduals finish_solution(const QpProblem& problem, const QpOptions& options,
-                                    QpSolution& solution, Eigen::Ref<Eigen::VectorXd> Cx) {
+                                    QpSolution& solution, Eigen::Ref<Eigen::VectorXd> work) {
   const int n = problem.variables();
   const int m = problem.rows();
   const auto x = solution.x();
-  const KktResiduals r =
-      kkt_residuals(problem, x, solution.row_multipliers(), solution.bound_multipliers());
+  const KktResiduals r = kkt_residuals(problem, x, solution.row_multipliers(),
+                                       solution.bound_multipliers(), work.head(n + m));
   const double tol = active_distance_tolerance(options, r.scale);
-  Cx.head(m).noalias() = problem.C() * x;
+  auto Cx = work.head(m);
+  problem.multiply_C(x, Cx);
   for (int i = 0; i < m; ++i) {
     solution.active.set_row(i, classify_side(Cx(i), problem.lbC()(i), problem.ubC()(i),
                                              solution.row_multipliers()(i), tol));
@@ -93,11 +94,12 @@ inline QpStatus fail_after_exception(const QpProblem& problem, QpSolution& solut
   return solution.status;
 }
 
-/// The checks every solve starts with: the problem must fit the backend's and the solution's
-/// capacity and (if options.validate_problem) be well formed. On failure the solution is reset
-/// (x = 0), its status set to invalid_problem with the defect, and false returned. No allocation.
+/// The checks every solve starts with: the problem must fit the solution's capacity, be in a
+/// form the backend takes (the sparse one only if `takes_sparse`), fit the backend's capacity
+/// and (if options.validate_problem) be well formed. On failure the solution is reset (x = 0),
+/// its status set to invalid_problem with the defect, and false returned. No allocation.
 inline bool accept_problem(const QpProblem& problem, QpDims capacity, const QpOptions& options,
-                           QpSolution& solution) {
+                           QpSolution& solution, bool takes_sparse) {
   if (!solution.capacity().holds(problem.dims())) {
     solution.reset();
     solution.status = QpStatus::invalid_problem;
@@ -107,7 +109,9 @@ inline bool accept_problem(const QpProblem& problem, QpDims capacity, const QpOp
   solution.resize(problem.dims());
   solution.reset();
   ProblemDefect defect;
-  if (!capacity.holds(problem.dims())) {
+  if (!takes_sparse && problem.is_sparse()) {
+    defect = dense_form_defect(problem);  // refused before anything reads H or C
+  } else if (!capacity.holds(problem.dims())) {
     defect = ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1};
   } else if (options.validate_problem) {
     defect = find_defect(problem);
@@ -130,16 +134,17 @@ inline bool all_variables_fixed(const QpProblem& problem) {
   return true;
 }
 
-/// Solves a problem whose variables are all fixed: x = lb, y = 0, z = -(H x + g); solved if the
-/// rows hold within primal_tolerance (absolute), infeasible otherwise. No allocation.
+/// Solves a problem whose variables are all fixed, in either form: x = lb, y = 0,
+/// z = -(H x + g); solved if the rows hold within primal_tolerance (absolute), infeasible
+/// otherwise. `work` as for finish_solution. No allocation.
 inline QpStatus solve_all_fixed(const QpProblem& problem, const QpOptions& options,
-                                QpSolution& solution, Eigen::Ref<Eigen::VectorXd> Cx) {
+                                QpSolution& solution, Eigen::Ref<Eigen::VectorXd> work) {
   solution.x() = problem.lb();
   solution.row_multipliers().setZero();
-  solution.bound_multipliers().noalias() = -problem.H() * solution.x();
-  solution.bound_multipliers() -= problem.g();
+  problem.multiply_H(solution.x(), solution.bound_multipliers());
+  solution.bound_multipliers() = -solution.bound_multipliers() - problem.g();
   solution.iterations = 0;
-  const KktResiduals r = finish_solution(problem, options, solution, Cx);
+  const KktResiduals r = finish_solution(problem, options, solution, work);
   solution.status = r.primal <= options.primal_tolerance ? QpStatus::solved : QpStatus::infeasible;
   return solution.status;
 }

@@ -101,7 +101,7 @@ void NloptBackend::setup(QpDims capacity, const QpOptions& options) {
   lb_.reserve(n);
   ub_.reserve(n);
   tol_.reserve(m);
-  Cx_.setZero(capacity.rows);
+  Cx_.setZero(capacity.variables + capacity.rows);
   grad_.setZero(capacity.variables);
   start_.setZero(capacity.variables);
   active_columns_.setZero(capacity.variables, capacity.rows + capacity.variables);
@@ -121,7 +121,7 @@ QpStatus NloptBackend::solve(const QpProblem& problem, QpSolution& solution,
 }
 
 QpStatus NloptBackend::solve_unguarded(const QpProblem& problem, QpSolution& solution) {
-  if (!accept_problem(problem, capacity_, options_, solution))
+  if (!accept_problem(problem, capacity_, options_, solution, takes_sparse()))
     return solution.status;
   if (all_variables_fixed(problem))
     return solve_all_fixed(problem, options_, solution, Cx_);

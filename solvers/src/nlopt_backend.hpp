@@ -60,7 +60,8 @@ class NloptBackend final : public QpBackend {
   QpOptions options_;
   ConstraintSet upper_, lower_, equal_;
   std::vector<double> x_, lb_, ub_, tol_;
-  Eigen::VectorXd Cx_, grad_, start_;
+  Eigen::VectorXd Cx_;  // variables() + rows(): C x, and the workspace of finish_solution
+  Eigen::VectorXd grad_, start_;
   // Multiplier estimation: the active constraints' columns and their bookkeeping.
   Eigen::MatrixXd active_columns_;
   std::vector<int> active_index_;  // >= 0: row, < 0: bound -(j + 1)

@@ -39,10 +39,10 @@ void SparseLdlIpSolver::Impl::allocate(QpDims cap) {
   const int big = n + m;
   for (Eigen::VectorXd* vec :
        {&v,  &a,     &b,   &lo,  &hi,  &dv,   &da,     &db,     &dv_aff, &da_aff, &db_aff,
-        &rd, &sigma, &rhs, &sol, &res, &corr, &backup, &v_last, &a_last, &b_last}) {
+        &rd, &sigma, &rhs, &sol, &res, &corr, &backup, &v_last, &a_last, &b_last, &ccx}) {
     vec->setZero(big);
   }
-  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &ccx, &row_scale, &y_last, &polished_y})
+  for (Eigen::VectorXd* vec : {&y, &dy, &rp, &cx, &row_scale, &y_last, &polished_y})
     vec->setZero(m);
   for (Eigen::VectorXd* vec : {&hx, &cty, &polished_x, &polished_z})
     vec->setZero(n);
@@ -564,7 +564,7 @@ QpStatus SparseLdlIpSolver::solve(const QpProblem& problem, QpSolution& solution
       solution.status = QpStatus::numerical_error;  // setup() was not called
       return solution.status;
     }
-    if (!detail::accept_problem(problem, im.capacity, im.options, solution))
+    if (!detail::accept_problem(problem, im.capacity, im.options, solution, takes_sparse()))
       return solution.status;
     const int analyses = im.statistics.analyses;
     im.statistics = SparseLdlIpStatistics{};
