@@ -102,7 +102,7 @@ else()
 endif()
 if(HITASK_WITH_SUITESPARSE_ENABLED)
   list(APPEND HITASK_SOLVER_SOURCES src/sparse_ldl_ip_solver.cpp src/sparse_ldl_ip_kkt.cpp
-    src/sparse_ldl_ip_polish.cpp)
+    src/sparse_ldl_ip_pattern.cpp src/sparse_ldl_ip_polish.cpp)
 else()
   list(APPEND HITASK_SOLVER_SOURCES src/no_suitesparse.cpp)
 endif()

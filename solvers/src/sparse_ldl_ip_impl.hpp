@@ -1,7 +1,8 @@
 // The state of the sparse interior-point backend (private to hitask::solvers): its pattern,
 // KKT matrix, LDL factor and iteration vectors, shared by the iteration
-// (sparse_ldl_ip_solver.cpp), the KKT matrix and its factorization (sparse_ldl_ip_kkt.cpp) and
-// the polish of its answer (sparse_ldl_ip_polish.cpp).
+// (sparse_ldl_ip_solver.cpp), the problem's pattern and values (sparse_ldl_ip_pattern.cpp), the
+// KKT matrix and its factorization (sparse_ldl_ip_kkt.cpp) and the polish of its answer
+// (sparse_ldl_ip_polish.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -32,13 +33,18 @@ inline double judged_worst(const KktResiduals& r, const QpOptions& options) {
 }
 
 /// The sparsity pattern of one problem: H (both triangles and the whole diagonal) and C in
-/// compressed columns. The only place that reads the dense storage's structure: a sparse view
-/// of QpProblem replaces extract_pattern and fill_values.
+/// compressed columns (sparse_ldl_ip_pattern.cpp), read off a dense problem's nonzeros or taken
+/// from a sparse problem's pattern.
 struct SparsePattern {
   int n = -1;
   int m = -1;
   std::vector<int> hp, hi;  // H: column pointers (n + 1), row indices (sorted, diagonal included)
   std::vector<int> cp, ci;  // C: column pointers (n + 1), row indices (sorted)
+  // Taken from a sparse problem: its H pattern as given (upper triangle), to compare a later
+  // problem's with, and for each entry of hi the index of its value there (-1: a diagonal entry
+  // the problem does not store).
+  bool from_sparse = false;
+  std::vector<int> given_hp, given_hi, hsrc;
 };
 
 }  // namespace detail
@@ -71,7 +77,7 @@ struct SparseLdlIpSolver::Impl {
   std::vector<detail::RowKind> row_kind;
   std::vector<std::uint8_t> fixed, has_lo, has_hi, masked;
   std::vector<std::int8_t> held;  // polish: the side each bound and row is held at
-  Eigen::VectorXd ccx;            // workspace of finish_solution
+  Eigen::VectorXd ccx;            // workspace of finish_solution (n + m)
   // The polished answer (x, row and bound multipliers), exchanged with the solution's.
   Eigen::VectorXd polished_x, polished_y, polished_z;
 
@@ -86,6 +92,7 @@ struct SparseLdlIpSolver::Impl {
   void allocate(QpDims cap);
   bool pattern_holds(const QpProblem& p) const;
   void extract_pattern(const QpProblem& p);
+  void load_values(const QpProblem& p);
   void analyse();
   void fill_values(const QpProblem& p);
   enum class Diagonal : std::uint8_t { iteration, polish };

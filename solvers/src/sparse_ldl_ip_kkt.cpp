@@ -1,7 +1,7 @@
-// The KKT matrix of the sparse interior-point backend: the problem's sparsity pattern, the KKT
-// pattern and its symbolic analysis (AMD ordering, ldl_symbolic; once per pattern), the values
-// and diagonal of each iteration, the numeric factorization and the solves with iterative
-// refinement (docs/solvers.md, "The sparse interior-point backend").
+// The KKT matrix of the sparse interior-point backend: the KKT pattern (built from the
+// problem's, sparse_ldl_ip_pattern.cpp) and its symbolic analysis (AMD ordering, ldl_symbolic;
+// once per pattern), the values and diagonal of each iteration, the numeric factorization and
+// the solves with iterative refinement (docs/solvers.md, "The sparse interior-point backend").
 // The C headers of SuiteSparse; only this file sees them. ldl.h has no extern "C" of its own.
 #include <suitesparse/amd.h>
 extern "C" {
@@ -23,92 +23,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 using detail::RowKind;
 }  // namespace
-
-// True if every nonzero of the problem's H (upper triangle) and C lies in the stored pattern,
-// which then serves (explicit zeros are harmless to the factorization). No allocation.
-bool SparseLdlIpSolver::Impl::pattern_holds(const QpProblem& p) const {
-  const int n = p.variables();
-  if (n != pattern.n || p.rows() != pattern.m)
-    return false;
-  const auto H = p.H();
-  const auto C = p.C();
-  for (int j = 0; j < n; ++j) {
-    int k = pattern.hp[static_cast<std::size_t>(j)];
-    const int end = pattern.hp[static_cast<std::size_t>(j) + 1];
-    for (int i = 0; i < j; ++i) {
-      if (H(i, j) == 0.0)
-        continue;
-      while (k < end && pattern.hi[static_cast<std::size_t>(k)] < i)
-        ++k;
-      if (k == end || pattern.hi[static_cast<std::size_t>(k)] != i)
-        return false;
-    }
-    k = pattern.cp[static_cast<std::size_t>(j)];
-    const int cend = pattern.cp[static_cast<std::size_t>(j) + 1];
-    for (int i = 0; i < p.rows(); ++i) {
-      if (C(i, j) == 0.0)
-        continue;
-      while (k < cend && pattern.ci[static_cast<std::size_t>(k)] < i)
-        ++k;
-      if (k == cend || pattern.ci[static_cast<std::size_t>(k)] != i)
-        return false;
-    }
-  }
-  return true;
-}
-
-// The pattern of the dense storage: H's nonzeros off the diagonal (taken from its upper
-// triangle, mirrored), the whole diagonal, and C's nonzeros. Allocates.
-void SparseLdlIpSolver::Impl::extract_pattern(const QpProblem& p) {
-  const int n = p.variables();
-  const int m = p.rows();
-  const auto H = p.H();
-  const auto C = p.C();
-  pattern.n = n;
-  pattern.m = m;
-  // Upper-triangle nonzeros per column, then mirrored: column j holds rows i < j with
-  // H(i, j) != 0, j itself, and rows i > j with H(j, i) != 0.
-  std::vector<int> count(static_cast<std::size_t>(n), 1);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < j; ++i) {
-      if (H(i, j) != 0.0) {
-        ++count[static_cast<std::size_t>(i)];
-        ++count[static_cast<std::size_t>(j)];
-      }
-    }
-  }
-  pattern.hp.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (int j = 0; j < n; ++j)
-    pattern.hp[static_cast<std::size_t>(j) + 1] =
-        pattern.hp[static_cast<std::size_t>(j)] + count[static_cast<std::size_t>(j)];
-  pattern.hi.assign(static_cast<std::size_t>(pattern.hp.back()), 0);
-  std::vector<int> next(pattern.hp.begin(), pattern.hp.end() - 1);
-  // Columns in order: for column j, rows i < j arrive from the upper triangle of column j and
-  // rows i > j from the upper triangle of later columns, so each column comes out sorted when
-  // entries are placed column by column with j's diagonal between them.
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < j; ++i) {
-      if (H(i, j) != 0.0)
-        pattern.hi[static_cast<std::size_t>(next[static_cast<std::size_t>(j)]++)] = i;
-    }
-    pattern.hi[static_cast<std::size_t>(next[static_cast<std::size_t>(j)]++)] = j;
-    for (int i = 0; i < j; ++i) {
-      if (H(i, j) != 0.0)
-        pattern.hi[static_cast<std::size_t>(next[static_cast<std::size_t>(i)]++)] = j;
-    }
-  }
-  pattern.cp.assign(static_cast<std::size_t>(n) + 1, 0);
-  pattern.ci.clear();
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < m; ++i) {
-      if (C(i, j) != 0.0)
-        pattern.ci.push_back(i);
-    }
-    pattern.cp[static_cast<std::size_t>(j) + 1] = static_cast<int>(pattern.ci.size());
-  }
-  hv.assign(pattern.hi.size(), 0.0);
-  cv.assign(pattern.ci.size(), 0.0);
-}
 
 // The KKT pattern from the problem's pattern, its AMD ordering and the symbolic factorization.
 // Allocates; runs once per pattern.
@@ -182,24 +96,11 @@ void SparseLdlIpSolver::Impl::analyse() {
   statistics.factor_nonzeros = lp[static_cast<std::size_t>(big)];
 }
 
-// Values of H and C on the stored pattern (H symmetric: each entry read from the upper
-// triangle) and the KKT matrix's off-diagonal part, masked for fixed variables and free rows.
-// No allocation.
+// Values of H and C on the stored pattern (load_values) and the KKT matrix's off-diagonal part,
+// masked for fixed variables and free rows. No allocation.
 void SparseLdlIpSolver::Impl::fill_values(const QpProblem& p) {
+  load_values(p);
   const int n = pattern.n;
-  const auto H = p.H();
-  const auto C = p.C();
-  for (int j = 0; j < n; ++j) {
-    for (int k = pattern.hp[static_cast<std::size_t>(j)];
-         k < pattern.hp[static_cast<std::size_t>(j) + 1]; ++k) {
-      const int i = pattern.hi[static_cast<std::size_t>(k)];
-      hv[static_cast<std::size_t>(k)] = i <= j ? H(i, j) : H(j, i);
-    }
-    for (int k = pattern.cp[static_cast<std::size_t>(j)];
-         k < pattern.cp[static_cast<std::size_t>(j) + 1]; ++k) {
-      cv[static_cast<std::size_t>(k)] = C(pattern.ci[static_cast<std::size_t>(k)], j);
-    }
-  }
   const int big = n + pattern.m;
   for (int col = 0; col < big; ++col) {
     for (int k = kp[static_cast<std::size_t>(col)]; k < kp[static_cast<std::size_t>(col) + 1];

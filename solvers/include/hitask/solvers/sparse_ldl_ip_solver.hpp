@@ -27,6 +27,9 @@ class SparseLdlIpSolver final : public QpBackend {
   /// and ignored.
   QpStatus solve(const QpProblem& problem, QpSolution& solution,
                  const ActiveSet* warm_start = nullptr) noexcept override;
+  /// Both forms. A sparse problem's pattern is taken as given (explicit zeros are entries) and
+  /// analysed once: later problems with the same index arrays reuse the analysis.
+  bool takes_sparse() const noexcept override { return true; }
   QpDims capacity() const noexcept override;
   std::unique_ptr<QpBackend> fresh_instance() const override;
 
