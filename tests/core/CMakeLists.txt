@@ -1,5 +1,5 @@
 hitask_add_test(hitask_core_tests
-  SOURCES qp_problem_test.cpp qp_check_test.cpp
+  SOURCES qp_problem_test.cpp qp_check_test.cpp qp_sparse_form_test.cpp
   LIBS hitask::core)
 hitask_add_test(hitask_joint_limit_shaping_tests
   SOURCES joint_limit_shaping_test.cpp
