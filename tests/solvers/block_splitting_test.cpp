@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "allocation_counter.hpp"
@@ -188,6 +189,31 @@ TEST(BlockSplitting, ADefectIsNamedInTheWholeProblem) {
   EXPECT_EQ(s.defect.row, row);
   EXPECT_EQ(s.defect.col, col);
   EXPECT_TRUE(s.x().isZero(0.0));
+}
+
+// The blocks are found in the dense C: a sparse problem is refused, also over a backend that
+// takes the sparse form, and the dense form of it is still split.
+TEST(BlockSplitting, RefusesTheSparseForm) {
+  const CatalogueProblem one = paper_level(5, 3, 2, 0.01, false, 31);
+  const Assembled a = assemble({&one.problem, &one.problem}, 5);
+  const QpProblem sparse = sparse_form(a.problem);
+  for (const std::string& name : available_backends()) {
+    SCOPED_TRACE(name);
+    auto inner = make_backend(name);
+    BlockSplittingBackend split(*inner);
+    EXPECT_FALSE(split.takes_sparse());
+    split.setup(a.problem.dims(), QpOptions{});
+    QpSolution s(a.problem.dims());
+    s.x().setOnes();
+    EXPECT_EQ(split.solve(sparse, s), QpStatus::invalid_problem);
+    EXPECT_EQ(s.defect.kind, DefectKind::form_not_taken);
+    EXPECT_EQ(s.dims(), sparse.dims());
+    EXPECT_TRUE(s.x().isZero(0.0));
+    EXPECT_TRUE(is_usable(split.solve(a.problem, s))) << to_string(s.status);
+    if (inner->fresh_instance() != nullptr) {
+      EXPECT_EQ(split.last_block_count(), 2);
+    }
+  }
 }
 
 TEST(BlockSplitting, WarmStartsAndNoAllocationAfterTheFirstSolve) {

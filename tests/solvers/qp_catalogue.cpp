@@ -1,6 +1,7 @@
 #include "qp_catalogue.hpp"
 
 #include <Eigen/QR>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -565,6 +566,22 @@ QpDims catalogue_capacity(const std::vector<CatalogueProblem>& catalogue) {
     cap.rows = std::max(cap.rows, c.problem.rows());
   }
   return cap;
+}
+
+QpProblem sparse_form(const QpProblem& dense) {
+  using Sparse = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  // sparseView() drops exact zeros only.
+  const Sparse H = Sparse(dense.H().sparseView()).triangularView<Eigen::Upper>();
+  const Sparse C = dense.C().sparseView();
+  QpProblem p(dense.dims(),
+              SparseCapacity{static_cast<int>(H.nonZeros()), static_cast<int>(C.nonZeros())});
+  p.set_sparse(H, C);
+  p.g() = dense.g();
+  p.lbC() = dense.lbC();
+  p.ubC() = dense.ubC();
+  p.lb() = dense.lb();
+  p.ub() = dense.ub();
+  return p;
 }
 
 }  // namespace hitask::test

@@ -119,4 +119,7 @@ std::vector<CatalogueProblem> qp_catalogue();
 /// The capacity every catalogue problem fits into.
 QpDims catalogue_capacity(const std::vector<CatalogueProblem>& catalogue);
 
+/// The same problem in the sparse form: H's upper triangle and C without their exact zeros.
+QpProblem sparse_form(const QpProblem& dense);
+
 }  // namespace hitask::test

@@ -133,6 +133,41 @@ TEST_P(Catalogue, WarmStartFromAnotherProblemDoesNotMatter) {
   }
 }
 
+// A backend that takes the sparse form solves each catalogue problem in it as in the dense form;
+// one that does not refuses it (invalid_problem, form_not_taken, x = 0).
+TEST_P(Catalogue, SparseFormIsSolvedLikeTheDenseFormOrRefused) {
+  QpSolution dense(capacity_);
+  QpSolution sparse(capacity_);
+  for (const CatalogueProblem& c : catalogue_) {
+    SCOPED_TRACE(c.name);
+    const QpProblem p = sparse_form(c.problem);
+    ASSERT_EQ(p.to_dense().H(), c.problem.H());
+    const QpStatus status = backend_->solve(p, sparse);
+    if (!backend_->takes_sparse()) {
+      EXPECT_EQ(status, QpStatus::invalid_problem);
+      EXPECT_EQ(sparse.defect.kind, DefectKind::form_not_taken);
+      EXPECT_EQ(sparse.dims(), p.dims());
+      EXPECT_TRUE(sparse.x().allFinite());
+      EXPECT_TRUE(sparse.x().isZero(0.0));
+      continue;
+    }
+    EXPECT_EQ(status, backend_->solve(c.problem, dense));
+    if (c.expect == Expect::infeasible) {
+      EXPECT_EQ(status, QpStatus::infeasible);
+      continue;
+    }
+    expect_optimal(c, sparse);
+    if (!is_usable(status))
+      continue;
+    const KktResiduals r =
+        kkt_residuals(p, sparse.x(), sparse.row_multipliers(), sparse.bound_multipliers());
+    EXPECT_LE(r.scaled(), tolerance_.kkt);
+    EXPECT_LE((sparse.x() - dense.x()).lpNorm<Eigen::Infinity>(),
+              tolerance_.x * (1.0 + dense.x().lpNorm<Eigen::Infinity>()));
+    EXPECT_NEAR(sparse.objective, dense.objective, 1e-12 * (1.0 + std::abs(dense.objective)));
+  }
+}
+
 std::string backend_test_name(const ::testing::TestParamInfo<std::string>& info) {
   return info.param;
 }

@@ -1,16 +1,19 @@
 // The sparse_ldl_ip backend (multiplier signs: qp_catalogue_test.cpp): agreement with the known
 // optimum and with active_set, large sparse workcell levels (up to 2000 variables, singular H,
 // rank-deficient rows), the polish, infeasible problems, no allocation after the first solve of
-// a sparsity pattern, a change of pattern, invalid input, and the libraries it links. Skipped
-// when the build has no SuiteSparse (HITASK_WITH_SUITESPARSE=OFF).
+// a sparsity pattern, a change of pattern, invalid input, the sparse form against the dense
+// one, and the libraries it links. Skipped when the build has no SuiteSparse
+// (HITASK_WITH_SUITESPARSE=OFF).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "allocation_counter.hpp"
 #include "hitask/core/error.hpp"
@@ -692,6 +695,234 @@ TEST(SparseLdlIpPattern, ThousandSolvesOfOnePatternAllocateNothingAndAChangeIsAn
   EXPECT_EQ(second.solve(other.problem, t), QpStatus::solved);
   EXPECT_EQ(second.statistics().analyses, 2);
   EXPECT_NEAR(t.objective, other.objective, 1e-8 * (1.0 + std::abs(other.objective)));
+}
+
+// --- the sparse form ---------------------------------------------------------------------
+
+// The largest difference between two solutions' x and multipliers, relative to the first's size.
+double solution_distance(const QpSolution& a, const QpSolution& b) {
+  const double size = 1.0 + std::max({a.x().lpNorm<Eigen::Infinity>(),
+                                      a.row_multipliers().lpNorm<Eigen::Infinity>(),
+                                      a.bound_multipliers().lpNorm<Eigen::Infinity>()});
+  return std::max({(a.x() - b.x()).lpNorm<Eigen::Infinity>(),
+                   (a.row_multipliers() - b.row_multipliers()).lpNorm<Eigen::Infinity>(),
+                   (a.bound_multipliers() - b.bound_multipliers()).lpNorm<Eigen::Infinity>()}) /
+         size;
+}
+
+// A sparse problem without exact zeros on its pattern has the KKT pattern of its dense form, so
+// the iteration and the polish are the dense form's; only the residuals that judge the answer
+// are summed in another order. 1e-10 leaves room for a judgement that picks the other of two
+// candidate answers (iterate or polish), both within the tolerances.
+TEST(SparseLdlIpSparseForm, WorkcellLevelsAndRandomQpsAgreeWithTheDenseForm) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  std::vector<CatalogueProblem> cases;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    WorkcellSpec spec;
+    spec.arms = 16;
+    spec.seed = seed;
+    spec.singular_arms = seed == 2;
+    spec.rho = seed == 3 ? 0.0 : 0.01;
+    cases.push_back(workcell_level(spec));
+  }
+  {
+    WorkcellSpec spec;
+    spec.arms = 60;  // 780 variables
+    spec.singular_arms = true;
+    spec.duplicates = 10;
+    spec.seed = 8;
+    cases.push_back(workcell_level(spec));
+  }
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    RandomQpSpec spec;
+    spec.variables = 5 + static_cast<int>(seed % 20);
+    spec.rows = 3 + static_cast<int>((seed * 7) % 30);
+    spec.condition = seed % 3 == 0 ? 1e4 : 10.0;
+    spec.seed = 900 + seed;
+    cases.push_back(random_known_optimum(spec));
+  }
+  for (const CatalogueProblem& c : cases) {
+    SCOPED_TRACE(c.name);
+    const QpProblem sparse = sparse_form(c.problem);
+    SparseLdlIpSolver on_dense;
+    SparseLdlIpSolver on_sparse;
+    on_dense.setup(c.problem.dims(), QpOptions{});
+    on_sparse.setup(c.problem.dims(), QpOptions{});
+    QpSolution d(c.problem.dims());
+    QpSolution s(c.problem.dims());
+    const QpStatus status = on_dense.solve(c.problem, d);
+    ASSERT_EQ(status, QpStatus::solved);
+    EXPECT_EQ(on_sparse.solve(sparse, s), status);
+    EXPECT_LE(solution_distance(d, s), 1e-10);
+    EXPECT_LE(kkt(sparse, s), 1e-9);
+    EXPECT_LE(kkt(c.problem, s), 1e-9);
+    EXPECT_NEAR(s.objective, c.objective, 1e-8 * (1.0 + std::abs(c.objective)));
+    // The same pattern, analysed once by each.
+    EXPECT_EQ(on_sparse.statistics().analyses, 1);
+    EXPECT_EQ(on_sparse.statistics().kkt_nonzeros, on_dense.statistics().kkt_nonzeros);
+    EXPECT_EQ(on_sparse.statistics().factor_nonzeros, on_dense.statistics().factor_nonzeros);
+  }
+}
+
+// A control loop's use: one sparse problem, its values rewritten in place every tick.
+TEST(SparseLdlIpSparseForm, OnePatternIsAnalysedOnceAndThousandSolvesAllocateNothing) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  WorkcellSpec spec;
+  spec.arms = 3;  // 39 variables
+  spec.seed = 31;
+  const CatalogueProblem base = workcell_level(spec);
+  QpProblem p = sparse_form(base.problem);
+  const QpProblem::ConstSparseView C = p.sparse_C();
+  // Drifting values on the fixed pattern: g and the entries of C other than the slacks' -1.
+  std::vector<Eigen::VectorXd> c_values, g_values;
+  for (int t = 0; t < 10; ++t) {
+    Eigen::VectorXd c = p.C_values();
+    for (int j = 0; j < p.variables(); ++j) {
+      for (int k = C.outerIndexPtr()[j]; k < C.outerIndexPtr()[j + 1]; ++k) {
+        if (c(k) != -1.0)
+          c(k) *= 1.0 + 0.002 * std::sin(0.7 * t + C.innerIndexPtr()[k] + 3 * j);
+      }
+    }
+    c_values.push_back(c);
+    g_values.push_back(base.problem.g() * (1.0 + 0.01 * t));
+  }
+  SparseLdlIpSolver solver;
+  const QpDims cap{p.variables() + 5, p.rows() + 5};
+  solver.setup(cap, QpOptions{});
+  QpSolution s(cap);
+  ASSERT_EQ(solver.solve(p, s), QpStatus::solved);
+  EXPECT_EQ(solver.statistics().analyses, 1);
+  int solved = 0;
+  int solves = 0;
+  {
+    AllocationScope scope;
+    for (; solves < 1000; ++solves) {
+      const std::size_t t = static_cast<std::size_t>(solves) % c_values.size();
+      p.C_values() = c_values[t];
+      p.g() = g_values[t];
+      solved += solver.solve(p, s) == QpStatus::solved;
+    }
+    EXPECT_EQ(scope.count(), 0u) << "allocations in " << solves << " solves";
+  }
+  EXPECT_EQ(solved, solves);
+  EXPECT_EQ(solver.statistics().analyses, 1);  // one pattern, one analysis
+  EXPECT_LE(kkt(p, s), 1e-9);
+  // The last tick in the dense form: the same answer.
+  const QpProblem dense = p.to_dense();
+  SparseLdlIpSolver on_dense;
+  on_dense.setup(cap, QpOptions{});
+  QpSolution d(cap);
+  ASSERT_EQ(on_dense.solve(dense, d), QpStatus::solved);
+  EXPECT_LE(solution_distance(d, s), 1e-10);
+
+  // An explicit zero is an entry: the pattern, and so the analysis, stay.
+  p.C_values()(C.outerIndexPtr()[1]) = 0.0;
+  {
+    AllocationScope scope;
+    EXPECT_NE(solver.solve(p, s), QpStatus::infeasible);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_EQ(solver.statistics().analyses, 1);
+  EXPECT_LE(kkt(p, s), 1e-9);
+
+  // A new entry (row 0 reaching the last variable, the row made free): a new pattern, analysed
+  // again, then allocation-free again.
+  QpProblem dense_coupled = base.problem;
+  dense_coupled.C()(0, dense_coupled.variables() - 1) = 0.5;
+  dense_coupled.lbC()(0) = -kInf;
+  dense_coupled.ubC()(0) = kInf;
+  const QpProblem coupled = sparse_form(dense_coupled);
+  ASSERT_EQ(solver.solve(coupled, s), QpStatus::solved);
+  EXPECT_EQ(solver.statistics().analyses, 2);
+  EXPECT_LE(kkt(coupled, s), 1e-9);
+  {
+    AllocationScope scope;
+    for (int k = 0; k < 20; ++k)
+      EXPECT_EQ(solver.solve(coupled, s), QpStatus::solved);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_EQ(solver.statistics().analyses, 2);
+  // Other dims: analysed again.
+  spec.arms = 2;
+  const QpProblem smaller = sparse_form(workcell_level(spec).problem);
+  ASSERT_EQ(solver.solve(smaller, s), QpStatus::solved);
+  EXPECT_EQ(solver.statistics().analyses, 3);
+}
+
+// One solver fed both forms of two problems in turn: each answer is its form's alone.
+TEST(SparseLdlIpSparseForm, FormsInTurnOnOneSolverGiveEachFormsAnswer) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  const CatalogueProblem a = paper_level(7, 6, 3, 0.01, false, 11);
+  const CatalogueProblem b = paper_level(7, 6, 3, 0.01, false, 12);
+  const std::vector<const QpProblem*> dense{&a.problem, &b.problem};
+  const std::vector<QpProblem> sparse{sparse_form(a.problem), sparse_form(b.problem)};
+  SparseLdlIpSolver mixed;
+  mixed.setup(a.problem.dims(), QpOptions{});
+  QpSolution s(a.problem.dims());
+  QpSolution alone(a.problem.dims());
+  for (int k = 0; k < 8; ++k) {
+    const std::size_t which = static_cast<std::size_t>(k / 2) % 2;
+    const QpProblem& p = k % 2 == 0 ? *dense[which] : sparse[which];
+    SCOPED_TRACE(k);
+    ASSERT_EQ(mixed.solve(p, s), QpStatus::solved);
+    SparseLdlIpSolver fresh;
+    fresh.setup(a.problem.dims(), QpOptions{});
+    ASSERT_EQ(fresh.solve(p, alone), QpStatus::solved);
+    EXPECT_LE(solution_distance(alone, s), 1e-10);
+    EXPECT_LE(kkt(p, s), 1e-9);
+  }
+}
+
+TEST_F(SparseLdlIp, SparseFormEdgeCasesAndInvalidValues) {
+  // All variables fixed, a zero H (no stored Hessian entry: the diagonal is added), a free row.
+  QpProblem fixed(QpDims{2, 1});
+  fixed.H().setIdentity();
+  fixed.g() << 1, 2;
+  fixed.lb() << 0.5, -0.5;
+  fixed.ub() << 0.5, -0.5;
+  fixed.C() << 1, 1;
+  fixed.lbC() << -1;
+  fixed.ubC() << 1;
+  QpProblem lp(QpDims{3, 2});
+  lp.H().setZero();
+  lp.g() << 1, -1, 0.5;
+  lp.C() << 1, 1, 1, 1, -1, 0;
+  lp.lbC() << -kInf, -kInf;
+  lp.ubC() << 2, kInf;
+  lp.lb() << 0, 0, 0.25;
+  lp.ub() << 1, 1, 0.25;
+  for (const QpProblem* dense : {&fixed, &lp}) {
+    const QpProblem sparse = sparse_form(*dense);
+    QpSolution d(capacity_);
+    QpSolution s(capacity_);
+    ASSERT_EQ(solver_->solve(*dense, d), QpStatus::solved);
+    ASSERT_EQ(solver_->solve(sparse, s), QpStatus::solved);
+    {
+      AllocationScope scope;  // the pattern is analysed: solving it again allocates nothing
+      ASSERT_EQ(solver_->solve(sparse, s), QpStatus::solved);
+      EXPECT_EQ(scope.count(), 0u);
+    }
+    EXPECT_LE(kkt(sparse, s), 1e-9);
+    EXPECT_LE(solution_distance(d, s), 1e-10);
+  }
+  // A NaN value of H names its stored entry; x stays finite.
+  QpProblem bad = sparse_form(lp);
+  ASSERT_EQ(bad.sparse_H().nonZeros(), 0);
+  Eigen::MatrixXd h = Eigen::MatrixXd::Identity(3, 3);
+  h(0, 2) = h(2, 0) = 0.5;
+  QpProblem with_h(QpDims{3, 2}, SparseCapacity{4, 5});
+  using Sparse = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  with_h.set_sparse(Sparse(h.sparseView()), Sparse(lp.C().sparseView()));
+  with_h.H_values()(2) = std::numeric_limits<double>::quiet_NaN();  // column 2: (0,2), (2,2)
+  QpSolution s(capacity_);
+  EXPECT_EQ(solver_->solve(with_h, s), QpStatus::invalid_problem);
+  EXPECT_EQ(s.defect.kind, DefectKind::nonfinite_H);
+  EXPECT_EQ(s.defect.row, 0);
+  EXPECT_EQ(s.defect.col, 2);
+  EXPECT_TRUE(s.x().allFinite());
 }
 
 // --- licence: only LDL, AMD and SuiteSparse_config -----------------------------------------
