@@ -304,24 +304,8 @@ struct BlockSplittingBackend::Impl {
     }
   }
 
-  // A sparse problem: invalid_problem (form_not_taken) with x = 0 when the solution can hold it,
-  // as a dense-only backend answers it.
-  static QpStatus refuse_form(const QpProblem& p, QpSolution& s) {
-    if (s.capacity().holds(p.dims())) {
-      s.resize(p.dims());
-      s.reject(dense_form_defect(p));
-    } else {
-      s.status = QpStatus::invalid_problem;
-      s.defect = ProblemDefect{DefectKind::dims_exceed_capacity, -1, -1};
-    }
-    return s.status;
-  }
-
   QpStatus solve(const QpProblem& p, QpSolution& s, const ActiveSet* warm) noexcept {
     last_blocks = 1;
-    // The blocks are found in the dense C: a sparse problem is refused before it is read.
-    if (p.is_sparse())
-      return refuse_form(p, s);
     if (p.variables() == 0 || !cap.holds(p.dims()) || !s.capacity().holds(p.dims()))
       return whole->solve(p, s, warm);
     const int count = find_blocks(p);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -193,7 +194,83 @@ TEST(BlockSplitting, ADefectIsNamedInTheWholeProblem) {
 
 // The blocks are found in the dense C: a sparse problem is refused, also over a backend that
 // takes the sparse form, and the dense form of it is still split.
-TEST(BlockSplitting, RefusesTheSparseForm) {
+TEST(BlockSplitting, FindsTheSparseFormsBlocksInItsPattern) {
+  // The same QPs as in AgreesWithTheWholeSolve..., in the sparse form: the blocks come from the
+  // pattern and each is solved as its dense copy, so the answers are those of the dense form.
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<CatalogueProblem> levels;
+    const int count = 2 + trial % 5;
+    for (int k = 0; k < count; ++k) {
+      levels.push_back(trial % 2 == 0 ? paper_level(3 + (k + trial) % 5, 2 + k % 3, k % 3, 0.01,
+                                                    k % 2 == 0, 100u * trial + k)
+                                      : anchor_problem(100u * trial + k));
+    }
+    std::vector<const QpProblem*> parts;
+    for (const CatalogueProblem& c : levels)
+      parts.push_back(&c.problem);
+    const Assembled a = assemble(parts, 7u + trial);
+    const QpProblem sparse = sparse_form(a.problem);
+    auto dense_inner = make_backend("active_set");
+    auto sparse_inner = make_backend("active_set");
+    BlockSplittingBackend dense_split(*dense_inner);
+    BlockSplittingBackend sparse_split(*sparse_inner);
+    EXPECT_TRUE(sparse_split.takes_sparse());
+    dense_split.setup(a.problem.dims(), QpOptions{});
+    sparse_split.setup(a.problem.dims(), QpOptions{});
+    QpSolution d(a.problem.dims());
+    QpSolution s(a.problem.dims());
+    const QpStatus expected = dense_split.solve(a.problem, d);
+    EXPECT_EQ(sparse_split.solve(sparse, s), expected) << trial;
+    EXPECT_EQ(sparse_split.last_block_count(), dense_split.last_block_count()) << trial;
+    EXPECT_EQ(s.x(), d.x()) << trial;
+    EXPECT_EQ(s.row_multipliers(), d.row_multipliers()) << trial;
+    if (is_usable(expected)) {
+      EXPECT_LE(scaled_kkt(a.problem, s), 1e-9) << trial;
+    }
+  }
+}
+
+TEST(BlockSplitting, JoinsBlocksThatAnExplicitZeroOfThePatternLinks) {
+  // A stored zero links two parts in the sparse form (the pattern is what can be nonzero); the
+  // answer is still the dense form's, from one block instead of two.
+  const CatalogueProblem one = paper_level(5, 3, 2, 0.01, false, 31);
+  const Assembled a = assemble({&one.problem, &one.problem}, 5);
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> H = a.problem.H().sparseView();
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> C = a.problem.C().sparseView();
+  const int row = a.row_of[0][0];
+  const int col = a.variable_of[1][0];
+  C.coeffRef(row, col) = 0.0;  // an explicit zero of the pattern
+  C.makeCompressed();
+  QpProblem sparse(a.problem.dims(),
+                   SparseCapacity{static_cast<int>(H.nonZeros()), static_cast<int>(C.nonZeros())});
+  sparse.set_sparse(H, C);
+  sparse.g() = a.problem.g();
+  sparse.lbC() = a.problem.lbC();
+  sparse.ubC() = a.problem.ubC();
+  sparse.lb() = a.problem.lb();
+  sparse.ub() = a.problem.ub();
+  for (const std::string& name : available_backends()) {
+    if (name != "active_set" && name != "sparse_ldl_ip")
+      continue;  // the backends with fresh instances
+    SCOPED_TRACE(name);
+    auto inner = make_backend(name);
+    auto reference = make_backend("active_set");
+    BlockSplittingBackend split(*inner);
+    split.setup(a.problem.dims(), QpOptions{});
+    reference->setup(a.problem.dims(), QpOptions{});
+    QpSolution s(a.problem.dims());
+    QpSolution whole(a.problem.dims());
+    ASSERT_EQ(reference->solve(a.problem, whole), QpStatus::solved);
+    ASSERT_EQ(split.solve(sparse, s), QpStatus::solved);
+    EXPECT_EQ(split.last_block_count(), 1);
+    EXPECT_LE((s.x() - whole.x()).lpNorm<Eigen::Infinity>(), 1e-8);
+    EXPECT_LE(scaled_kkt(a.problem, s), 1e-8);
+  }
+}
+
+TEST(BlockSplitting, GivesASparseQpToAWholeWithoutFreshInstancesOnlyIfItTakesIt) {
+  // Ipopt and NLopt have no fresh instances: they solve the QP whole, as it is, and refuse
+  // its sparse form like any dense-only backend does.
   const CatalogueProblem one = paper_level(5, 3, 2, 0.01, false, 31);
   const Assembled a = assemble({&one.problem, &one.problem}, 5);
   const QpProblem sparse = sparse_form(a.problem);
@@ -201,17 +278,15 @@ TEST(BlockSplitting, RefusesTheSparseForm) {
     SCOPED_TRACE(name);
     auto inner = make_backend(name);
     BlockSplittingBackend split(*inner);
-    EXPECT_FALSE(split.takes_sparse());
     split.setup(a.problem.dims(), QpOptions{});
     QpSolution s(a.problem.dims());
-    s.x().setOnes();
-    EXPECT_EQ(split.solve(sparse, s), QpStatus::invalid_problem);
-    EXPECT_EQ(s.defect.kind, DefectKind::form_not_taken);
-    EXPECT_EQ(s.dims(), sparse.dims());
-    EXPECT_TRUE(s.x().isZero(0.0));
-    EXPECT_TRUE(is_usable(split.solve(a.problem, s))) << to_string(s.status);
-    if (inner->fresh_instance() != nullptr) {
-      EXPECT_EQ(split.last_block_count(), 2);
+    const QpStatus status = split.solve(sparse, s);
+    if (inner->fresh_instance() != nullptr || inner->takes_sparse()) {
+      EXPECT_TRUE(is_usable(status)) << to_string(status);
+    } else {
+      EXPECT_EQ(status, QpStatus::invalid_problem);
+      EXPECT_EQ(s.defect.kind, DefectKind::form_not_taken);
+      EXPECT_TRUE(s.x().isZero(0.0));
     }
   }
 }

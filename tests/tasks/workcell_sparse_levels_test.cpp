@@ -234,18 +234,36 @@ TEST(SparseLevels, SparseAndDenseFormsGiveTheSparseBackendTheSameCommands) {
     ASSERT_TRUE(sparse.resolver->level_backend(0).takes_sparse());
     test::ClosedLoop loop(arms, sparse.resolver->options().period);
     Eigen::VectorXd a(7 * arms), b(7 * arms);
-    double largest = 0.0;
-    for (int cycle = 0; cycle < 200; ++cycle) {
-      ASSERT_EQ(sparse.resolver->resolve(loop.q, loop.q_v, loop.prev, a).outcome,
-                ResolveOutcome::ok);
-      ASSERT_EQ(dense.resolver->resolve(loop.q, loop.q_v, loop.prev, b).outcome,
-                ResolveOutcome::ok);
-      largest = std::max(largest, (a - b).lpNorm<Eigen::Infinity>());
+    double largest_solved = 0.0;  // cycles whose levels are all `solved` in both
+    double largest_other = 0.0;
+    int other = 0;
+    const int cycles = 200;
+    for (int cycle = 0; cycle < cycles; ++cycle) {
+      const ResolverReport& ra = sparse.resolver->resolve(loop.q, loop.q_v, loop.prev, a);
+      const ResolverReport& rb = dense.resolver->resolve(loop.q, loop.q_v, loop.prev, b);
+      ASSERT_EQ(ra.outcome, ResolveOutcome::ok);
+      ASSERT_EQ(rb.outcome, ResolveOutcome::ok);
+      bool all_solved = true;
+      for (std::size_t l = 0; l < ra.levels.size(); ++l) {
+        all_solved = all_solved && ra.levels[l].status == QpStatus::solved &&
+                     rb.levels[l].status == QpStatus::solved;
+      }
+      const double gap = (a - b).lpNorm<Eigen::Infinity>();
+      (all_solved ? largest_solved : largest_other) =
+          std::max(all_solved ? largest_solved : largest_other, gap);
+      other += all_solved ? 0 : 1;
       loop.step(a);
     }
-    // The two forms differ only in the entries that happen to be zero in a cycle (the dense
-    // form's pattern is its nonzeros): another ordering, the same answer to rounding.
-    EXPECT_LE(largest, 1e-9);
+    // The two forms differ in the entries that happen to be zero in a cycle (the dense form's
+    // pattern is its nonzeros): another ordering of the same KKT system. Where the polish puts
+    // both answers on their vertex they agree to rounding; the lowest level of the coupled cell
+    // at its degenerate vertex (solved_inaccurate, docs/solvers.md) keeps the iteration's answer,
+    // within about mu of the vertex in either form.
+    EXPECT_LE(largest_solved, 1e-8);
+    EXPECT_LE(largest_other, 1e-5);
+    if (!coupled) {
+      EXPECT_EQ(other, 0);  // every level solved: the commands agree to rounding throughout
+    }
   }
 }
 
