@@ -3,7 +3,7 @@
 """Log-log plot and table of the workcell cycle against the number of joints.
 
 Reads the JSON of hitask_bench_resolver (--benchmark_format=json, any number of repetitions)
-for the benchmarks full_cycle/workcell[_coupled]_N/<backend>[/<variant>], takes per benchmark the median
+for the benchmarks full_cycle/workcell[_coupled]_N/<backend>[/<variant>...], takes per benchmark the median
 over the repetitions of the cycle's median and p99, fits the growth exponent (least-squares
 slope of log time against log joints) per backend and variant, writes the plot and prints a
 Markdown table.
@@ -23,7 +23,8 @@ def load(path):
     with open(path) as f:
         data = json.load(f)
     runs = defaultdict(lambda: {"median": [], "p99": []})
-    pattern = re.compile(r"^full_cycle/workcell_(coupled_)?(\d+)/([a-z_]+)(/[a-z]+)?(?:/iterations:\d+)?$")
+    pattern = re.compile(
+        r"^full_cycle/workcell_(coupled_)?(\d+)/([a-z_]+)((?:/[a-z_]+)*?)(?:/iterations:\d+)?$")
     for b in data.get("benchmarks", []):
         if b.get("run_type") == "aggregate":
             continue
@@ -65,7 +66,8 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for series in sorted(table):
+    # The dense_form variants are comparisons for the table, not series of their own.
+    for series in sorted(s for s in table if not s.endswith("/dense_form")):
         arms = sorted(table[series])
         joints = [7 * a for a in arms]
         line = ax.loglog(joints, [table[series][a][0] for a in arms], "o-", label=f"{series} median")

@@ -75,8 +75,8 @@ bool valid_bounds(const Lower& lo, const Upper& hi) {
   return even && odd;
 }
 
-// The first entry of a sparse matrix's values that is non-finite, then above the range, as
-// (row, col) of the matrix; `upper`: H's triangle (the defect names the stored entry).
+// The first stored entry of a sparse matrix that is non-finite, then the first above the range,
+// as (row, col) of the matrix (for H, the entry of its stored upper triangle).
 ProblemDefect sparse_values_defect(const QpProblem::ConstSparseView& M, DefectKind nonfinite,
                                    DefectKind out_of_range) {
   const double* v = M.valuePtr();
@@ -376,44 +376,15 @@ double KktResiduals::worst() const {
   return std::max({stationarity, primal, dual, complementarity});
 }
 
-KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                           const Eigen::Ref<const Eigen::VectorXd>& y,
-                           const Eigen::Ref<const Eigen::VectorXd>& z) {
-  // A dense problem uses no workspace (an empty vector does not allocate).
-  Eigen::VectorXd work(p.is_sparse() ? p.variables() + p.rows() : 0);
-  return kkt_residuals(p, x, y, z, work);
-}
+namespace {
 
-KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                           const Eigen::Ref<const Eigen::VectorXd>& y,
-                           const Eigen::Ref<const Eigen::VectorXd>& z,
-                           Eigen::Ref<Eigen::VectorXd> work) {
+KktResiduals dense_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& y,
+                             const Eigen::Ref<const Eigen::VectorXd>& z) {
   KktResiduals r;
   const int n = p.variables();
   const int m = p.rows();
   double scale = 0.0;
-  if (p.is_sparse()) {
-    auto hx = work.head(n);
-    auto cx = work.segment(n, m);
-    p.multiply_H(x, hx);
-    p.multiply_C(x, cx);
-    const auto C = p.sparse_C();
-    for (int j = 0; j < n; ++j) {
-      double cty = 0.0;
-      for (int k = C.outerIndexPtr()[j]; k < C.outerIndexPtr()[j + 1]; ++k)
-        cty += C.valuePtr()[k] * y(C.innerIndexPtr()[k]);
-      const double grad = hx(j) + p.g()(j) + cty + z(j);
-      r.stationarity = std::max(r.stationarity, std::abs(grad));
-      scale = std::max({scale, std::abs(p.g()(j)), finite_abs(p.lb()(j)), finite_abs(p.ub()(j))});
-      add_constraint_residuals(x(j), p.lb()(j), p.ub()(j), z(j), r);
-    }
-    for (int i = 0; i < m; ++i) {
-      add_constraint_residuals(cx(i), p.lbC()(i), p.ubC()(i), y(i), r);
-      scale = std::max({scale, finite_abs(p.lbC()(i)), finite_abs(p.ubC()(i))});
-    }
-    r.scale = 1.0 + std::max({scale, p.H_max_abs(), p.C_max_abs()});
-    return r;
-  }
   const auto H = p.H();
   const auto C = p.C();
   for (int j = 0; j < n; ++j) {
@@ -431,6 +402,57 @@ KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::Vec
   }
   r.scale = 1.0 + scale;
   return r;
+}
+
+// The products of a sparse problem go to `work` (n + m entries): its rows cannot be read one
+// by one.
+KktResiduals sparse_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                              const Eigen::Ref<const Eigen::VectorXd>& y,
+                              const Eigen::Ref<const Eigen::VectorXd>& z,
+                              Eigen::Ref<Eigen::VectorXd> work) {
+  KktResiduals r;
+  const int n = p.variables();
+  const int m = p.rows();
+  double scale = 0.0;
+  eigen_assert(work.size() >= n + m);
+  auto hx = work.head(n);
+  auto cx = work.segment(n, m);
+  p.multiply_H(x, hx);
+  p.multiply_C(x, cx);
+  const auto C = p.sparse_C();
+  for (int j = 0; j < n; ++j) {
+    double cty = 0.0;
+    for (int k = C.outerIndexPtr()[j]; k < C.outerIndexPtr()[j + 1]; ++k)
+      cty += C.valuePtr()[k] * y(C.innerIndexPtr()[k]);
+    const double grad = hx(j) + p.g()(j) + cty + z(j);
+    r.stationarity = std::max(r.stationarity, std::abs(grad));
+    scale = std::max({scale, std::abs(p.g()(j)), finite_abs(p.lb()(j)), finite_abs(p.ub()(j))});
+    add_constraint_residuals(x(j), p.lb()(j), p.ub()(j), z(j), r);
+  }
+  for (int i = 0; i < m; ++i) {
+    add_constraint_residuals(cx(i), p.lbC()(i), p.ubC()(i), y(i), r);
+    scale = std::max({scale, finite_abs(p.lbC()(i)), finite_abs(p.ubC()(i))});
+  }
+  r.scale = 1.0 + std::max({scale, p.H_max_abs(), p.C_max_abs()});
+  return r;
+}
+
+}  // namespace
+
+KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& y,
+                           const Eigen::Ref<const Eigen::VectorXd>& z) {
+  if (!p.is_sparse())
+    return dense_residuals(p, x, y, z);
+  Eigen::VectorXd work(p.variables() + p.rows());
+  return sparse_residuals(p, x, y, z, work);
+}
+
+KktResiduals kkt_residuals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& y,
+                           const Eigen::Ref<const Eigen::VectorXd>& z,
+                           Eigen::Ref<Eigen::VectorXd> work) {
+  return p.is_sparse() ? sparse_residuals(p, x, y, z, work) : dense_residuals(p, x, y, z);
 }
 
 void project_onto_bounds(const QpProblem& p, Eigen::Ref<Eigen::VectorXd> x) {

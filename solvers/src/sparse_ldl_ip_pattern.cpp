@@ -1,7 +1,7 @@
 // The problem's side of the sparse interior-point backend: its sparsity pattern (H with both
 // triangles and the whole diagonal, and C, in compressed columns), whether a later problem has
 // the same one, and its values on that pattern. A dense-form problem's pattern is read off its
-// nonzeros, a sparse-form problem's taken as given (docs/solvers.md, "Problem forms").
+// nonzeros, a sparse-form problem's taken as given (docs/backends.md, "Problem forms").
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstddef>
