@@ -20,19 +20,24 @@ void copy_rows(const Eigen::MatrixXd& A, int first, int count, QpProblem::Matrix
 
 }  // namespace
 
-bool Resolver::build_level(int level) noexcept {
+detail::LevelLayout Resolver::level_layout(int level) const noexcept {
   const auto i = static_cast<std::size_t>(level);
-  const int m = level_rows_[i];
-  const int offset = level_offset_[i];
-  const int used = levels_.empty() ? 0 : level_offset_[0] + level_rows_[0];
-  const int frozen = used - offset - m;
-  const int torque_rows = shaper_.torque_row_count();
-  QpProblem& problem = problems_[i];
+  const int used = level_offset_[0] + level_rows_[0];
+  return {level_rows_[i], level_offset_[i], used - level_offset_[i] - level_rows_[i],
+          shaper_.torque_row_count()};
+}
+
+bool Resolver::build_level(int level) noexcept {
+  const detail::LevelLayout layout = level_layout(level);
+  const int m = layout.rows;
+  const int offset = layout.offset;
+  const int frozen = layout.frozen;
+  QpProblem& problem = problems_[static_cast<std::size_t>(level)];
   if (problem.is_sparse()) {
-    if (!sparse_->write(level, {m, offset, frozen}, A_, problem))
+    if (!sparse_->write(level, layout, A_, problem))
       return false;
   } else {
-    write_dense_matrices(level);
+    write_dense_matrices(level, layout);
   }
 
   auto lb = problem.lb();
@@ -45,9 +50,9 @@ bool Resolver::build_level(int level) noexcept {
     lbC.segment(m, frozen) = frozen_min_.segment(offset + m, frozen);
     ubC.segment(m, frozen) = frozen_max_.segment(offset + m, frozen);
   }
-  if (torque_rows > 0) {
-    lbC.tail(torque_rows) = torque_min_;
-    ubC.tail(torque_rows) = torque_max_;
+  if (layout.torque_rows > 0) {
+    lbC.tail(layout.torque_rows) = torque_min_;
+    ubC.tail(layout.torque_rows) = torque_max_;
   }
   lb.head(n_) = shaper_.lower();
   ub.head(n_) = shaper_.upper();
@@ -56,15 +61,12 @@ bool Resolver::build_level(int level) noexcept {
   return true;
 }
 
-void Resolver::write_dense_matrices(int level) noexcept {
+void Resolver::write_dense_matrices(int level, const detail::LevelLayout& layout) noexcept {
   const auto i = static_cast<std::size_t>(level);
-  const int m = level_rows_[i];
-  const int offset = level_offset_[i];
-  const int used = levels_.empty() ? 0 : level_offset_[0] + level_rows_[0];
-  const int frozen = used - offset - m;
-  const int torque_rows = shaper_.torque_row_count();
+  const int m = layout.rows;
+  const int torque_rows = layout.torque_rows;
   QpProblem& problem = problems_[i];
-  const QpDims dims{n_ + m, m + frozen + torque_rows};
+  const QpDims dims{n_ + m, m + layout.frozen + torque_rows};
 
   if (structure_rows_[i] != m || problem.dims() != dims) {
     // The parts that depend only on the row counts: H = diag(rho I, I), g = 0, the slacks'
@@ -80,15 +82,15 @@ void Resolver::write_dense_matrices(int level) noexcept {
     C.setZero();
     C.block(0, n_, m, m).diagonal().setConstant(-1.0);
     if (torque_rows > 0)
-      C.block(m + frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
+      C.block(m + layout.frozen, 0, torque_rows, n_) = shaper_.torque_matrix();
     structure_rows_[i] = m;
   }
 
   // A view taken after any resize (an Eigen block cannot be re-pointed by assignment).
   auto C = problem.C();
-  copy_rows(A_, offset, m, C, 0);
-  if (frozen > 0)
-    copy_rows(A_, offset + m, frozen, C, m);
+  copy_rows(A_, layout.offset, m, C, 0);
+  if (layout.frozen > 0)
+    copy_rows(A_, layout.offset + m, layout.frozen, C, m);
 }
 
 void Resolver::store_slack(int level) noexcept {

@@ -104,11 +104,11 @@ int SparseLevels::first_row_off_pattern(const Eigen::MatrixXd& A, int used) cons
   return -1;  // only a NaN on the pattern made the sum non-zero: the QP's validation names it
 }
 
-void SparseLevels::build(int level, const Layout& layout, const Eigen::MatrixXd& A) noexcept {
+void SparseLevels::build(int level, const LevelLayout& layout, const Eigen::MatrixXd& A) noexcept {
   LevelPattern& L = levels_[static_cast<std::size_t>(level)];
   const int m = layout.rows;
   const int hard = m + layout.frozen;  // the task rows, then the frozen rows
-  const auto torque_rows = static_cast<int>(torque_.rows());
+  const int torque_rows = layout.torque_rows;
   L.h_start.clear();
   L.h_rows.clear();
   for (int j = 0; j < n_ + m; ++j) {  // H = diag(rho I, I)
@@ -150,7 +150,7 @@ void SparseLevels::build(int level, const Layout& layout, const Eigen::MatrixXd&
   L.epoch = epoch_;
 }
 
-bool SparseLevels::write(int level, const Layout& layout, const Eigen::MatrixXd& A,
+bool SparseLevels::write(int level, const LevelLayout& layout, const Eigen::MatrixXd& A,
                          QpProblem& problem) noexcept {
   LevelPattern& L = levels_[static_cast<std::size_t>(level)];
   const QpDims dims{n_ + layout.rows,

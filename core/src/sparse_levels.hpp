@@ -18,16 +18,17 @@ struct TaskLevel;
 
 namespace detail {
 
+/// What a level's QP is made of this cycle: its m task rows, the frozen rows of the levels
+/// above, then the torque rows; columns qd_v (n), then the slacks.
+struct LevelLayout {
+  int rows = 0;         // m
+  int offset = 0;       // the level's first stacked row
+  int frozen = 0;       // frozen rows after its own in the QP (stacked rows offset + m ..)
+  int torque_rows = 0;  // after the frozen ones
+};
+
 class SparseLevels {
  public:
-  /// What a level's QP is made of this cycle (the dense builder's layout): its m task rows,
-  /// the frozen rows of the levels above, then the torque rows; columns qd_v (n), then the slacks.
-  struct Layout {
-    int rows = 0;    // m
-    int offset = 0;  // first stacked row of the level
-    int frozen = 0;  // frozen rows below it in the QP (stacked rows offset + m ..)
-  };
-
   /// Allocates for the stack: each task's full pattern, the levels' patterns at their largest.
   /// `torque`: the torque rows' matrix (n x n), or empty for none. Throws what the tasks throw.
   void setup(const std::vector<TaskLevel>& levels, const TaskStructureContext& context, int dof,
@@ -44,7 +45,7 @@ class SparseLevels {
   /// Writes level i's H and C into `problem` (sparse form): the pattern when the structure
   /// changed since the level was last written, the values from A every cycle. False if the
   /// pattern does not fit the problem (cannot happen with the capacity above). No allocation.
-  bool write(int level, const Layout& layout, const Eigen::MatrixXd& A,
+  bool write(int level, const LevelLayout& layout, const Eigen::MatrixXd& A,
              QpProblem& problem) noexcept;
 
  private:
@@ -57,7 +58,7 @@ class SparseLevels {
     SparseCapacity capacity;
   };
 
-  void build(int level, const Layout& layout, const Eigen::MatrixXd& A) noexcept;
+  void build(int level, const LevelLayout& layout, const Eigen::MatrixXd& A) noexcept;
 
   int n_ = 0;
   double rho_ = 0.0;

@@ -74,6 +74,19 @@ Assembled assemble(const std::vector<const QpProblem*>& parts, std::uint32_t see
   return a;
 }
 
+// Two to six parts for trial `trial`: the paper's level shapes of several sizes (even trials) or
+// anchor problems (odd ones).
+std::vector<CatalogueProblem> mixed_parts(int trial) {
+  std::vector<CatalogueProblem> levels;
+  const int count = 2 + trial % 5;
+  for (int k = 0; k < count; ++k) {
+    levels.push_back(trial % 2 == 0 ? paper_level(3 + (k + trial) % 5, 2 + k % 3, k % 3, 0.01,
+                                                  k % 2 == 0, 100u * trial + k)
+                                    : anchor_problem(100u * trial + k));
+  }
+  return levels;
+}
+
 double scaled_kkt(const QpProblem& p, const QpSolution& s) {
   return kkt_residuals(p, s.x(), s.row_multipliers(), s.bound_multipliers()).scaled();
 }
@@ -116,13 +129,8 @@ TEST(BlockSplitting, CopiesOfOneLevelGiveCopiesOfItsSolution) {
 TEST(BlockSplitting, AgreesWithTheWholeSolveAndMergesCoupledBlocks) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 40; ++trial) {
-    std::vector<CatalogueProblem> levels;
-    const int count = 2 + trial % 5;
-    for (int k = 0; k < count; ++k) {
-      levels.push_back(trial % 2 == 0 ? paper_level(3 + (k + trial) % 5, 2 + k % 3, k % 3, 0.01,
-                                                    k % 2 == 0, 100u * trial + k)
-                                      : anchor_problem(100u * trial + k));
-    }
+    const std::vector<CatalogueProblem> levels = mixed_parts(trial);
+    const int count = static_cast<int>(levels.size());
     std::vector<const QpProblem*> parts;
     for (const CatalogueProblem& c : levels)
       parts.push_back(&c.problem);
@@ -198,13 +206,7 @@ TEST(BlockSplitting, FindsTheSparseFormsBlocksInItsPattern) {
   // The same QPs as in AgreesWithTheWholeSolve..., in the sparse form: the blocks come from the
   // pattern and each is solved as its dense copy, so the answers are those of the dense form.
   for (int trial = 0; trial < 20; ++trial) {
-    std::vector<CatalogueProblem> levels;
-    const int count = 2 + trial % 5;
-    for (int k = 0; k < count; ++k) {
-      levels.push_back(trial % 2 == 0 ? paper_level(3 + (k + trial) % 5, 2 + k % 3, k % 3, 0.01,
-                                                    k % 2 == 0, 100u * trial + k)
-                                      : anchor_problem(100u * trial + k));
-    }
+    const std::vector<CatalogueProblem> levels = mixed_parts(trial);
     std::vector<const QpProblem*> parts;
     for (const CatalogueProblem& c : levels)
       parts.push_back(&c.problem);

@@ -434,7 +434,8 @@ TEST_F(SparseLdlIp, InvalidInputIsReportedNotThrown) {
   EXPECT_EQ(not_set_up.solve(p, s), QpStatus::numerical_error);
 }
 
-TEST_F(SparseLdlIp, AllVariablesFixedEmptyAndFreeRows) {
+// Two variables, both fixed (lb = ub), one row that holds at the fixed point.
+QpProblem all_fixed_problem() {
   QpProblem p(QpDims{2, 1});
   p.H().setIdentity();
   p.g() << 1, 2;
@@ -443,6 +444,11 @@ TEST_F(SparseLdlIp, AllVariablesFixedEmptyAndFreeRows) {
   p.C() << 1, 1;
   p.lbC() << -1;
   p.ubC() << 1;
+  return p;
+}
+
+TEST_F(SparseLdlIp, AllVariablesFixedEmptyAndFreeRows) {
+  QpProblem p = all_fixed_problem();
   QpSolution s(capacity_);
   ASSERT_EQ(solver_->solve(p, s), QpStatus::solved);
   EXPECT_LE(kkt(p, s), 1e-12);
@@ -532,11 +538,10 @@ struct WorkcellCase {
   bool compare_with_active_set;
 };
 
-TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
-  if (!SparseLdlIpSolver::available())
-    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+// Workcell levels of 208 to 2002 variables: three of 16 arms (one with singular arms, one with
+// rho = 0), then 23, 60 and 154 arms; the dense active set is fast enough below 300 variables.
+std::vector<WorkcellCase> workcell_cases() {
   std::vector<WorkcellCase> cases;
-  // n = 13 per arm: 16 arms = 208 variables, up to 154 arms = 2002 variables.
   for (std::uint32_t seed = 1; seed <= 3; ++seed) {
     WorkcellSpec spec;
     spec.arms = 16;
@@ -545,28 +550,25 @@ TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
     spec.rho = seed == 3 ? 0.0 : 0.01;
     cases.push_back({spec, true});
   }
-  {
+  const auto add = [&cases](int arms, bool singular, int duplicates, std::uint32_t seed,
+                            bool compare) {
     WorkcellSpec spec;
-    spec.arms = 23;  // 299 variables
-    spec.duplicates = 6;
-    spec.seed = 7;
-    cases.push_back({spec, true});
-  }
-  {
-    WorkcellSpec spec;
-    spec.arms = 60;  // 780 variables
-    spec.singular_arms = true;
-    spec.duplicates = 10;
-    spec.seed = 8;
-    cases.push_back({spec, false});
-  }
-  {
-    WorkcellSpec spec;
-    spec.arms = 154;  // 2002 variables, 1535 + 20 rows
-    spec.duplicates = 20;
-    spec.seed = 9;
-    cases.push_back({spec, false});
-  }
+    spec.arms = arms;
+    spec.singular_arms = singular;
+    spec.duplicates = duplicates;
+    spec.seed = seed;
+    cases.push_back({spec, compare});
+  };
+  add(23, false, 6, 7, true);     // 299 variables
+  add(60, true, 10, 8, false);    // 780 variables
+  add(154, false, 20, 9, false);  // 2002 variables, 1535 + 20 rows
+  return cases;
+}
+
+TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
+  if (!SparseLdlIpSolver::available())
+    GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
+  const std::vector<WorkcellCase> cases = workcell_cases();
   for (const WorkcellCase& wc : cases) {
     const CatalogueProblem c = workcell_level(wc.spec);
     SCOPED_TRACE(c.name);
@@ -718,21 +720,9 @@ TEST(SparseLdlIpSparseForm, WorkcellLevelsAndRandomQpsAgreeWithTheDenseForm) {
   if (!SparseLdlIpSolver::available())
     GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
   std::vector<CatalogueProblem> cases;
-  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-    WorkcellSpec spec;
-    spec.arms = 16;
-    spec.seed = seed;
-    spec.singular_arms = seed == 2;
-    spec.rho = seed == 3 ? 0.0 : 0.01;
-    cases.push_back(workcell_level(spec));
-  }
-  {
-    WorkcellSpec spec;
-    spec.arms = 60;  // 780 variables
-    spec.singular_arms = true;
-    spec.duplicates = 10;
-    spec.seed = 8;
-    cases.push_back(workcell_level(spec));
+  for (const WorkcellCase& wc : workcell_cases()) {
+    if (wc.spec.arms <= 60)  // up to 780 variables
+      cases.push_back(workcell_level(wc.spec));
   }
   for (std::uint32_t seed = 1; seed <= 20; ++seed) {
     RandomQpSpec spec;
@@ -878,14 +868,7 @@ TEST(SparseLdlIpSparseForm, FormsInTurnOnOneSolverGiveEachFormsAnswer) {
 
 TEST_F(SparseLdlIp, SparseFormEdgeCasesAndInvalidValues) {
   // All variables fixed, a zero H (no stored Hessian entry: the diagonal is added), a free row.
-  QpProblem fixed(QpDims{2, 1});
-  fixed.H().setIdentity();
-  fixed.g() << 1, 2;
-  fixed.lb() << 0.5, -0.5;
-  fixed.ub() << 0.5, -0.5;
-  fixed.C() << 1, 1;
-  fixed.lbC() << -1;
-  fixed.ubC() << 1;
+  QpProblem fixed = all_fixed_problem();
   QpProblem lp(QpDims{3, 2});
   lp.H().setZero();
   lp.g() << 1, -1, 0.5;

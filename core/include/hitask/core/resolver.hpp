@@ -129,7 +129,8 @@ struct TaskHierarchy {
 /// are used by this resolver only while it runs.
 namespace detail {
 class SparseLevels;
-}
+struct LevelLayout;
+}  // namespace detail
 
 class Resolver {
  public:
@@ -211,7 +212,8 @@ class Resolver {
   // level_builder.cpp: a level's QP in place, then its slack and frozen rows once solved.
   // False if a sparse level's pattern does not fit its QP (a bug: setup sized it).
   bool build_level(int level) noexcept;
-  void write_dense_matrices(int level) noexcept;
+  void write_dense_matrices(int level, const detail::LevelLayout& layout) noexcept;
+  detail::LevelLayout level_layout(int level) const noexcept;
   void store_slack(int level) noexcept;
   void freeze_level(int level) noexcept;
   // warm_start.cpp.
