@@ -26,6 +26,7 @@
 //   workcell/<backend>/arms:A   A arms of 7 joints and 6 task rows each, 3 hard rows per arm,
 //                               one coupling row per neighbouring pair: n = 13 A variables,
 //                               about 10 A rows; g and the bounds drift, the pattern stays
+//   workcell/sparse_ldl_ip/sparse_form/arms:A   the same QPs in the sparse form
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -153,9 +154,13 @@ std::vector<QpProblem> workcell_sequence(int arms, int ticks) {
   return out;
 }
 
-void BM_Workcell(benchmark::State& state, const std::string& backend_name) {
+void BM_Workcell(benchmark::State& state, const std::string& backend_name, bool sparse) {
   const int arms = static_cast<int>(state.range(0));
-  const std::vector<QpProblem> problems = workcell_sequence(arms, 20);
+  std::vector<QpProblem> problems = workcell_sequence(arms, 20);
+  if (sparse) {
+    for (QpProblem& p : problems)
+      p = sparse_form(p);
+  }
   const QpDims dims = problems.front().dims();
   const auto backend = make_backend(backend_name);
   backend->setup(dims, QpOptions{});
@@ -191,12 +196,17 @@ const bool kWorkcellRegistered = [] {
     if (!info.available || (info.name != "sparse_ldl_ip" && info.name != "active_set"))
       continue;
     const std::string name(info.name);
-    auto* b = benchmark::RegisterBenchmark(("workcell/" + name).c_str(),
-                                           [name](benchmark::State& s) { BM_Workcell(s, name); });
-    b->ArgName("arms")->Arg(4)->Arg(16)->Arg(60);
-    if (name == "sparse_ldl_ip")
-      b->Arg(154);
-    b->Unit(benchmark::kMicrosecond);
+    for (const bool sparse : {false, true}) {
+      if (sparse && name != "sparse_ldl_ip")
+        continue;  // the backend that takes the sparse form
+      auto* b = benchmark::RegisterBenchmark(
+          ("workcell/" + name + (sparse ? "/sparse_form" : "")).c_str(),
+          [name, sparse](benchmark::State& s) { BM_Workcell(s, name, sparse); });
+      b->ArgName("arms")->Arg(4)->Arg(16)->Arg(60);
+      if (name == "sparse_ldl_ip")
+        b->Arg(154);
+      b->Unit(benchmark::kMicrosecond);
+    }
   }
   return true;
 }();

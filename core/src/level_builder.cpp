@@ -20,6 +20,20 @@ void copy_rows(const Eigen::MatrixXd& A, int first, int count, QpProblem::Matrix
 
 }  // namespace
 
+bool Resolver::follow_sparse_patterns() noexcept {
+  sparse_->refresh(levels_, level_offset_);
+  // A row with a nonzero its task declared structurally zero would lose it in a sparse level.
+  const int used = level_offset_[0] + level_rows_[0];
+  const int row = sparse_->first_row_off_pattern(A_, used);
+  if (row < 0)
+    return true;
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    if (row >= level_offset_[i] && row < level_offset_[i] + level_rows_[i])
+      report_.failed_level = static_cast<int>(i);
+  }
+  return false;
+}
+
 detail::LevelLayout Resolver::level_layout(int level) const noexcept {
   const auto i = static_cast<std::size_t>(level);
   const int used = level_offset_[0] + level_rows_[0];

@@ -235,8 +235,6 @@ bool Resolver::fill_tasks() noexcept {
     level_offset_[k] = offset;
     offset += level_rows_[k];
   }
-  if (sparse_)
-    sparse_->refresh(levels_, level_offset_);
 
   const TaskContext context{q_,        q_v_,       tool_v_, jacobian_v_,     tool_,
                             jacobian_, stiffness_, wrench_, options_.period, &frames_};
@@ -256,17 +254,6 @@ bool Resolver::fill_tasks() noexcept {
     squares += A_.col(c).head(offset).cwiseAbs2();
   for (int r = 0; r < offset; ++r)
     frozen_margin_(r) = scaled_margin(frozen_margin_(r));
-  // A row with a nonzero its task declared structurally zero would lose it in a sparse level.
-  if (sparse_) {
-    const int row = sparse_->first_row_off_pattern(A_, offset);
-    if (row >= 0) {
-      for (std::size_t i = 0; i < levels_.size(); ++i) {
-        if (row >= level_offset_[i] && row < level_offset_[i] + level_rows_[i])
-          report_.failed_level = static_cast<int>(i);
-      }
-      return false;
-    }
-  }
   return true;
 }
 
@@ -367,7 +354,7 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
     torque_min_ = shaper_.torque_lower();
     torque_max_ = shaper_.torque_upper();
   }
-  if (!fill_tasks()) {
+  if (!fill_tasks() || (sparse_ && !follow_sparse_patterns())) {
     write_safe_command(qd_v);
     return invalid();
   }

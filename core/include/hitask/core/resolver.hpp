@@ -213,6 +213,9 @@ class Resolver {
   // False if a sparse level's pattern does not fit its QP (a bug: setup sized it).
   bool build_level(int level) noexcept;
   void write_dense_matrices(int level, const detail::LevelLayout& layout) noexcept;
+  // Sparse levels: the patterns of this cycle's rows, and whether the rows keep to them (false,
+  // with the failed level in the report, if a row has a nonzero off its task's pattern).
+  bool follow_sparse_patterns() noexcept;
   detail::LevelLayout level_layout(int level) const noexcept;
   void store_slack(int level) noexcept;
   void freeze_level(int level) noexcept;
