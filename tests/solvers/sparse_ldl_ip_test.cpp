@@ -607,6 +607,24 @@ TEST(SparseLdlIpWorkcell, LargeSparseLevelsMeetKktAndAgreeWithActiveSet) {
 
 // --- allocation and the sparsity pattern ---------------------------------------------------
 
+// `p` with an entry off its pattern: row 0 of arm 0 reaches the last variable, and is made free
+// so that the optimum stays.
+QpProblem with_a_new_entry(const QpProblem& p) {
+  QpProblem q = p;
+  q.C()(0, q.variables() - 1) = 0.5;
+  q.lbC()(0) = -kInf;
+  q.ubC()(0) = kInf;
+  return q;
+}
+
+// Twenty more solves of a pattern already analysed: solved, and no allocation.
+void expect_solves_allocate_nothing(SparseLdlIpSolver& solver, const QpProblem& p, QpSolution& s) {
+  AllocationScope scope;
+  for (int k = 0; k < 20; ++k)
+    EXPECT_EQ(solver.solve(p, s), QpStatus::solved);
+  EXPECT_EQ(scope.count(), 0u);
+}
+
 TEST(SparseLdlIpPattern, ThousandSolvesOfOnePatternAllocateNothingAndAChangeIsAnalysed) {
   if (!SparseLdlIpSolver::available())
     GTEST_SKIP() << "built with HITASK_WITH_SUITESPARSE=OFF";
@@ -678,20 +696,12 @@ TEST(SparseLdlIpPattern, ThousandSolvesOfOnePatternAllocateNothingAndAChangeIsAn
   SparseLdlIpSolver second;
   second.setup(other.problem.dims(), QpOptions{});
   ASSERT_EQ(second.solve(other.problem, t), QpStatus::solved);
-  QpProblem coupled = other.problem;
-  coupled.C()(0, coupled.variables() - 1) = 0.5;  // row 0 of arm 0 now reaches the last arm
-  coupled.lbC()(0) = -kInf;
-  coupled.ubC()(0) = kInf;  // made free, so that the optimum is unchanged in value terms
+  const QpProblem coupled = with_a_new_entry(other.problem);
   const QpStatus first_status = second.solve(coupled, t);
   EXPECT_EQ(first_status, QpStatus::solved);
   EXPECT_EQ(second.statistics().analyses, 2);
   EXPECT_LE(kkt(coupled, t), 1e-9);
-  {
-    AllocationScope scope;
-    for (int k = 0; k < 20; ++k)
-      EXPECT_EQ(second.solve(coupled, t), QpStatus::solved);
-    EXPECT_EQ(scope.count(), 0u);
-  }
+  expect_solves_allocate_nothing(second, coupled, t);
   EXPECT_EQ(second.statistics().analyses, 2);
   // And back: the first pattern is a subset of the second, so no new analysis either.
   EXPECT_EQ(second.solve(other.problem, t), QpStatus::solved);
@@ -819,20 +829,11 @@ TEST(SparseLdlIpSparseForm, OnePatternIsAnalysedOnceAndThousandSolvesAllocateNot
 
   // A new entry (row 0 reaching the last variable, the row made free): a new pattern, analysed
   // again, then allocation-free again.
-  QpProblem dense_coupled = base.problem;
-  dense_coupled.C()(0, dense_coupled.variables() - 1) = 0.5;
-  dense_coupled.lbC()(0) = -kInf;
-  dense_coupled.ubC()(0) = kInf;
-  const QpProblem coupled = sparse_form(dense_coupled);
+  const QpProblem coupled = sparse_form(with_a_new_entry(base.problem));
   ASSERT_EQ(solver.solve(coupled, s), QpStatus::solved);
   EXPECT_EQ(solver.statistics().analyses, 2);
   EXPECT_LE(kkt(coupled, s), 1e-9);
-  {
-    AllocationScope scope;
-    for (int k = 0; k < 20; ++k)
-      EXPECT_EQ(solver.solve(coupled, s), QpStatus::solved);
-    EXPECT_EQ(scope.count(), 0u);
-  }
+  expect_solves_allocate_nothing(solver, coupled, s);
   EXPECT_EQ(solver.statistics().analyses, 2);
   // Other dims: analysed again.
   spec.arms = 2;
