@@ -239,6 +239,7 @@ void bind_backend(py::module_& m) {
       .def_readwrite("row_rounding", &S::row_rounding)
       .def_readwrite("minimum_iteration_cap", &S::minimum_iteration_cap)
       .def_readwrite("equilibration_passes", &S::equilibration_passes)
+      .def_readwrite("sparse_rows_from", &S::sparse_rows_from)
       .def_readwrite("equilibrated_residual", &S::equilibrated_residual)
       .def("validate", &S::validate);
   py::class_<ActiveSetSolver, QpBackend>(m, "ActiveSetSolver")

@@ -76,6 +76,7 @@ void DualActiveSet::reserve(QpDims capacity) {
   entered_count_ = 0;
   pending_.assign(static_cast<std::size_t>(total), -1);
   pending_side_.assign(static_cast<std::size_t>(total), Side::equality);
+  load_order_.assign(static_cast<std::size_t>(total), 0);
 }
 
 void DualActiveSet::configure(const ActiveSetSettings& settings) {
@@ -110,6 +111,10 @@ bool DualActiveSet::matches(const ActiveSet& warm, int rows, const DualBounds& b
 void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
                          const DualBounds& b) {
   clear();
+  if (form.keeps_supports()) {
+    load_in_column_order(warm, form, b);
+    return;
+  }
   const int rows = form.rows();
   const int n = form.variables();
   // Equalities first: they never leave, so a dependent inequality should give way to them.
@@ -134,6 +139,34 @@ void DualActiveSet::load(const ActiveSet& warm, const LeastDistanceForm& form,
   offsets_fresh_ = true;  // append() took them from this x_unc
 }
 
+void DualActiveSet::load_in_column_order(const ActiveSet& warm, const LeastDistanceForm& form,
+                                         const DualBounds& b) {
+  const int rows = form.rows();
+  const int n = form.variables();
+  // Keys (inequality, first column, index, side), sorted: equalities still come first, and members
+  // touching the same columns (one arm's rows) sit together, so that the Gram matrix's factor
+  // keeps a narrow profile.
+  int count = 0;
+  for (int k = 0; k < rows + n; ++k) {
+    Side side;
+    if (!side_from_guess(guess_of(warm, rows, k), k, b, side))
+      continue;
+    const std::uint64_t inequality = side != Side::equality ? 1 : 0;
+    const auto column = static_cast<std::uint64_t>(form.first_column(k));
+    load_order_[static_cast<std::size_t>(count++)] =
+        (inequality << 62) | (column << 32) | (static_cast<std::uint64_t>(k) << 2) |
+        static_cast<std::uint64_t>(static_cast<int>(side) + 1);
+  }
+  std::sort(load_order_.begin(), load_order_.begin() + count);
+  for (int q = 0; q < count && ldl_.size() < n; ++q) {
+    const std::uint64_t key = load_order_[static_cast<std::size_t>(q)];
+    const int k = static_cast<int>((key & 0xffffffffu) >> 2);
+    const auto side = static_cast<Side>(static_cast<int>(key & 3u) - 1);
+    append(form, k, side, 0.0, b, tuning_.dependence_tolerance);
+  }
+  offsets_fresh_ = true;
+}
+
 bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y,
                            const DualBounds& b, double tolerance) {
   const int size = ldl_.size();
@@ -141,7 +174,7 @@ bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, doub
     return false;
   double self = 0.0;
   form.gram_row(k, index_.data(), size, cross_.data(), &self);
-  if (!ldl_.append(cross_.data(), self, tolerance))
+  if (!ldl_.append(cross_.data(), self, tolerance, form.keeps_supports()))
     return false;
   index_[size] = k;
   side_[size] = side;

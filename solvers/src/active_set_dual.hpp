@@ -124,6 +124,10 @@ class DualActiveSet {
 
   bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b,
               double tolerance);
+  /// load() for a form that keeps its rows' supports: the members ordered by their first
+  /// column.
+  void load_in_column_order(const ActiveSet& warm, const LeastDistanceForm& form,
+                            const DualBounds& b);
   double bound_of(int p, const DualBounds& b) const;
   /// Sets the bound members' values to their bounds and the row values to that point.
   void snap_bound_members(const LeastDistanceForm& form, const DualBounds& b);
@@ -170,6 +174,8 @@ class DualActiveSet {
   // load(): the warm start's inequalities and their sides, appended after its equalities.
   std::vector<int> pending_;
   std::vector<Side> pending_side_;
+  // load_in_column_order(): the warm start's members as sort keys.
+  std::vector<std::uint64_t> load_order_;
   ActiveSetSettings tuning_;
 };
 

@@ -59,7 +59,7 @@ class FactorCache {
 // Defined here so that the solve path compiles to one piece with the solver's steps.
 inline void FactorCache::setup(QpDims capacity, const ActiveSetSettings& settings,
                                bool validate_problem) {
-  form_.reserve(capacity);
+  form_.reserve(capacity, settings.sparse_rows_from);
   semidefinite_pivot_ = settings.semidefinite_pivot;
   proximal_weight_ = settings.proximal_weight;
   validate_problem_ = validate_problem;

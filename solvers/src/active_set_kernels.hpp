@@ -27,6 +27,21 @@ inline double dot(const double* a, const double* b, int n) {
   return Eigen::Map<const Eigen::VectorXd>(a, n).dot(Eigen::Map<const Eigen::VectorXd>(b, n));
 }
 
+/// The sum of a_j b_j over the `count` columns j listed: the product of two sparse rows held
+/// dense, over the support of one of them.
+inline double gathered_dot(const int* columns, int count, const double* a, const double* b) {
+  double even = 0.0;
+  double odd = 0.0;
+  int q = 0;
+  for (; q + 1 < count; q += 2) {
+    even += a[columns[q]] * b[columns[q]];
+    odd += a[columns[q + 1]] * b[columns[q + 1]];
+  }
+  if (q < count)
+    even += a[columns[q]] * b[columns[q]];
+  return even + odd;
+}
+
 /// y += a x. A plain loop: the compiler vectorizes it (no reduction).
 inline void axpy(double a, const double* x, double* y, int n) {
   for (int i = 0; i < n; ++i)

@@ -10,8 +10,12 @@
 
 namespace hitask::detail {
 
-void LeastDistanceForm::reserve(QpDims capacity) {
+void LeastDistanceForm::reserve(QpDims capacity, int sparse_rows_from) {
   const int n = capacity.variables;
+  sparse_rows_from_ = sparse_rows_from;
+  supports_.setZero(capacity.rows, n);
+  support_size_.setZero(capacity.rows);
+  support_mask_.assign(static_cast<std::size_t>(capacity.rows), 0);
   h_.setZero(n, n);
   c_.setZero(capacity.rows, n);
   r_inv_.setZero(n, n);
@@ -58,6 +62,8 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
   const auto h = h_.topLeftCorner(n_, n_);
   h_.topLeftCorner(n_, n_) = p.H();
   diagonal_ = is_diagonal(h);
+  keep_supports_ = diagonal_ && n_ >= sparse_rows_from_;
+  mask_width_ = std::max(1, (n_ + 63) / 64);
   set_constraints(p);
   return refactor(shift, pivot_floor);
 }
@@ -181,6 +187,22 @@ const double* LeastDistanceForm::form_m_row(int i) const {
   m_ready_[static_cast<std::size_t>(i)] = 1;
   const int n = n_;
   const double scale = row_scale_[i];
+  if (keep_supports_) {
+    int* columns = supports_.row(i).data();
+    int count = 0;
+    for (int j = 0; j < n; ++j) {
+      const double cij = c_(i, j);
+      mi[j] = scale * cij * r_inv_d_[j];
+      columns[count] = j;
+      count += cij != 0.0 ? 1 : 0;
+    }
+    std::uint64_t mask = 0;
+    for (int q = 0; q < count; ++q)
+      mask |= std::uint64_t{1} << (columns[q] / mask_width_);
+    support_size_[i] = count;
+    support_mask_[static_cast<std::size_t>(i)] = mask;
+    return mi;
+  }
   if (diagonal_) {
     for (int j = 0; j < n; ++j)
       mi[j] = scale * c_(i, j) * r_inv_d_[j];
@@ -228,11 +250,25 @@ void LeastDistanceForm::gram_row(int k, const int* others, int count, double* ou
   // A general row: form m_k once and take products with each member directly.
   const double* mk = m_row(k);
   if (self != nullptr)
-    *self = dot(mk, mk, n_);
+    *self = row_row_product(k, mk, k);
   for (int p = 0; p < count; ++p) {
     const int l = others[p];
-    out[p] = l < m_ ? dot(mk, m_row(l), n_) : row_bound_product(mk, l - m_);
+    out[p] = l < m_ ? row_row_product(k, mk, l) : row_bound_product(mk, l - m_);
   }
+}
+
+double LeastDistanceForm::row_row_product(int k, const double* mk, int l) const {
+  const double* ml = m_row(l);
+  if (!keep_supports_)
+    return dot(mk, ml, n_);
+  if ((support_mask_[static_cast<std::size_t>(k)] & support_mask_[static_cast<std::size_t>(l)]) ==
+      0)
+    return 0.0;  // no column in common
+  const int size_k = support_size_[k];
+  const int size_l = support_size_[l];
+  if (size_k <= size_l)
+    return gathered_dot(support(k), size_k, mk, ml);
+  return gathered_dot(support(l), size_l, mk, ml);
 }
 
 void LeastDistanceForm::set_to_minus_sum(const int* members, const double* coefficients, int count,
@@ -248,6 +284,11 @@ void LeastDistanceForm::set_to_minus_sum(const int* members, const double* coeff
     const double a = -coefficients[p];
     if (k >= m_) {
       add_bound_row(k - m_, a, u);
+    } else if (keep_supports_) {
+      const double* mk = m_row(k);
+      const int* columns = support(k);
+      for (int q = 0; q < support_size_[k]; ++q)
+        u[columns[q]] += a * mk[columns[q]];
     } else if (pending < 0) {
       pending = k;
       pending_a = a;

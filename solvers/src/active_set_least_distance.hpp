@@ -25,7 +25,9 @@ class LeastDistanceForm {
  public:
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-  void reserve(QpDims capacity);
+  /// Sizes the storage. Supports are kept when H is diagonal and the QP has at least
+  /// `sparse_rows_from` variables (ActiveSetSettings::sparse_rows_from).
+  void reserve(QpDims capacity, int sparse_rows_from);
 
   /// True if the problem's H equals, entry by entry, that of the last factor() call.
   bool same_hessian(const QpProblem& problem) const;
@@ -44,6 +46,17 @@ class LeastDistanceForm {
   int rows() const { return m_; }
   int constraints() const { return m_ + n_; }
   bool diagonal() const { return diagonal_; }
+  /// True if the rows' supports are kept (H diagonal, enough variables).
+  bool keeps_supports() const { return keep_supports_; }
+  /// The first column constraint k touches: j for the bound on x_j; for a row, its first
+  /// nonzero (variables() for a zero row), the row of M formed if it was not. Needs
+  /// keeps_supports().
+  int first_column(int k) const {
+    if (k >= m_)
+      return k - m_;
+    m_row(k);
+    return support_size_[k] > 0 ? supports_(k, 0) : n_;
+  }
 
   /// out[p] = m_k . m_{others[p]} for p < count, and m_k . m_k in *self unless it is null.
   void gram_row(int k, const int* others, int count, double* out, double* self = nullptr) const;
@@ -71,6 +84,10 @@ class LeastDistanceForm {
     return m_ready_[static_cast<std::size_t>(i)] != 0 ? m_rows_.row(i).data() : form_m_row(i);
   }
   const double* form_m_row(int i) const;
+  /// m_k . m_l for two general rows, over the shorter support when supports are kept.
+  double row_row_product(int k, const double* mk, int l) const;
+  /// Row i's support (columns of its nonzeros) when supports are kept.
+  const int* support(int i) const { return supports_.row(i).data(); }
   /// m_k . (row j of R^-1): a general row with the bound on x_j.
   double row_bound_product(const double* mk, int j) const;
   /// (row jk of R^-1) . (row jl of R^-1): two bounds.
@@ -86,6 +103,8 @@ class LeastDistanceForm {
   int m_ = 0;
   bool diagonal_ = false;
   bool unconstrained_zero_ = false;  // g of the last unconstrained_minimum() was 0
+  bool keep_supports_ = false;       // H diagonal and n >= sparse_rows_from_
+  int sparse_rows_from_ = 0;
   // Copies of H and C in the problem's column-major layout, so that comparing them is a
   // memcmp per column.
   Eigen::MatrixXd h_;
@@ -98,6 +117,13 @@ class LeastDistanceForm {
   // M = C R^-1, row-major; row i is formed on first use after each factor().
   mutable RowMajor m_rows_;
   mutable std::vector<std::uint8_t> m_ready_;
+  // Per general row, the columns of its nonzeros (row-major, n per row) and their count; kept
+  // with M's rows when keep_supports_.
+  mutable Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> supports_;
+  mutable Eigen::VectorXi support_size_;
+  // Bit b of a row's mask: the row touches a column in [b, b + 1) * mask_width_ (64 groups).
+  mutable std::vector<std::uint64_t> support_mask_;
+  int mask_width_ = 1;
 };
 
 }  // namespace hitask::detail

@@ -48,6 +48,7 @@ void ActiveSetSettings::validate() const {
   require(finite_at_least(narrow_band, 0.0), "narrow_band", "finite and >= 0", narrow_band);
   require(finite_at_least(row_rounding, 0.0), "row_rounding", "finite and >= 0", row_rounding);
   require(equilibration_passes >= 0, "equilibration_passes", ">= 0", equilibration_passes);
+  require(sparse_rows_from >= 1, "sparse_rows_from", ">= 1", sparse_rows_from);
   require(fraction(equilibrated_residual), "equilibrated_residual", "in (0, 1)",
           equilibrated_residual);
   require(minimum_iteration_cap >= 1, "minimum_iteration_cap", ">= 1", minimum_iteration_cap);

@@ -1,5 +1,7 @@
 #include "ldl_working_set.hpp"
 
+#include <algorithm>
+
 #include "active_set_kernels.hpp"
 
 namespace hitask::detail {
@@ -8,11 +10,13 @@ void LdlWorkingSet::reserve(int capacity) {
   l_.setZero(capacity, capacity);
   d_.setZero(capacity);
   inv_d_.setZero(capacity);
+  first_.assign(static_cast<std::size_t>(capacity), 0);
   work_.setZero(capacity);
   size_ = 0;
 }
 
-bool LdlWorkingSet::append(const double* cross, double self, double relative_tolerance) {
+bool LdlWorkingSet::append(const double* cross, double self, double relative_tolerance,
+                           bool profile) {
   const int k = size_;
   if (k >= capacity())
     return false;
@@ -22,14 +26,23 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   //
   // z_i waits for z_{i-1}: that term is taken last, from a register, so that each step of the
   // chain is one multiply-subtract; the dot product over the earlier z is ready by then.
+  //
+  // z is zero up to cross's first nonzero, and row i of L is zero before first_[i]: each dot
+  // product runs over the overlap only (the profile of a Gram matrix of sparse rows).
   double* z = work_.data();
+  int start = 0;
+  while (profile && start < k && cross[start] == 0.0)
+    z[start++] = 0.0;
   double pivot = self;
   double previous = 0.0;  // z_{i-1}
-  for (int i = 0; i < k; ++i) {
+  for (int i = start; i < k; ++i) {
     const double* li = l_.row(i).data();
     double zi = cross[i];
-    if (i > 0)
-      zi = (zi - dot(li, z, i - 1)) - li[i - 1] * previous;
+    if (i > start) {
+      const int from = profile ? std::max(start, first_[static_cast<std::size_t>(i)]) : 0;
+      if (from < i)
+        zi = (zi - dot(li + from, z + from, i - 1 - from)) - li[i - 1] * previous;
+    }
     z[i] = zi;
     previous = zi;
     pivot -= zi * zi * inv_d_[i];
@@ -39,6 +52,7 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   double* row = l_.row(k).data();
   for (int i = 0; i < k; ++i)
     row[i] = z[i] * inv_d_[i];
+  first_[static_cast<std::size_t>(k)] = start;
   d_[k] = pivot;
   inv_d_[k] = 1.0 / pivot;
   size_ = k + 1;
@@ -77,6 +91,9 @@ void LdlWorkingSet::remove(int position) {
       dst[c - 1] = src[c];
     d_[r - 1] = d_[r];
     inv_d_[r - 1] = inv_d_[r];
+    // A row starting at or before p still does (column p's successor takes its place).
+    const int first = first_[static_cast<std::size_t>(r)];
+    first_[static_cast<std::size_t>(r - 1)] = first > position ? first - 1 : first;
   }
   size_ = k - 1;
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace hitask::detail {
 
@@ -18,7 +19,9 @@ class LdlWorkingSet {
   /// and with itself `self`. Returns false, leaving the factor unchanged, if the new row is
   /// numerically a combination of the others (its pivot is below relative_tolerance * self) or
   /// the factor is full. Allocates nothing (its scratch is sized by reserve()).
-  bool append(const double* cross, double self, double relative_tolerance);
+  /// `profile`: skip the zeros of cross and of L's rows (large sparse problems); off, the
+  /// products run over whole rows, as the small QPs' arithmetic always has.
+  bool append(const double* cross, double self, double relative_tolerance, bool profile);
 
   /// Deletes row and column `position`; the rows after it move up by one.
   void remove(int position);
@@ -30,8 +33,9 @@ class LdlWorkingSet {
   // Unit lower triangular, row-major so that forward substitution reads rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> l_;
   Eigen::VectorXd d_;
-  Eigen::VectorXd inv_d_;  // 1 / d_: the updates and solves multiply
-  Eigen::VectorXd work_;   // scratch of append() and remove(), capacity entries
+  Eigen::VectorXd inv_d_;   // 1 / d_: the updates and solves multiply
+  Eigen::VectorXd work_;    // scratch of append() and remove(), capacity entries
+  std::vector<int> first_;  // row i of L is zero before column first_[i] (its profile)
   int size_ = 0;
 };
 

@@ -14,7 +14,8 @@ hitask_add_test(hitask_qp_hard_problems_tests
 
 hitask_add_test(hitask_active_set_tests
   SOURCES active_set_solver_test.cpp active_set_allocation_test.cpp active_set_cycling_test.cpp
-    active_set_elimination_test.cpp block_splitting_test.cpp
+    active_set_elimination_test.cpp active_set_sparse_rows_test.cpp
+    block_splitting_test.cpp
   LIBS hitask_qp_catalogue hitask::solvers)
 include(${CMAKE_CURRENT_SOURCE_DIR}/optional_backends.cmake)
 find_package(nlohmann_json REQUIRED)

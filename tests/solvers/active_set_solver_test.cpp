@@ -78,6 +78,9 @@ TEST(ActiveSetSolver, ConstructionNamesTheBadSetting) {
   s = ActiveSetSettings{};
   s.inaccurate_factor = 0.5;
   EXPECT_NE(settings_error(s).find("inaccurate_factor"), std::string::npos);
+  s = ActiveSetSettings{};
+  s.sparse_rows_from = 0;
+  EXPECT_NE(settings_error(s).find("sparse_rows_from"), std::string::npos);
 }
 
 TEST(ActiveSetSolver, FreshInstancesKeepTheSettings) {

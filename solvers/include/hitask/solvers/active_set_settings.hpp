@@ -24,6 +24,10 @@ struct ActiveSetSettings {
   /// of two (exactly the same QP in other units) in this many passes of Ruiz's iteration, the
   /// objective scaled to about one. 0 turns the retry off. >= 0.
   int equilibration_passes = 20;
+  /// With a diagonal H and at least this many variables, products of rows run over their
+  /// nonzeros only (a cell of many arms, whose rows each touch one or two arms); smaller QPs
+  /// keep the dense products, whose vector loops are faster there. >= 1.
+  int sparse_rows_from = 48;
 
   // --- Tolerances of the dual iteration ---------------------------------------------------
   /// A candidate whose LDL' pivot is below this fraction of |m_k|^2 is linearly dependent on
