@@ -160,11 +160,14 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
   eigen_assert(q_v.size() == dof_ && q.size() == dof_);
   // Column by column with fixed-size 6-vectors throughout: Eigen's lazy products with the
   // dynamic inner dimension n evaluate each entry as its own short dot product.
+  // A joint off the frame's path has a zero column: it adds nothing, and on a cell of many arms
+  // most columns are such.
   const Eigen::Index n = dof_;
   jjt_.setZero();
   for (Eigen::Index j = 0; j < n; ++j) {
     const Vector6d column = jacobian_at_q.col(j);
-    jjt_.noalias() += column * column.transpose();
+    if (!column.isZero(0.0))
+      jjt_.noalias() += column * column.transpose();
   }
   const double lambda2 = damping_ * damping_;
 
@@ -204,6 +207,12 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
     torque_.noalias() = K.lazyProduct(deflection_);
   wrench_.setZero();
   for (Eigen::Index j = 0; j < n; ++j) {
+    if (jacobian_at_q.col(j).isZero(0.0)) {
+      map_.col(j).setZero();
+      if (!diagonal_stiffness)
+        pinv_transpose_.col(j).setZero();
+      continue;
+    }
     const Vector6d column = inverse_.lazyProduct(jacobian_at_q.col(j));
     wrench_ += column * torque_(j);
     if (diagonal_stiffness)

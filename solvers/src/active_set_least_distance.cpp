@@ -249,6 +249,15 @@ void LeastDistanceForm::gram_row(int k, const int* others, int count, double* ou
   }
   // A general row: form m_k once and take products with each member directly.
   const double* mk = m_row(k);
+  if (!keep_supports_) {
+    if (self != nullptr)
+      *self = dot(mk, mk, n_);
+    for (int p = 0; p < count; ++p) {
+      const int l = others[p];
+      out[p] = l < m_ ? dot(mk, m_row(l), n_) : row_bound_product(mk, l - m_);
+    }
+    return;
+  }
   if (self != nullptr)
     *self = row_row_product(k, mk, k);
   for (int p = 0; p < count; ++p) {
@@ -259,8 +268,6 @@ void LeastDistanceForm::gram_row(int k, const int* others, int count, double* ou
 
 double LeastDistanceForm::row_row_product(int k, const double* mk, int l) const {
   const double* ml = m_row(l);
-  if (!keep_supports_)
-    return dot(mk, ml, n_);
   if ((support_mask_[static_cast<std::size_t>(k)] & support_mask_[static_cast<std::size_t>(l)]) ==
       0)
     return 0.0;  // no column in common

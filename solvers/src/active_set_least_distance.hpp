@@ -84,7 +84,7 @@ class LeastDistanceForm {
     return m_ready_[static_cast<std::size_t>(i)] != 0 ? m_rows_.row(i).data() : form_m_row(i);
   }
   const double* form_m_row(int i) const;
-  /// m_k . m_l for two general rows, over the shorter support when supports are kept.
+  /// m_k . m_l for two general rows whose supports are kept: over the shorter one.
   double row_row_product(int k, const double* mk, int l) const;
   /// Row i's support (columns of its nonzeros) when supports are kept.
   const int* support(int i) const { return supports_.row(i).data(); }

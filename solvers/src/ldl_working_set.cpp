@@ -23,32 +23,11 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   // L D l = cross: forward substitution gives z = D l, then l = D^-1 z. The pivots' reciprocals
   // are kept: every append and solve multiplies by them instead of dividing (the division's
   // latency was half of append's time).
-  //
-  // z_i waits for z_{i-1}: that term is taken last, from a register, so that each step of the
-  // chain is one multiply-subtract; the dot product over the earlier z is ready by then.
-  //
-  // z is zero up to cross's first nonzero, and row i of L is zero before first_[i]: each dot
-  // product runs over the overlap only (the profile of a Gram matrix of sparse rows).
-  double* z = work_.data();
   int start = 0;
-  while (profile && start < k && cross[start] == 0.0)
-    z[start++] = 0.0;
-  double pivot = self;
-  double previous = 0.0;  // z_{i-1}
-  for (int i = start; i < k; ++i) {
-    const double* li = l_.row(i).data();
-    double zi = cross[i];
-    if (i > start) {
-      const int from = profile ? std::max(start, first_[static_cast<std::size_t>(i)]) : 0;
-      if (from < i)
-        zi = (zi - dot(li + from, z + from, i - 1 - from)) - li[i - 1] * previous;
-    }
-    z[i] = zi;
-    previous = zi;
-    pivot -= zi * zi * inv_d_[i];
-  }
+  const double pivot = profile ? forward_in_profile(cross, self, start) : forward(cross, self);
   if (!(pivot > relative_tolerance * self))
     return false;
+  const double* z = work_.data();
   double* row = l_.row(k).data();
   for (int i = 0; i < k; ++i)
     row[i] = z[i] * inv_d_[i];
@@ -57,6 +36,47 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   inv_d_[k] = 1.0 / pivot;
   size_ = k + 1;
   return true;
+}
+
+double LdlWorkingSet::forward(const double* cross, double self) {
+  // z_i waits for z_{i-1}: that term is taken last, from a register, so that each step of the
+  // chain is one multiply-subtract; the dot product over the earlier z is ready by then.
+  double* z = work_.data();
+  double pivot = self;
+  double previous = 0.0;  // z_{i-1}
+  for (int i = 0; i < size_; ++i) {
+    const double* li = l_.row(i).data();
+    double zi = cross[i];
+    if (i > 0)
+      zi = (zi - dot(li, z, i - 1)) - li[i - 1] * previous;
+    z[i] = zi;
+    previous = zi;
+    pivot -= zi * zi * inv_d_[i];
+  }
+  return pivot;
+}
+
+double LdlWorkingSet::forward_in_profile(const double* cross, double self, int& start) {
+  // z is zero up to cross's first nonzero, and row i of L is zero before first_[i]: each dot
+  // product runs over the overlap only. The last term from a register, as in forward().
+  double* z = work_.data();
+  const int k = size_;
+  start = 0;
+  while (start < k && cross[start] == 0.0)
+    z[start++] = 0.0;
+  double pivot = self;
+  double previous = 0.0;  // z_{i-1}
+  for (int i = start; i < k; ++i) {
+    const double* li = l_.row(i).data();
+    double zi = cross[i];
+    const int from = std::max(start, first_[static_cast<std::size_t>(i)]);
+    if (from < i)
+      zi = (zi - dot(li + from, z + from, i - 1 - from)) - li[i - 1] * previous;
+    z[i] = zi;
+    previous = zi;
+    pivot -= zi * zi * inv_d_[i];
+  }
+  return pivot;
 }
 
 void LdlWorkingSet::remove(int position) {

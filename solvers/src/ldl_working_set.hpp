@@ -30,6 +30,11 @@ class LdlWorkingSet {
   void solve(double* rhs) const;
 
  private:
+  // The forward substitution of append() into work_, returning the new pivot: over whole rows,
+  // or within the rows' profiles (`start`: cross's first nonzero).
+  double forward(const double* cross, double self);
+  double forward_in_profile(const double* cross, double self, int& start);
+
   // Unit lower triangular, row-major so that forward substitution reads rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> l_;
   Eigen::VectorXd d_;
