@@ -36,7 +36,8 @@ void FrameKinematics::setup(const RobotModel& model, const std::vector<int>& fra
     int& target = wrench_slot_[slot(f)];
     if (target < 0) {
       target = static_cast<int>(wrenches_.size());
-      wrenches_.emplace_back(std::max(n, 1), wrench_damping);
+      // The estimate reads the frame's path only: its Jacobian is zero elsewhere.
+      wrenches_.emplace_back(std::max(n, 1), wrench_damping, model.frame_joints(f));
     }
   }
 }
@@ -44,12 +45,17 @@ void FrameKinematics::setup(const RobotModel& model, const std::vector<int>& fra
 void FrameKinematics::update(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q_v,
                              const Eigen::Ref<const Eigen::VectorXd>& q,
                              const Eigen::MatrixXd& stiffness) {
+  // One check of K for every frame: on a cell of many arms it is as large as the rest.
+  update(model, q_v, q, stiffness, !wrenches_.empty() && is_diagonal(stiffness));
+}
+
+void FrameKinematics::update(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q_v,
+                             const Eigen::Ref<const Eigen::VectorXd>& q,
+                             const Eigen::MatrixXd& stiffness, bool diagonal) {
   if (frames_.empty())
     return;
   model.frames_pose_and_jacobian(q_v, frames_, poses_v_, jacobians_v_);
   model.frames_pose_and_jacobian(q, frames_, poses_, jacobians_);
-  // One check of K for every frame: on a cell of many arms it is as large as the rest.
-  const bool diagonal = !wrenches_.empty() && is_diagonal(stiffness);
   for (std::size_t i = 0; i < frames_.size(); ++i) {
     if (wrench_slot_[i] >= 0)
       wrenches_[static_cast<std::size_t>(wrench_slot_[i])].update(jacobians_[i], stiffness,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "hitask/core/error.hpp"
 #include "hitask/core/numeric.hpp"
@@ -57,9 +58,10 @@ void joint_torque(const Eigen::MatrixXd& K, const Eigen::Ref<const Eigen::Vector
     tau += K.col(j) * (q_v(j) - q(j));
 }
 
-WrenchEstimator::WrenchEstimator(int dof, double damping)
+WrenchEstimator::WrenchEstimator(int dof, double damping, std::vector<int> columns)
     : dof_(dof),
       damping_(damping),
+      columns_(std::move(columns)),
       map_(6, std::max(dof, 0)),
       pinv_transpose_(6, std::max(dof, 0)),
       deflection_(std::max(dof, 0)),
@@ -71,7 +73,22 @@ WrenchEstimator::WrenchEstimator(int dof, double damping)
     throw InvalidArgument("WrenchEstimator: damping must be finite and >= 0, got " +
                           std::to_string(damping));
   }
-  map_.setZero();
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    const int c = columns_[k];
+    if (c < 0 || c >= dof || (k > 0 && c <= columns_[k - 1])) {
+      throw InvalidArgument(
+          "WrenchEstimator: columns must be strictly increasing joint indices "
+          "in [0, " +
+          std::to_string(dof) + "), got " + std::to_string(c) + " at position " +
+          std::to_string(k));
+    }
+  }
+  if (columns_.empty()) {
+    columns_.resize(static_cast<std::size_t>(dof));
+    for (int j = 0; j < dof; ++j)
+      columns_[static_cast<std::size_t>(j)] = j;
+  }
+  map_.setZero();  // the columns off the path stay zero
   pinv_transpose_.setZero();
   deflection_.setZero();
   torque_.setZero();
@@ -160,14 +177,10 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
   eigen_assert(q_v.size() == dof_ && q.size() == dof_);
   // Column by column with fixed-size 6-vectors throughout: Eigen's lazy products with the
   // dynamic inner dimension n evaluate each entry as its own short dot product.
-  // A joint off the frame's path has a zero column: it adds nothing, and on a cell of many arms
-  // most columns are such.
-  const Eigen::Index n = dof_;
   jjt_.setZero();
-  for (Eigen::Index j = 0; j < n; ++j) {
+  for (const int j : columns_) {
     const Vector6d column = jacobian_at_q.col(j);
-    if (!column.isZero(0.0))
-      jjt_.noalias() += column * column.transpose();
+    jjt_.noalias() += column * column.transpose();
   }
   const double lambda2 = damping_ * damping_;
 
@@ -206,13 +219,11 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
   else
     torque_.noalias() = K.lazyProduct(deflection_);
   wrench_.setZero();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (jacobian_at_q.col(j).isZero(0.0)) {
-      map_.col(j).setZero();
-      if (!diagonal_stiffness)
-        pinv_transpose_.col(j).setZero();
-      continue;
-    }
+  if (diagonal_stiffness && map_coupled_) {
+    map_.setZero();  // a coupled K's product filled the columns off the path
+    map_coupled_ = false;
+  }
+  for (const int j : columns_) {
     const Vector6d column = inverse_.lazyProduct(jacobian_at_q.col(j));
     wrench_ += column * torque_(j);
     if (diagonal_stiffness)
@@ -220,8 +231,10 @@ void WrenchEstimator::update(const Jacobian& jacobian_at_q, const Eigen::MatrixX
     else
       pinv_transpose_.col(j) = column;  // kept only for the product with a coupled K
   }
-  if (!diagonal_stiffness)
+  if (!diagonal_stiffness) {
     map_.noalias() = pinv_transpose_.lazyProduct(K);
+    map_coupled_ = true;
+  }
 }
 
 }  // namespace hitask

@@ -25,8 +25,11 @@ bool Resolver::follow_sparse_patterns() noexcept {
   // A row with a nonzero its task declared structurally zero would lose it in a sparse level.
   const int used = level_offset_[0] + level_rows_[0];
   const int row = sparse_->first_row_off_pattern(A_, used);
-  if (row < 0)
+  if (row < 0) {
+    sparse_->squared_norms(A_, frozen_margin_.head(used));
+    take_margins(used);
     return true;
+  }
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     if (row >= level_offset_[i] && row < level_offset_[i] + level_rows_[i])
       report_.failed_level = static_cast<int>(i);
@@ -145,8 +148,12 @@ void Resolver::freeze_level(int level) noexcept {
   // Freezing). This relaxes a level's achieved error by at most the solver's tolerance.
   const int used = level_offset_[0] + level_rows_[0];
   auto achieved = achieved_.segment(offset, used - offset);
-  // Coefficient-based: a few rows of 7 entries, far too small for the GEMV kernel.
-  achieved.noalias() = A_.middleRows(offset, used - offset).lazyProduct(command_);
+  // Over the rows' patterns when they are known; else coefficient-based: a few rows of 7
+  // entries, far too small for the GEMV kernel.
+  if (sparse_)
+    sparse_->row_products(A_, offset, command_, achieved);
+  else
+    achieved.noalias() = A_.middleRows(offset, used - offset).lazyProduct(command_);
   for (int r = 0; r < used - offset; ++r) {
     const double margin = frozen_margin_(offset + r);
     frozen_min_(offset + r) = std::min(frozen_min_(offset + r), achieved(r) - margin);

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "hitask/core/error.hpp"
+#include "hitask/core/numeric.hpp"
 #include "sparse_levels.hpp"
 
 namespace hitask {
@@ -76,6 +77,7 @@ void Resolver::setup(const Eigen::MatrixXd& stiffness) {
   model_.limits().validate(n_, "resolver: robot model limits");
   validate_stiffness(stiffness, n_, "resolver: stiffness K");
   stiffness_ = stiffness;
+  stiffness_diagonal_ = is_diagonal(stiffness_);  // K is fixed from here on
 
   const std::size_t level_count = levels_.size();
   level_capacity_.assign(level_count, 0);
@@ -247,14 +249,20 @@ bool Resolver::fill_tasks() noexcept {
       row += m;
     }
   }
+  if (sparse_)
+    return true;  // follow_sparse_patterns() takes the norms over the patterns
   // The rows' norms by A's contiguous columns (a row of the column-major A is strided).
   auto squares = frozen_margin_.head(offset);
   squares.setZero();
   for (int c = 0; c < n_; ++c)
     squares += A_.col(c).head(offset).cwiseAbs2();
-  for (int r = 0; r < offset; ++r)
-    frozen_margin_(r) = scaled_margin(frozen_margin_(r));
+  take_margins(offset);
   return true;
+}
+
+void Resolver::take_margins(int used) noexcept {
+  for (int r = 0; r < used; ++r)
+    frozen_margin_(r) = scaled_margin(frozen_margin_(r));
 }
 
 double Resolver::scaled_margin(double squared_norm) const noexcept {
@@ -346,8 +354,8 @@ const ResolverReport& Resolver::resolve(const Eigen::Ref<const Eigen::VectorXd>&
   // limits as bounds on qd_v, then each task's rows.
   model_.pose_and_jacobian(q_v_, tool_v_, jacobian_v_);
   model_.pose_and_jacobian(q_, tool_, jacobian_);
-  wrench_.update(jacobian_, stiffness_, q_v_, q_);
-  frames_.update(model_, q_v_, q_, stiffness_);
+  wrench_.update(jacobian_, stiffness_, stiffness_diagonal_, q_v_, q_);
+  frames_.update(model_, q_v_, q_, stiffness_, stiffness_diagonal_);
   shaper_.shape(q_, q_v_, qd_v_prev);
   report_.shaping_flags = shaper_.combined_flags();
   if (shaper_.has_torque_rows()) {

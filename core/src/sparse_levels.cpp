@@ -30,6 +30,8 @@ void SparseLevels::setup(const std::vector<TaskLevel>& levels, const TaskStructu
   stacked_ = JacobianPattern::Constant(std::max(total, 1), dof, true);
   outside_ = Eigen::MatrixXd::Zero(std::max(total, 1), dof);
   rows_ = JacobianPattern::Constant(std::max(widest, 1), dof, true);
+  row_start_.assign(static_cast<std::size_t>(total) + 1, 0);
+  row_columns_.assign(static_cast<std::size_t>(total) * static_cast<std::size_t>(dof), 0);
   epoch_ = 0;
 
   const auto torque_entries = static_cast<int>((torque_.array() != 0.0).count());
@@ -86,6 +88,43 @@ void SparseLevels::refresh(const std::vector<TaskLevel>& levels,
       row += m;
       ++t;
     }
+  }
+  // Row by row over the column-major pattern: only when the structure changed.
+  std::size_t entry = 0;
+  const auto total = static_cast<int>(row_start_.size()) - 1;
+  for (int r = 0; r < total; ++r) {
+    row_start_[static_cast<std::size_t>(r)] = static_cast<int>(entry);
+    for (int c = 0; c < n_; ++c) {
+      if (stacked_(r, c))
+        row_columns_[entry++] = c;
+    }
+  }
+  row_start_[static_cast<std::size_t>(total)] = static_cast<int>(entry);
+}
+
+void SparseLevels::squared_norms(const Eigen::MatrixXd& A,
+                                 Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  for (Eigen::Index r = 0; r < out.size(); ++r) {
+    double sum = 0.0;
+    for (int e = row_start_[static_cast<std::size_t>(r)];
+         e < row_start_[static_cast<std::size_t>(r) + 1]; ++e) {
+      const double a = A(r, row_columns_[static_cast<std::size_t>(e)]);
+      sum += a * a;
+    }
+    out(r) = sum;
+  }
+}
+
+void SparseLevels::row_products(const Eigen::MatrixXd& A, int first, const Eigen::VectorXd& x,
+                                Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  for (Eigen::Index k = 0; k < out.size(); ++k) {
+    const auto r = static_cast<std::size_t>(first + k);
+    double sum = 0.0;
+    for (int e = row_start_[r]; e < row_start_[r + 1]; ++e) {
+      const int c = row_columns_[static_cast<std::size_t>(e)];
+      sum += A(static_cast<Eigen::Index>(r), c) * x(c);
+    }
+    out(k) = sum;
   }
 }
 

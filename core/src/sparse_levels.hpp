@@ -42,6 +42,12 @@ class SparseLevels {
   /// The first of the stacked rows [0, used) of A with a nonzero where its task's pattern has
   /// none, or -1. No allocation.
   int first_row_off_pattern(const Eigen::MatrixXd& A, int used) const noexcept;
+  /// out(r) = |A(r, :)|^2 for the stacked rows r < out.size(), over each row's pattern: exact
+  /// once first_row_off_pattern() found none off it. No allocation.
+  void squared_norms(const Eigen::MatrixXd& A, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  /// out(r) = A(first + r, :) . x over the rows' patterns, r < out.size(). No allocation.
+  void row_products(const Eigen::MatrixXd& A, int first, const Eigen::VectorXd& x,
+                    Eigen::Ref<Eigen::VectorXd> out) const noexcept;
   /// Writes level i's H and C into `problem` (sparse form): the pattern when the structure
   /// changed since the level was last written, the values from A every cycle. False if the
   /// pattern does not fit the problem (cannot happen with the capacity above). No allocation.
@@ -70,6 +76,10 @@ class SparseLevels {
   // Per stacked row: the joints it may touch (true), and 1.0 where it may not (for the check).
   JacobianPattern stacked_;
   Eigen::MatrixXd outside_;
+  // The same per stacked row as a list of its columns: row r's are
+  // row_columns_[row_start_[r] .. row_start_[r + 1]).
+  std::vector<int> row_start_;
+  std::vector<int> row_columns_;
   JacobianPattern rows_;  // one task's row pattern, workspace
   std::uint64_t epoch_ = 0;
   std::vector<LevelPattern> levels_;

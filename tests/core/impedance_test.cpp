@@ -269,7 +269,43 @@ TEST(WrenchEstimator, RankDeficientWithoutDampingFallsBackToTheEigendecompositio
   EXPECT_TRUE(small.used_eigen_path());
 }
 
+// One arm of a cell: the arm's 7 joints sit at columns 5..11 of 16, J is zero elsewhere. An
+// estimator told the path reads those columns only, and must give what the one reading every
+// column gives, with either K, and after a coupled K's map a diagonal K's must be zero off the
+// path again.
+TEST(WrenchEstimator, ThePathsColumnsGiveTheWholeEstimate) {
+  const test::DhRobot robot = test::lbr4_dh();
+  const int n = 16;
+  std::vector<int> path;
+  for (int j = 5; j < 12; ++j)
+    path.push_back(j);
+  Jacobian arm(6, 7);
+  robot.jacobian(bent_pose(), arm);
+  Jacobian J = Jacobian::Zero(6, n);
+  J.middleCols(5, 7) = arm;
+  Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(n, -0.5, 0.7);
+  Eigen::VectorXd q_v = q + 0.01 * Eigen::VectorXd::LinSpaced(n, 1.0, -2.0);
+  const Eigen::MatrixXd coupled = coupled_stiffness(n);
+  const Eigen::MatrixXd diagonal = coupled.diagonal().asDiagonal();
+  WrenchEstimator whole(n, 1e-3);
+  WrenchEstimator on_path(n, 1e-3, path);
+  for (const Eigen::MatrixXd* K : {&diagonal, &coupled, &diagonal}) {
+    whole.update(J, *K, q_v, q);
+    on_path.update(J, *K, q_v, q);
+    const double scale = whole.map().cwiseAbs().maxCoeff();
+    EXPECT_LE((on_path.map() - whole.map()).cwiseAbs().maxCoeff(), 1e-12 * scale);
+    EXPECT_LE((on_path.wrench() - whole.wrench()).cwiseAbs().maxCoeff(),
+              1e-12 * whole.wrench().cwiseAbs().maxCoeff());
+    EXPECT_NEAR(on_path.conditioning(), whole.conditioning(), 1e-12);
+  }
+  EXPECT_TRUE(on_path.map().leftCols(5).isZero(0.0));
+  EXPECT_TRUE(on_path.map().rightCols(4).isZero(0.0));
+}
+
 TEST(WrenchEstimator, ConstructorChecks) {
+  EXPECT_THROW_WITH(WrenchEstimator(7, 0.0, {0, 7}), "columns must be strictly increasing");
+  EXPECT_THROW_WITH(WrenchEstimator(7, 0.0, {2, 2}), "at position 1");
+  EXPECT_THROW_WITH(WrenchEstimator(7, 0.0, {-1}), "in [0, 7)");
   EXPECT_THROW_WITH(WrenchEstimator(0), "dof must be >= 1");
   EXPECT_THROW_WITH(WrenchEstimator(7, -1.0), "damping must be finite and >= 0");
   EXPECT_THROW_WITH(WrenchEstimator(7, std::nan("")), "damping");

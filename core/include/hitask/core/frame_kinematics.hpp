@@ -23,6 +23,11 @@ class FrameKinematics {
   /// Evaluates the frames at q_v and at q and updates the wrench estimates for K (q_v - q).
   void update(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q_v,
               const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::MatrixXd& stiffness);
+  /// The same with K's shape given: `diagonal_stiffness` must equal is_diagonal(stiffness)
+  /// (numeric.hpp), for a caller whose K is fixed (the check costs n^2).
+  void update(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q_v,
+              const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::MatrixXd& stiffness,
+              bool diagonal_stiffness);
 
   bool empty() const { return frames_.empty(); }
   const std::vector<int>& frames() const { return frames_; }

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <string>
+#include <vector>
 
 #include "hitask/core/robot_model.hpp"
 
@@ -28,7 +29,12 @@ class WrenchEstimator {
  public:
   /// `damping` (>= 0) is the Tikhonov factor lambda of (J J^T + lambda^2 I)^-1 J, in the units of
   /// J's singular values. Throws InvalidArgument if dof < 1 or damping is negative or not finite.
-  explicit WrenchEstimator(int dof, double damping = 1e-3);
+  ///
+  /// `columns`: the joints J can have nonzeros at (a frame's path, RobotModel::frame_joints),
+  /// strictly increasing, each in [0, dof); J must be zero in every other column, and update()
+  /// reads only these, so that one frame of a large tree costs its path, not the tree. Empty:
+  /// every joint. Throws InvalidArgument on a column out of range or out of order.
+  explicit WrenchEstimator(int dof, double damping = 1e-3, std::vector<int> columns = {});
 
   /// Recomputes the map and the estimate for J = J(q) and the current deflection. No allocation
   /// and no throw; expects J of size 6 x dof, K dof x dof, q_v and q of size dof.
@@ -71,6 +77,7 @@ class WrenchEstimator {
 
   int dof_;
   double damping_;
+  std::vector<int> columns_;  // the joints update() reads: the path, or all of them
   Eigen::Matrix<double, 6, Eigen::Dynamic> map_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> pinv_transpose_;  // (J^T)^+, 6 x n; coupled K only
   Eigen::VectorXd deflection_;
@@ -84,6 +91,7 @@ class WrenchEstimator {
   mutable Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen_;
   Vector6d wrench_ = Vector6d::Zero();
   bool used_eigen_path_ = true;
+  bool map_coupled_ = false;  // map_ was last a coupled K's product (dense in every column)
   mutable bool singular_values_current_ = true;  // true for the all-zero initial state
   mutable double conditioning_ = 0.0;
   mutable double smallest_singular_value_ = 0.0;

@@ -205,6 +205,8 @@ class Resolver {
   // The primal tolerance in the solver's scaled units for a row of this squared norm:
   // tol * max(1, |a_r|).
   double scaled_margin(double squared_norm) const noexcept;
+  // frozen_margin_ of the stacked rows r < used from their squared norms held there.
+  void take_margins(int used) noexcept;
   // Solves level's QP (cold again if a warm start fails) into its solution and report; false if
   // the status is not usable.
   bool solve_level(int level, bool timed) noexcept;
@@ -234,6 +236,7 @@ class Resolver {
 
   // Fixed after setup.
   Eigen::MatrixXd stiffness_;
+  bool stiffness_diagonal_ = true;   // is_diagonal(stiffness_), taken at setup
   std::vector<int> level_capacity_;  // rows allocated per level
   std::vector<int> task_capacity_;   // rows allocated per task (flattened, priority order)
   std::vector<int> level_offset_;    // first row of each level in the stacked storage
