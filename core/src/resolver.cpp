@@ -57,7 +57,10 @@ Resolver::Resolver(const RobotModel& model, const Eigen::MatrixXd& stiffness,
       options_(options),
       levels_(std::move(hierarchy.levels)),
       n_(model.dof()),
-      wrench_(std::max(model.dof(), 1), options.wrench_damping) {
+      // The tool's estimate reads the tool's path only (its Jacobian is zero elsewhere).
+      wrench_(std::max(model.dof(), 1), options.wrench_damping,
+              model.has_tool_frame() && model.dof() > 0 ? model.frame_joints(0)
+                                                        : std::vector<int>{}) {
   setup(stiffness);
 }
 
