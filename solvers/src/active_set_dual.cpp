@@ -77,6 +77,7 @@ void DualActiveSet::reserve(QpDims capacity) {
   pending_.assign(static_cast<std::size_t>(total), -1);
   pending_side_.assign(static_cast<std::size_t>(total), Side::equality);
   load_order_.assign(static_cast<std::size_t>(total), 0);
+  reach_.assign(static_cast<std::size_t>(n), -1);
 }
 
 void DualActiveSet::configure(const ActiveSetSettings& settings) {
@@ -154,26 +155,40 @@ void DualActiveSet::load_in_column_order(const ActiveSet& warm, const LeastDista
     const std::uint64_t inequality = side != Side::equality ? 1 : 0;
     const auto column = static_cast<std::uint64_t>(form.first_column(k));
     load_order_[static_cast<std::size_t>(count++)] =
-        (inequality << 62) | (column << 32) | (static_cast<std::uint64_t>(k) << 2) |
+        (column << 33) | (inequality << 32) | (static_cast<std::uint64_t>(k) << 2) |
         static_cast<std::uint64_t>(static_cast<int>(side) + 1);
   }
   std::sort(load_order_.begin(), load_order_.begin() + count);
+  // reach_[p]: the last column any of members 0..p may share with another constraint
+  // (last_linked_column). Members up to a reach before k's first column share no column with
+  // k: their products with it are zero and not formed.
   for (int q = 0; q < count && ldl_.size() < n; ++q) {
     const std::uint64_t key = load_order_[static_cast<std::size_t>(q)];
     const int k = static_cast<int>((key & 0xffffffffu) >> 2);
     const auto side = static_cast<Side>(static_cast<int>(key & 3u) - 1);
-    append(form, k, side, 0.0, b, tuning_.dependence_tolerance);
+    const int size = ldl_.size();
+    const int orthogonal = static_cast<int>(
+        std::lower_bound(reach_.begin(), reach_.begin() + size, form.first_column(k)) -
+        reach_.begin());
+    if (append(form, k, side, 0.0, b, tuning_.dependence_tolerance, orthogonal)) {
+      const int reach = std::max(size > 0 ? reach_[static_cast<std::size_t>(size) - 1] : -1,
+                                 form.last_linked_column(k, b.lo + rows, b.hi + rows));
+      reach_[static_cast<std::size_t>(size)] = reach;
+    }
   }
   offsets_fresh_ = true;
 }
 
 bool DualActiveSet::append(const LeastDistanceForm& form, int k, Side side, double y,
-                           const DualBounds& b, double tolerance) {
+                           const DualBounds& b, double tolerance, int orthogonal) {
   const int size = ldl_.size();
   if (size >= form.variables())
     return false;
   double self = 0.0;
-  form.gram_row(k, index_.data(), size, cross_.data(), &self);
+  for (int p = 0; p < orthogonal; ++p)
+    cross_[p] = 0.0;
+  form.gram_row(k, index_.data() + orthogonal, size - orthogonal, cross_.data() + orthogonal,
+                &self);
   if (!ldl_.append(cross_.data(), self, tolerance, form.keeps_supports()))
     return false;
   index_[size] = k;
@@ -206,7 +221,7 @@ void DualActiveSet::solve_multipliers(const DualBounds& b) {
   const int size = ldl_.size();
   for (int p = 0; p < size; ++p)
     y_target_[p] = -target(p, b);
-  ldl_.solve(y_target_.data());
+  solve_gram(y_target_.data());
 }
 
 void DualActiveSet::update_primal(const LeastDistanceForm& form, const DualBounds& b) {
@@ -276,7 +291,7 @@ bool DualActiveSet::refine(const LeastDistanceForm& form, const DualBounds& b,
       refinements_ >= tuning_.max_refinements)
     return false;
   ++refinements_;
-  ldl_.solve(cross_.data());  // dy
+  solve_gram(cross_.data());  // dy
   double largest = 0.0;
   for (int p = 0; p < size; ++p)
     largest = std::max(largest, std::abs(y_[p] + cross_[p]));
@@ -437,7 +452,7 @@ inline DualActiveSet::Block DualActiveSet::block_on_dual_ray(const LeastDistance
                                                              double sigma) {
   const int size = ldl_.size();
   form.gram_row(add, index_.data(), size, cross_.data());
-  ldl_.solve(cross_.data());  // m_add = M_W' alpha, alpha in cross_
+  solve_gram(cross_.data());  // m_add = M_W' alpha, alpha in cross_
   double alpha_max = 0.0;
   for (int p = 0; p < size; ++p)
     alpha_max = std::max(alpha_max, std::abs(cross_[p]));
@@ -473,7 +488,7 @@ bool DualActiveSet::certifies_infeasibility(const LeastDistanceForm& form, const
   // the residual check judges the result.
   const int size = ldl_.size();
   form.gram_row(add.k, index_.data(), size, cross_.data());  // append() overwrote alpha
-  ldl_.solve(cross_.data());
+  solve_gram(cross_.data());
   double shift = 0.0;
   double magnitude = std::abs(values_[add.k]);  // of the terms summed, for their rounding
   double weights = 1.0;                         // 1 + sum |alpha_p|

@@ -122,8 +122,9 @@ class DualActiveSet {
   /// rule.
   void remove_blocking(Block block, int& iterations);
 
+  /// `orthogonal`: the first members known to be orthogonal to k (no product formed).
   bool append(const LeastDistanceForm& form, int k, Side side, double y, const DualBounds& b,
-              double tolerance);
+              double tolerance, int orthogonal = 0);
   /// load() for a form that keeps its rows' supports: the members ordered by their first
   /// column.
   void load_in_column_order(const ActiveSet& warm, const LeastDistanceForm& form,
@@ -140,6 +141,13 @@ class DualActiveSet {
   /// values moved), false when done.
   bool refine(const LeastDistanceForm& form, const DualBounds& b, const DualSettings& settings);
   void remove(int position);
+  /// G x = rhs with the working set's factor, within its profile when it has one.
+  void solve_gram(double* rhs) const {
+    if (ldl_.profiled())
+      ldl_.solve_in_profile(rhs);
+    else
+      ldl_.solve(rhs);
+  }
   void solve_multipliers(const DualBounds& bounds);
   double target(int p, const DualBounds& bounds) const;
 
@@ -176,6 +184,7 @@ class DualActiveSet {
   std::vector<Side> pending_side_;
   // load_in_column_order(): the warm start's members as sort keys.
   std::vector<std::uint64_t> load_order_;
+  std::vector<int> reach_;  // per working-set position while loading (see there)
   ActiveSetSettings tuning_;
 };
 

@@ -14,8 +14,11 @@ void LeastDistanceForm::reserve(QpDims capacity, int sparse_rows_from) {
   const int n = capacity.variables;
   sparse_rows_from_ = sparse_rows_from;
   supports_.setZero(capacity.rows, n);
+  support_values_.setZero(capacity.rows, n);
   support_size_.setZero(capacity.rows);
   support_mask_.assign(static_cast<std::size_t>(capacity.rows), 0);
+  column_rows_.assign(static_cast<std::size_t>(n), 0);
+  m_rows_sparse_ = true;  // all zero
   h_.setZero(n, n);
   c_.setZero(capacity.rows, n);
   r_inv_.setZero(n, n);
@@ -69,6 +72,7 @@ bool LeastDistanceForm::factor(const QpProblem& p, double shift, double pivot_fl
 }
 
 void LeastDistanceForm::set_constraints(const QpProblem& p) {
+  clear_m_rows();
   m_ = p.rows();
   // Copy C and sum its rows' squares, four rows at a time across the columns so that the sums
   // stay in registers (summing into the row array column by column makes each entry wait on
@@ -115,6 +119,59 @@ void LeastDistanceForm::set_constraints(const QpProblem& p) {
     const double sum = row_scale_[i];
     row_scale_[i] = std::isfinite(sum) ? 1.0 / std::max(1.0, std::sqrt(sum)) : large_row_scale(i);
     m_ready_[static_cast<std::size_t>(i)] = 0;
+  }
+  if (keep_supports_)
+    record_supports();
+}
+
+void LeastDistanceForm::clear_m_rows() {
+  if (!keep_supports_) {
+    m_rows_sparse_ = false;  // rows are formed whole, over what was there
+    return;
+  }
+  if (!m_rows_sparse_) {
+    m_rows_.setZero();
+    m_rows_sparse_ = true;
+    return;
+  }
+  // Rows of M are zero off their supports, which describe the C they were formed from.
+  for (int i = 0; i < m_; ++i) {
+    double* mi = m_rows_.row(i).data();
+    const int* columns = support(i);
+    for (int q = 0; q < support_size_[i]; ++q)
+      mi[columns[q]] = 0.0;
+  }
+}
+
+void LeastDistanceForm::record_supports() {
+  const int n = n_;
+  const int m = m_;
+  for (int i = 0; i < m; ++i)
+    support_size_[i] = 0;
+  // Column by column (C is column-major), each row's columns in order.
+  for (int j = 0; j < n; ++j) {
+    const double* cj = c_.col(j).data();
+    int rows = 0;
+    for (int i = 0; i < m; ++i) {
+      if (cj[i] != 0.0) {
+        const int q = support_size_[i]++;
+        supports_(i, q) = j;
+        support_values_(i, q) = cj[i];
+        ++rows;
+      }
+    }
+    column_rows_[static_cast<std::size_t>(j)] = rows;
+  }
+  // A column only one row has (a slack's) is in no product of two rows: left out of the masks.
+  for (int i = 0; i < m; ++i) {
+    std::uint64_t mask = 0;
+    const int* columns = support(i);
+    for (int q = 0; q < support_size_[i]; ++q) {
+      const int j = columns[q];
+      if (column_rows_[static_cast<std::size_t>(j)] > 1)
+        mask |= std::uint64_t{1} << (j / mask_width_);
+    }
+    support_mask_[static_cast<std::size_t>(i)] = mask;
   }
 }
 
@@ -187,20 +244,13 @@ const double* LeastDistanceForm::form_m_row(int i) const {
   m_ready_[static_cast<std::size_t>(i)] = 1;
   const int n = n_;
   const double scale = row_scale_[i];
-  if (keep_supports_) {
-    int* columns = supports_.row(i).data();
-    int count = 0;
-    for (int j = 0; j < n; ++j) {
-      const double cij = c_(i, j);
-      mi[j] = scale * cij * r_inv_d_[j];
-      columns[count] = j;
-      count += cij != 0.0 ? 1 : 0;
+  if (keep_supports_) {  // the rest of the row is zero
+    const int* columns = support(i);
+    const double* values = support_values_.row(i).data();
+    for (int q = 0; q < support_size_[i]; ++q) {
+      const int j = columns[q];
+      mi[j] = scale * values[q] * r_inv_d_[j];
     }
-    std::uint64_t mask = 0;
-    for (int q = 0; q < count; ++q)
-      mask |= std::uint64_t{1} << (columns[q] / mask_width_);
-    support_size_[i] = count;
-    support_mask_[static_cast<std::size_t>(i)] = mask;
     return mi;
   }
   if (diagonal_) {
@@ -259,18 +309,32 @@ void LeastDistanceForm::gram_row(int k, const int* others, int count, double* ou
     return;
   }
   if (self != nullptr)
-    *self = row_row_product(k, mk, k);
+    *self = gathered_dot(support(k), support_size_[k], mk, mk);
   for (int p = 0; p < count; ++p) {
     const int l = others[p];
     out[p] = l < m_ ? row_row_product(k, mk, l) : row_bound_product(mk, l - m_);
   }
 }
 
+int LeastDistanceForm::last_linked_column(int k, const double* lower, const double* upper) const {
+  if (k >= m_)
+    return k - m_;
+  // From the end: a row's own free columns (its slack) come last in the resolver's levels.
+  const int* columns = support(k);
+  for (int q = support_size_[k]; q-- > 0;) {
+    const int j = columns[q];
+    if (column_rows_[static_cast<std::size_t>(j)] > 1 || std::isfinite(lower[j]) ||
+        std::isfinite(upper[j]))
+      return j;
+  }
+  return -1;
+}
+
 double LeastDistanceForm::row_row_product(int k, const double* mk, int l) const {
-  const double* ml = m_row(l);
-  if ((support_mask_[static_cast<std::size_t>(k)] & support_mask_[static_cast<std::size_t>(l)]) ==
-      0)
+  if (k != l && (support_mask_[static_cast<std::size_t>(k)] &
+                 support_mask_[static_cast<std::size_t>(l)]) == 0)
     return 0.0;  // no column in common
+  const double* ml = m_row(l);
   const int size_k = support_size_[k];
   const int size_l = support_size_[l];
   if (size_k <= size_l)
@@ -357,6 +421,17 @@ double LeastDistanceForm::unconstrained_offset(int k, const double* x_unc) const
 }
 
 void LeastDistanceForm::row_products(const double* x, double* out) const {
+  if (keep_supports_) {
+    for (int i = 0; i < m_; ++i) {
+      const int* columns = support(i);
+      const double* values = support_values_.row(i).data();
+      double sum = 0.0;
+      for (int q = 0; q < support_size_[i]; ++q)
+        sum += values[q] * x[columns[q]];
+      out[i] = sum * row_scale_[i];
+    }
+    return;
+  }
   // Four rows at a time across the columns, the sums in registers (axpys of the columns into
   // out made each entry wait on its own previous store); each row sums over j in order.
   const int n = n_;

@@ -49,14 +49,17 @@ class LeastDistanceForm {
   /// True if the rows' supports are kept (H diagonal, enough variables).
   bool keeps_supports() const { return keep_supports_; }
   /// The first column constraint k touches: j for the bound on x_j; for a row, its first
-  /// nonzero (variables() for a zero row), the row of M formed if it was not. Needs
-  /// keeps_supports().
+  /// nonzero (variables() for a zero row). Needs keeps_supports().
+  /// Any constraint that shares a column with k shares one at or after first_column(k).
   int first_column(int k) const {
     if (k >= m_)
       return k - m_;
-    m_row(k);
     return support_size_[k] > 0 ? supports_(k, 0) : n_;
   }
+  /// The last column constraint k may share with another: j for the bound on x_j; for a row,
+  /// its last column that another row has too or that has a finite bound (`lower`, `upper`:
+  /// the variables' bounds), or -1. Needs keeps_supports().
+  int last_linked_column(int k, const double* lower, const double* upper) const;
 
   /// out[p] = m_k . m_{others[p]} for p < count, and m_k . m_k in *self unless it is null.
   void gram_row(int k, const int* others, int count, double* out, double* self = nullptr) const;
@@ -86,6 +89,11 @@ class LeastDistanceForm {
   const double* form_m_row(int i) const;
   /// m_k . m_l for two general rows whose supports are kept: over the shorter one.
   double row_row_product(int k, const double* mk, int l) const;
+  /// With supports kept: each row's columns (and masks) from the C just copied.
+  void record_supports();
+  /// Zeroes what the formed rows of M hold before C changes: their supports' entries, or all
+  /// of M after rows were formed whole.
+  void clear_m_rows();
   /// Row i's support (columns of its nonzeros) when supports are kept.
   const int* support(int i) const { return supports_.row(i).data(); }
   /// m_k . (row j of R^-1): a general row with the bound on x_j.
@@ -117,12 +125,16 @@ class LeastDistanceForm {
   // M = C R^-1, row-major; row i is formed on first use after each factor().
   mutable RowMajor m_rows_;
   mutable std::vector<std::uint8_t> m_ready_;
-  // Per general row, the columns of its nonzeros (row-major, n per row) and their count; kept
-  // with M's rows when keep_supports_.
+  // Per general row, the columns of its nonzeros (row-major, n per row) and their count,
+  // recorded with each C when keep_supports_.
   mutable Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> supports_;
   mutable Eigen::VectorXi support_size_;
-  // Bit b of a row's mask: the row touches a column in [b, b + 1) * mask_width_ (64 groups).
+  RowMajor support_values_;  // C's entries at those columns, row by row
+  // Bit b of a row's mask: the row touches a column in [b, b + 1) * mask_width_ (64 groups)
+  // that another row touches too.
   mutable std::vector<std::uint64_t> support_mask_;
+  std::vector<int> column_rows_;  // per column, how many rows have a nonzero there
+  bool m_rows_sparse_ = true;     // m_rows_ is zero off the recorded supports
   int mask_width_ = 1;
 };
 

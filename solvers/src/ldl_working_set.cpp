@@ -13,6 +13,7 @@ void LdlWorkingSet::reserve(int capacity) {
   first_.assign(static_cast<std::size_t>(capacity), 0);
   work_.setZero(capacity);
   size_ = 0;
+  profiled_ = false;
 }
 
 bool LdlWorkingSet::append(const double* cross, double self, double relative_tolerance,
@@ -32,6 +33,7 @@ bool LdlWorkingSet::append(const double* cross, double self, double relative_tol
   for (int i = 0; i < k; ++i)
     row[i] = z[i] * inv_d_[i];
   first_[static_cast<std::size_t>(k)] = start;
+  profiled_ = profiled_ || start > 0;
   d_[k] = pivot;
   inv_d_[k] = 1.0 / pivot;
   size_ = k + 1;
@@ -58,7 +60,8 @@ double LdlWorkingSet::forward(const double* cross, double self) {
 
 double LdlWorkingSet::forward_in_profile(const double* cross, double self, int& start) {
   // z is zero up to cross's first nonzero, and row i of L is zero before first_[i]: each dot
-  // product runs over the overlap only. The last term from a register, as in forward().
+  // product runs over the overlap only, and a row whose profile starts after z's last nonzero
+  // gets z_i = cross_i without one. The last term from a register, as in forward().
   double* z = work_.data();
   const int k = size_;
   start = 0;
@@ -66,15 +69,19 @@ double LdlWorkingSet::forward_in_profile(const double* cross, double self, int& 
     z[start++] = 0.0;
   double pivot = self;
   double previous = 0.0;  // z_{i-1}
+  int last_nonzero = -1;  // of z
   for (int i = start; i < k; ++i) {
     const double* li = l_.row(i).data();
     double zi = cross[i];
     const int from = std::max(start, first_[static_cast<std::size_t>(i)]);
-    if (from < i)
+    if (from < i && last_nonzero >= from)
       zi = (zi - dot(li + from, z + from, i - 1 - from)) - li[i - 1] * previous;
     z[i] = zi;
     previous = zi;
-    pivot -= zi * zi * inv_d_[i];
+    if (zi != 0.0) {
+      last_nonzero = i;
+      pivot -= zi * zi * inv_d_[i];
+    }
   }
   return pivot;
 }
@@ -137,6 +144,35 @@ void LdlWorkingSet::solve(double* x) const {
     const double* lr = l_.row(r).data();
     axpy(-next, lr, x, r - 1);
     next = x[r - 1] + (-next) * lr[r - 1];
+    x[r - 1] = next;
+  }
+}
+
+void LdlWorkingSet::solve_in_profile(double* x) const {
+  const int k = size_;
+  // solve() with each row's products within its profile.
+  double previous = k > 0 ? x[0] : 0.0;
+  for (int i = 1; i < k; ++i) {
+    const double* li = l_.row(i).data();
+    const int from = first_[static_cast<std::size_t>(i)];
+    if (from < i)
+      previous = (x[i] - dot(li + from, x + from, i - 1 - from)) - li[i - 1] * previous;
+    else
+      previous = x[i];
+    x[i] = previous;
+  }
+  for (int i = 0; i < k; ++i)
+    x[i] *= inv_d_[i];
+  double next = k > 0 ? x[k - 1] : 0.0;  // x_r
+  for (int r = k - 1; r > 0; --r) {
+    const double* lr = l_.row(r).data();
+    const int from = first_[static_cast<std::size_t>(r)];
+    if (from < r) {
+      axpy(-next, lr + from, x + from, r - 1 - from);
+      next = x[r - 1] + (-next) * lr[r - 1];
+    } else {
+      next = x[r - 1];
+    }
     x[r - 1] = next;
   }
 }

@@ -11,7 +11,10 @@ class LdlWorkingSet {
  public:
   /// Allocates for at most `capacity` rows.
   void reserve(int capacity);
-  void clear() { size_ = 0; }
+  void clear() {
+    size_ = 0;
+    profiled_ = false;
+  }
   int size() const { return size_; }
   int capacity() const { return static_cast<int>(d_.size()); }
 
@@ -28,6 +31,11 @@ class LdlWorkingSet {
 
   /// Solves G x = rhs in place (rhs has size() entries).
   void solve(double* rhs) const;
+  /// The same within the rows' profiles: for a factor with profiled(), where it skips their
+  /// zeros (solve() stays the loop of the small QPs).
+  void solve_in_profile(double* rhs) const;
+  /// True if some row's profile starts after column 0 (an append with `profile` skipped zeros).
+  bool profiled() const { return profiled_; }
 
  private:
   // The forward substitution of append() into work_, returning the new pivot: over whole rows,
@@ -41,6 +49,7 @@ class LdlWorkingSet {
   Eigen::VectorXd inv_d_;   // 1 / d_: the updates and solves multiply
   Eigen::VectorXd work_;    // scratch of append() and remove(), capacity entries
   std::vector<int> first_;  // row i of L is zero before column first_[i] (its profile)
+  bool profiled_ = false;   // some row's profile starts after column 0
   int size_ = 0;
 };
 

@@ -47,6 +47,11 @@ std::vector<WorkcellSpec> specs() {
   add(8, true, true, 0.01, 3, 3);    // singular arms: proximal iterations
   add(16, true, false, 0.0, 2, 4);   // rho = 0 everywhere
   add(16, true, false, 0.01, 6, 5);  // rank-deficient C
+  // One row per arm, like a level of force tasks: every joint column is in one row only, and
+  // only the bounds on the joints link it to other constraints.
+  add(16, false, false, 0.01, 0, 6);
+  out.back().task_rows = 1;
+  out.back().hard_rows = 0;
   return out;
 }
 
@@ -113,6 +118,7 @@ TEST(ActiveSetSparseRows, WarmStartedDriftingSequencesMatchDenseProductsAndAlloc
     ActiveSet previous_dense(dims);
     int compared = 0;
     int changes = 0;
+    int dense_changes = 0;
     for (int round = 0; round < 2; ++round) {
       AllocationScope scope;
       for (const QpProblem& p : ticks) {
@@ -129,6 +135,7 @@ TEST(ActiveSetSparseRows, WarmStartedDriftingSequencesMatchDenseProductsAndAlloc
           }
         }
         changes += s.iterations;
+        dense_changes += d.iterations;
         previous_sparse = s.active;
         previous_dense = d.active;
         ++compared;
@@ -137,6 +144,9 @@ TEST(ActiveSetSparseRows, WarmStartedDriftingSequencesMatchDenseProductsAndAlloc
       EXPECT_EQ(scope.count(), 0u) << "round " << round;
     }
     EXPECT_GT(changes, 0);  // the working set did move
+    // The warm start loaded in column order, with the products it skips, is as good as the one
+    // loaded in index order: a wrong product would cost the iteration many more changes.
+    EXPECT_LE(changes, dense_changes + dense_changes / 10);
   }
 }
 
