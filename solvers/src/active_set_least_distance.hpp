@@ -11,6 +11,11 @@
 // matrix with comparable norms and a violation is measured relative to the row's norm. Every
 // row quantity of this class (c_k x, m_k, offsets) is in those scaled units; the caller scales
 // the row bounds by row_scale(i) and unscales the multipliers.
+//
+// With H diagonal, m_i has the support of C's row i. On a large problem whose rows are sparse
+// (a cell of many arms: a row touches one arm's joints) every row's support is recorded with
+// each C, and rows of M, their products and the row products of a primal check run over the
+// nonzeros only (docs/solvers.md, "Sparse rows of a large QP").
 #pragma once
 
 #include <Eigen/Core>
