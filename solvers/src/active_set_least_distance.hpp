@@ -132,12 +132,12 @@ class LeastDistanceForm {
   mutable std::vector<std::uint8_t> m_ready_;
   // Per general row, the columns of its nonzeros (row-major, n per row) and their count,
   // recorded with each C when keep_supports_.
-  mutable Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> supports_;
-  mutable Eigen::VectorXi support_size_;
+  Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> supports_;
+  Eigen::VectorXi support_size_;
   RowMajor support_values_;  // C's entries at those columns, row by row
   // Bit b of a row's mask: the row touches a column in [b, b + 1) * mask_width_ (64 groups)
   // that another row touches too.
-  mutable std::vector<std::uint64_t> support_mask_;
+  std::vector<std::uint64_t> support_mask_;
   std::vector<int> column_rows_;  // per column, how many rows have a nonzero there
   bool m_rows_sparse_ = true;     // m_rows_ is zero off the recorded supports
   int mask_width_ = 1;
